@@ -13,10 +13,13 @@ pub struct PairMaterial {
     pub damping_factor: f64,
     pub friction: f64,
     pub rolling_friction: f64,
-    /// kt / kn (MFIX classic default 2/7).
-    pub kt_ratio: f64,
+    /// Tangential spring stiffness (N/m; MFIX classic default 2/7 kn).
+    pub kt: f64,
     /// eta_t / eta_n (MFIX classic default 1/2).
     pub eta_t_ratio: f64,
+    /// A constant normal damping coefficient (N s/m) instead of the one from the restitution
+    /// coefficient (LAMMPS `damping velocity`); the restitution then varies with m_eff.
+    pub fixed_eta_n: Option<f64>,
 }
 
 impl PairMaterial {
@@ -27,21 +30,33 @@ impl PairMaterial {
             damping_factor: damping_factor(restitution),
             friction,
             rolling_friction: 0.0,
-            kt_ratio: 2.0 / 7.0,
+            kt: 2.0 / 7.0 * kn,
             eta_t_ratio: 0.5,
+            fixed_eta_n: None,
         }
     }
 
     /// Normal damping coefficient for a contact of effective mass `m_eff`.
     #[inline(always)]
     pub fn eta_n(&self, m_eff: f64) -> f64 {
-        2.0 * self.damping_factor * (self.kn * m_eff).sqrt()
+        match self.fixed_eta_n {
+            Some(eta) => eta,
+            None => 2.0 * self.damping_factor * (self.kn * m_eff).sqrt(),
+        }
+    }
+
+    /// eta_n / (2 sqrt(kn m_eff)): the damping ratio of a contact of effective mass `m_eff`.
+    fn damping_ratio(&self, m_eff: f64) -> f64 {
+        match self.fixed_eta_n {
+            Some(eta) => eta / (2.0 * (self.kn * m_eff).sqrt()),
+            None => self.damping_factor,
+        }
     }
 
     /// Duration of a free binary collision of effective mass `m_eff`
     /// (pi / damped angular frequency of the linear spring–dashpot).
     pub fn collision_time(&self, m_eff: f64) -> f64 {
-        let c = self.damping_factor;
+        let c = self.damping_ratio(m_eff);
         if c >= 1.0 {
             // critically damped (e = 0): use the undamped half period as the time scale
             return std::f64::consts::PI * (m_eff / self.kn).sqrt();
@@ -124,5 +139,19 @@ mod tests {
         assert!((t(ms, ms) / 1.000e-4 - 1.0).abs() < 2e-3);
         assert!((mat.collision_time(ml) / 2.966e-4 - 1.0).abs() < 2e-3);
         assert!((mat.collision_time(ms) / 1.415e-4 - 1.0).abs() < 2e-3);
+    }
+
+    #[test]
+    fn fixed_damping_gives_the_restitution_it_came_from() {
+        // eta_n = 2 c_e sqrt(kn m_eff) fixed for one m_eff reproduces that pair exactly
+        let base = PairMaterial::new(1000.0, 0.9, 0.3);
+        let m_eff = 4.2e-8;
+        let fixed = PairMaterial { fixed_eta_n: Some(base.eta_n(m_eff)), ..base };
+        assert_eq!(fixed.eta_n(1.0), base.eta_n(m_eff));
+        assert!((fixed.collision_time(m_eff) / base.collision_time(m_eff) - 1.0).abs() < 1e-14);
+        // a lighter pair is more damped with the same eta: its collision lasts longer relative
+        // to its undamped half period
+        let undamped = |m: f64| std::f64::consts::PI * (m / 1000.0f64).sqrt();
+        assert!(fixed.collision_time(m_eff / 8.0) / undamped(m_eff / 8.0) > fixed.collision_time(m_eff) / undamped(m_eff));
     }
 }

@@ -16,6 +16,11 @@ pub enum Tangential {
     /// MFIX classic: tangential spring with history and a Coulomb cap; the history is
     /// rotated into the current tangent plane every step (magnitude kept).
     SpringHistory,
+    /// LAMMPS `tangential linear_history`: the same spring, but when sliding the history is
+    /// reset so that spring plus dashpot give exactly the Coulomb force along the trial force
+    /// (LAMMPS 2021 `pair_style granular`, operation for operation, so that runs can be
+    /// compared digit by digit).
+    LinearHistory,
 }
 
 /// Which lever arm multiplies the tangential force in the torque.
@@ -26,6 +31,9 @@ pub enum TorqueArms {
     /// MFIX-Exa since 2021: T_a = a_b (n × F_t). Wrong for unequal sizes; kept only to
     /// reproduce MFIX-Exa results for comparison.
     MfixExaSwapped,
+    /// LAMMPS `pair_style granular`: the slip velocity uses the radii as arms, the torque
+    /// uses r − delta/2 on each side.
+    Lammps,
 }
 
 /// The geometry and velocities of one touching pair in its canonical frame.
@@ -69,13 +77,18 @@ impl ContactLaw {
     #[inline(always)]
     pub fn pair_force(&self, mat: &PairMaterial, k: &Kinematics, xi: &mut DVec3, dt: f64) -> PairForce {
         let n = k.n;
-        let vc = k.dv + (k.arm_a * k.omega_a + k.arm_b * k.omega_b).cross(n);
-        let vn = k.normal_rate;
-        let vt = vc - vc.dot(n) * n;
+        let (slip_a, slip_b) = match self.arms {
+            TorqueArms::Lammps => (k.radius_a, k.radius_b),
+            TorqueArms::Contact | TorqueArms::MfixExaSwapped => (k.arm_a, k.arm_b),
+        };
+        let vt = {
+            let vn = k.dv.dot(n) * n;
+            k.dv - vn + (slip_a * k.omega_a + slip_b * k.omega_b).cross(n)
+        };
         let eta_n = mat.eta_n(k.m_eff);
-        // Normal force on a, along −n when repulsive. Not clipped (as MFIX-Exa): the analytic
-        // restitution of the linear spring–dashpot assumes the unclipped law.
-        let fn_mag = k.fraction * (mat.kn * k.delta + eta_n * vn);
+        // Normal force on a, along −n when repulsive. Not clipped (as MFIX-Exa and LAMMPS
+        // without limit_damping): the analytic restitution assumes the unclipped law.
+        let fn_mag = k.fraction * (mat.kn * k.delta + eta_n * k.normal_rate);
         let f_n = -fn_mag * n;
         let cap = mat.friction * fn_mag.abs();
         let f_t = match self.tangential {
@@ -88,7 +101,7 @@ impl ContactLaw {
                 }
             }
             Tangential::SpringHistory => {
-                let kt = mat.kt_ratio * mat.kn;
+                let kt = mat.kt;
                 let eta_t = mat.eta_t_ratio * eta_n;
                 let old2 = xi.length_squared();
                 if old2 > 0.0 {
@@ -110,10 +123,12 @@ impl ContactLaw {
                 }
                 ft
             }
+            Tangential::LinearHistory => linear_history(mat.kt, mat.eta_t_ratio * eta_n, cap, n, vt, xi, dt),
         };
         let (lever_a, lever_b) = match self.arms {
             TorqueArms::Contact => (k.arm_a, k.arm_b),
             TorqueArms::MfixExaSwapped => (k.arm_b, k.arm_a),
+            TorqueArms::Lammps => (k.radius_a - 0.5 * k.delta, k.radius_b - 0.5 * k.delta),
         };
         let nxf = n.cross(f_t);
         let mut torque_a = lever_a * nxf;
@@ -127,4 +142,32 @@ impl ContactLaw {
         }
         PairForce { force: f_n + f_t, torque_a, torque_b }
     }
+}
+
+/// LAMMPS's shear-history update and Coulomb cap (`pair_granular.cpp`, 29 Sep 2021), in the
+/// same order of operations: rotate the history into the tangent plane only when its normal
+/// part matters (relative 1e-10 of the Coulomb limit), add dt v_t, and when the trial force
+/// exceeds mu |F_n| scale it back and reset the history to match it.
+#[inline(always)]
+fn linear_history(kt: f64, eta_t: f64, cap: f64, n: DVec3, vt: DVec3, xi: &mut DVec3, dt: f64) -> DVec3 {
+    const EPSILON: f64 = 1e-10;
+    let rsht = xi.dot(n);
+    if rsht.abs() * kt > EPSILON * cap {
+        let shrmag = xi.length();
+        *xi -= rsht * n;
+        let prjmag = xi.length();
+        *xi *= if prjmag > 0.0 { shrmag / prjmag } else { 0.0 };
+    }
+    *xi += vt * dt;
+    let mut fs = -eta_t * vt - kt * *xi;
+    let fs_mag = fs.length();
+    if fs_mag > cap {
+        if xi.length() != 0.0 {
+            *xi = -1.0 / kt * (cap * fs / fs_mag + eta_t * vt);
+            fs *= cap / fs_mag;
+        } else {
+            fs = DVec3::ZERO;
+        }
+    }
+    fs
 }

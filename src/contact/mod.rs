@@ -113,7 +113,7 @@ impl ContactLaw {
     }
 
     pub fn needs_history(&self) -> bool {
-        self.tangential == Tangential::SpringHistory
+        matches!(self.tangential, Tangential::SpringHistory | Tangential::LinearHistory)
     }
 }
 

@@ -156,18 +156,23 @@ impl Scene {
         let species = build_species(&s.species)?;
         let walls = build_walls(&s.walls, &species)?;
         let materials = build_materials(&s.contact, &species, &walls)?;
+        let lammps = s.contact.model == ContactModelName::LammpsGranular;
         let law = ContactLaw {
             tangential: match s.contact.model {
                 ContactModelName::MfixExa => Tangential::Coulomb,
                 ContactModelName::SpringHistory => Tangential::SpringHistory,
+                ContactModelName::LammpsGranular => Tangential::LinearHistory,
             },
             arms: match s.contact.torque_arms {
-                TorqueArmsName::Contact => TorqueArms::Contact,
-                TorqueArmsName::MfixExaSwapped => TorqueArms::MfixExaSwapped,
+                None if lammps => TorqueArms::Lammps,
+                None | Some(TorqueArmsName::Contact) => TorqueArms::Contact,
+                Some(TorqueArmsName::MfixExaSwapped) => TorqueArms::MfixExaSwapped,
+                Some(TorqueArmsName::Lammps) => TorqueArms::Lammps,
             },
             timing: match s.contact.timing {
-                ContactTimingName::Resolved => ContactTiming::Resolved,
-                ContactTimingName::Sampled => ContactTiming::Sampled,
+                None if lammps => ContactTiming::Sampled,
+                None | Some(ContactTimingName::Resolved) => ContactTiming::Resolved,
+                Some(ContactTimingName::Sampled) => ContactTiming::Sampled,
             },
         };
         let (inits, origins) = build_particles(s, &species, &domain, &self.base_dir)?;
@@ -216,15 +221,18 @@ impl Scene {
 
         // time step
         let r = &s.run;
-        if !(r.dt_ratio.is_finite() && r.dt_ratio >= 10.0) {
+        let dt_ratio = r.dt_ratio.unwrap_or(DEFAULT_DT_RATIO);
+        if !(dt_ratio.is_finite() && dt_ratio >= 10.0) {
             return Err(SceneError::new(
                 "run.dt_ratio",
                 format!(
-                    "must be at least 10, got {}: dt = tcoll / dt_ratio must resolve each collision with \
-                     at least 10 steps (50 is a good default)",
-                    r.dt_ratio
+                    "must be at least 10, got {dt_ratio}: dt = tcoll / dt_ratio must resolve each collision with \
+                     at least 10 steps (50 is a good default)"
                 ),
             ));
+        }
+        if r.dt.is_some() && r.dt_ratio.is_some() {
+            return Err(SceneError::new("run", "both `dt` and `dt_ratio` are set: keep one of them"));
         }
         if !(r.max_overlap.is_finite() && r.max_overlap > 0.0 && r.max_overlap <= 1.0) {
             return Err(SceneError::new(
@@ -240,14 +248,26 @@ impl Scene {
                 "no pair of particles (or particle and wall) can ever touch: nothing sets the time step",
             ));
         }
-        let dt = tmin / r.dt_ratio;
+        let (dt, dt_ratio) = match r.dt {
+            None => (tmin / dt_ratio, dt_ratio),
+            Some(dt) if dt.is_finite() && dt > 0.0 && dt <= tmin / 10.0 => (dt, tmin / dt),
+            Some(dt) => {
+                return Err(SceneError::new(
+                    "run.dt",
+                    format!(
+                        "must be a positive time step of at most tcoll({limiting}) / 10 = {:e} s, got {dt:e}: \
+                         each collision needs at least 10 steps",
+                        tmin / 10.0
+                    ),
+                ))
+            }
+        };
         if !(dt.is_finite() && dt > 0.0) {
             return Err(SceneError::new(
                 "run.dt_ratio",
                 format!(
-                    "the time step tcoll({limiting}) / dt_ratio = {:e} / {} = {dt:e} s is not a usable \
-                     positive number: check the radii, densities and kn of that pair",
-                    tmin, r.dt_ratio
+                    "the time step tcoll({limiting}) / dt_ratio = {tmin:e} / {dt_ratio} = {dt:e} s is not a usable \
+                     positive number: check the radii, densities and kn of that pair"
                 ),
             ));
         }
@@ -275,7 +295,7 @@ impl Scene {
             species: species_reports(&particles, &species, &domain),
             pairs,
             dt,
-            dt_ratio: r.dt_ratio,
+            dt_ratio,
             limiting_pair: limiting,
             steps,
             sim_time: steps as f64 * dt,
@@ -454,30 +474,62 @@ fn check_material(kn: f64, e: f64, mu: f64, mu_r: f64, key: &str) -> Result<(), 
     Ok(())
 }
 
+/// How the scene sets kt: a share of each pair's kn, or one value for all pairs.
+#[derive(Clone, Copy)]
+enum TangentialStiffness {
+    Ratio(f64),
+    Fixed(f64),
+}
+
+fn check_eta_n(eta_n: Option<f64>, key: &str) -> Result<(), SceneError> {
+    match eta_n {
+        Some(eta) if !(eta.is_finite() && eta >= 0.0) => Err(SceneError::new(
+            format!("{key}.eta_n"),
+            format!("must be a normal damping coefficient ≥ 0 (N s/m), got {eta}"),
+        )),
+        _ => Ok(()),
+    }
+}
+
 fn build_materials(c: &ContactSpec, species: &[SpeciesDef], walls: &[WallDef]) -> Result<MaterialTable, SceneError> {
     check_material(c.kn, c.restitution, c.friction, c.rolling_friction, "contact")?;
-    if !(c.kt_ratio.is_finite() && c.kt_ratio > 0.0) {
-        return Err(SceneError::new("contact.kt_ratio", "must be positive"));
-    }
+    let kt_of = match (c.kt_ratio, c.kt) {
+        (Some(_), Some(_)) => {
+            return Err(SceneError::new("contact", "both `kt_ratio` and `kt` are set: keep one of them"))
+        }
+        (Some(r), None) if !(r.is_finite() && r > 0.0) => {
+            return Err(SceneError::new("contact.kt_ratio", format!("must be positive, got {r}")))
+        }
+        (None, Some(kt)) if !(kt.is_finite() && kt > 0.0) => {
+            return Err(SceneError::new("contact.kt", format!("must be a positive stiffness (N/m), got {kt}")))
+        }
+        (None, Some(kt)) => TangentialStiffness::Fixed(kt),
+        (r, None) => TangentialStiffness::Ratio(r.unwrap_or(2.0 / 7.0)),
+    };
     if !(c.eta_t_ratio.is_finite() && c.eta_t_ratio >= 0.0) {
         return Err(SceneError::new("contact.eta_t_ratio", "must be ≥ 0"));
     }
-    let make = |kn: f64, e: f64, mu: f64, mu_r: f64| {
+    check_eta_n(c.eta_n, "contact")?;
+    let make = |kn: f64, e: f64, mu: f64, mu_r: f64, eta_n: Option<f64>| {
         let mut m = PairMaterial::new(kn, e, mu);
         m.rolling_friction = mu_r;
-        m.kt_ratio = c.kt_ratio;
+        m.kt = match kt_of {
+            TangentialStiffness::Fixed(kt) => kt,
+            TangentialStiffness::Ratio(r) => r * kn,
+        };
         m.eta_t_ratio = c.eta_t_ratio;
+        m.fixed_eta_n = eta_n;
         m
     };
     let ns = species.len();
-    let base = make(c.kn, c.restitution, c.friction, c.rolling_friction);
+    let base = make(c.kn, c.restitution, c.friction, c.rolling_friction, c.eta_n);
     let mut pairs = vec![base; ns * ns];
     let mut wall_mats = Vec::with_capacity(walls.len() * ns);
     for (k, w) in walls.iter().enumerate() {
         let (kn, e, mu) =
             (w.kn.unwrap_or(c.kn), w.restitution.unwrap_or(c.restitution), w.friction.unwrap_or(c.friction));
         check_material(kn, e, mu, c.rolling_friction, &format!("walls[{k}]"))?;
-        wall_mats.extend(std::iter::repeat_n(make(kn, e, mu, c.rolling_friction), ns));
+        wall_mats.extend(std::iter::repeat_n(make(kn, e, mu, c.rolling_friction, c.eta_n), ns));
     }
     let species_index = |name: &str| species.iter().position(|s| s.name == name);
     let wall_index = |name: &str| walls.iter().position(|w| w.wall.name == name);
@@ -491,7 +543,10 @@ fn build_materials(c: &ContactSpec, species: &[SpeciesDef], walls: &[WallDef]) -
                 p.rolling_friction.unwrap_or(m.rolling_friction),
             );
             check_material(kn, e, mu, mu_r, &key)?;
-            Ok(make(kn, e, mu, mu_r))
+            check_eta_n(p.eta_n, &key)?;
+            // an explicit restitution for the pair replaces an inherited fixed damping
+            let eta_n = p.eta_n.or(if p.restitution.is_some() { None } else { m.fixed_eta_n });
+            Ok(make(kn, e, mu, mu_r, eta_n))
         };
         let [x, y] = &p.between;
         match (species_index(x), species_index(y), wall_index(x), wall_index(y)) {

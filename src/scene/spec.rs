@@ -47,23 +47,26 @@ pub enum ContactModelName {
     MfixExa,
     /// Linear spring–dashpot + tangential spring with history (MFIX classic).
     SpringHistory,
+    /// LAMMPS `pair_style granular hooke kn eta_n tangential linear_history kt x_gammat mu
+    /// damping velocity`, with LAMMPS's arms and sampled contact timing by default.
+    LammpsGranular,
 }
 
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum TorqueArmsName {
     /// a_i = (d² + r_i² − r_j²)/(2d), physically correct.
-    #[default]
     Contact,
     /// MFIX-Exa's swapped arms, for comparison only.
     MfixExaSwapped,
+    /// LAMMPS: radii in the slip velocity, r − delta/2 in the torque.
+    Lammps,
 }
 
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum ContactTimingName {
     /// Forces act over the in-contact share of the step, with time-centred velocities.
-    #[default]
     Resolved,
     /// The sampled force acts over the whole step, with the stored velocity (MFIX-Exa, LAMMPS).
     Sampled,
@@ -74,11 +77,11 @@ pub enum ContactTimingName {
 #[serde(deny_unknown_fields)]
 pub struct ContactSpec {
     pub model: ContactModelName,
-    #[serde(default)]
-    pub torque_arms: TorqueArmsName,
-    /// How steps in which a contact starts or ends are integrated.
-    #[serde(default)]
-    pub timing: ContactTimingName,
+    /// Default: `lammps` for the LAMMPS model, `contact` otherwise.
+    pub torque_arms: Option<TorqueArmsName>,
+    /// How steps in which a contact starts or ends are integrated. Default: `sampled` for the
+    /// LAMMPS model (what LAMMPS does), `resolved` otherwise.
+    pub timing: Option<ContactTimingName>,
     /// Normal spring stiffness (N/m).
     pub kn: f64,
     /// Normal restitution coefficient, in (0, 1].
@@ -89,20 +92,22 @@ pub struct ContactSpec {
     /// Rolling friction coefficient (≥ 0; 0 disables it).
     #[serde(default)]
     pub rolling_friction: f64,
-    /// kt / kn for spring-history (MFIX classic 2/7).
-    #[serde(default = "default_kt_ratio")]
-    pub kt_ratio: f64,
-    /// eta_t / eta_n for spring-history (MFIX classic 1/2).
+    /// kt / kn for the tangential spring (default 2/7, MFIX classic).
+    pub kt_ratio: Option<f64>,
+    /// The tangential spring stiffness (N/m) of every pair, in place of kt_ratio × kn (LAMMPS
+    /// gives kt this way).
+    pub kt: Option<f64>,
+    /// eta_t / eta_n for spring-history (MFIX classic 1/2; LAMMPS's x_gammat).
     #[serde(default = "default_eta_t_ratio")]
     pub eta_t_ratio: f64,
+    /// A constant normal damping coefficient eta_n (N s/m) for every pair, in place of the one
+    /// the restitution coefficient gives each contact (LAMMPS `damping velocity`).
+    pub eta_n: Option<f64>,
     /// Overrides for particular pairs: two species names, or a species and a wall name.
     #[serde(default)]
     pub pairs: Vec<PairSpec>,
 }
 
-fn default_kt_ratio() -> f64 {
-    2.0 / 7.0
-}
 fn default_eta_t_ratio() -> f64 {
     0.5
 }
@@ -115,6 +120,7 @@ pub struct PairSpec {
     pub restitution: Option<f64>,
     pub friction: Option<f64>,
     pub rolling_friction: Option<f64>,
+    pub eta_n: Option<f64>,
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -249,9 +255,11 @@ pub enum IntegratorName {
 pub struct RunSpec {
     pub steps: Option<u64>,
     pub end_time: Option<f64>,
-    /// dt = min tcoll over pairs that can touch / dt_ratio (≥ 10).
-    #[serde(default = "default_dt_ratio")]
-    pub dt_ratio: f64,
+    /// dt = min tcoll over pairs that can touch / dt_ratio (≥ 10; default 50).
+    pub dt_ratio: Option<f64>,
+    /// An explicit time step (s) instead of dt_ratio; it must still resolve every collision
+    /// with at least 10 steps.
+    pub dt: Option<f64>,
     #[serde(default)]
     pub integrator: IntegratorName,
     /// Stop when an overlap exceeds this fraction of the smaller radius.
@@ -259,9 +267,8 @@ pub struct RunSpec {
     pub max_overlap: f64,
 }
 
-fn default_dt_ratio() -> f64 {
-    50.0
-}
+/// dt = tcoll / 50 unless the scene says otherwise.
+pub const DEFAULT_DT_RATIO: f64 = 50.0;
 fn default_max_overlap() -> f64 {
     0.5
 }
