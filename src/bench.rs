@@ -43,10 +43,8 @@ pub fn bench(scene: &Scene, neighbors: &[String], steps: u64, repeats: usize) ->
             let built = scene.build(&Overrides { steps: Some(steps), neighbor: Some(name.clone()) })?;
             let mut sim = built.sim;
             let start = Instant::now();
-            for _ in 0..steps {
-                if let Err(e) = sim.step() {
-                    return Err(SceneError::new("bench", format!("the run with `{name}` failed: {e}")));
-                }
+            if let Err(e) = sim.advance(steps) {
+                return Err(SceneError::new("bench", format!("the run with `{name}` failed: {e}")));
             }
             let wall = start.elapsed().as_secs_f64();
             let per = wall / steps.max(1) as f64;

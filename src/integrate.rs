@@ -58,11 +58,30 @@ impl Integrator {
             Integrator::VelocityVerlet => advance(p, domain, gravity, 0.5 * dt, None),
         }
     }
+
+    /// Velocity Verlet's closing half kick of one step and the opening half kick and drift of
+    /// the next in one pass over the particles (nothing happens between them: the forces are
+    /// the same). Bitwise the same as the two passes: each half kick is still added on its own.
+    pub fn close_and_open(&self, p: &mut Particles, domain: &Domain, gravity: DVec3, dt: f64) -> Motion {
+        debug_assert_eq!(*self, Integrator::VelocityVerlet);
+        advance_with::<2>(p, domain, gravity, 0.5 * dt, Some(dt))
+    }
 }
 
 /// Kick every mobile particle by `kick` (v += h (F/m + g), w += h T/I), then, if `drift` is
 /// given, move it with the new velocity (x += drift v, wrapped into the periodic box).
 fn advance(p: &mut Particles, domain: &Domain, gravity: DVec3, kick: f64, drift: Option<f64>) -> Motion {
+    advance_with::<1>(p, domain, gravity, kick, drift)
+}
+
+/// [`advance`] with the kick applied `KICKS` times in a row.
+fn advance_with<const KICKS: usize>(
+    p: &mut Particles,
+    domain: &Domain,
+    gravity: DVec3,
+    kick: f64,
+    drift: Option<f64>,
+) -> Motion {
     let (force, torque, inv_m, inv_i) = (&p.force, &p.torque, &p.inv_mass, &p.inv_inertia);
     let block = block_len(inv_m.len().div_ceil(CHUNK));
     let (check, vmax2) = p
@@ -76,8 +95,8 @@ fn advance(p: &mut Particles, domain: &Domain, gravity: DVec3, kick: f64, drift:
         .map(|((((v, w), x), (f, t)), (im, ii))| {
             let body = Chunk { v, w, x, f, t, inv_m: im, inv_i: ii };
             match drift {
-                Some(h) => advance_chunk::<true>(body, domain, gravity, kick, h),
-                None => advance_chunk::<false>(body, domain, gravity, kick, 0.0),
+                Some(h) => advance_chunk::<true, KICKS>(body, domain, gravity, kick, h),
+                None => advance_chunk::<false, KICKS>(body, domain, gravity, kick, 0.0),
             }
         })
         .reduce(|| (0.0, 0.0f64), |a, b| (a.0 + b.0, a.1.max(b.1)));
@@ -98,7 +117,13 @@ struct Chunk<'a> {
 /// Returns (Σ|v|², finite iff every new velocity is — then so is every new position —, and
 /// the largest |v|²).
 #[inline(never)]
-fn advance_chunk<const DRIFT: bool>(c: Chunk, domain: &Domain, gravity: DVec3, kick: f64, h: f64) -> (f64, f64) {
+fn advance_chunk<const DRIFT: bool, const KICKS: usize>(
+    c: Chunk,
+    domain: &Domain,
+    gravity: DVec3,
+    kick: f64,
+    h: f64,
+) -> (f64, f64) {
     let mut check = 0.0;
     let mut vmax2 = 0.0f64;
     let bodies =
@@ -111,8 +136,10 @@ fn advance_chunk<const DRIFT: bool>(c: Chunk, domain: &Domain, gravity: DVec3, k
         if im == 0.0 {
             continue; // fixed particle
         }
-        *v += kick * (*f * im + gravity);
-        *w += kick * (*t * ii);
+        for _ in 0..KICKS {
+            *v += kick * (*f * im + gravity);
+            *w += kick * (*t * ii);
+        }
         let v2 = v.length_squared();
         check += v2;
         vmax2 = vmax2.max(v2);

@@ -152,6 +152,8 @@ mod tests {
         // a lighter pair is more damped with the same eta: its collision lasts longer relative
         // to its undamped half period
         let undamped = |m: f64| std::f64::consts::PI * (m / 1000.0f64).sqrt();
-        assert!(fixed.collision_time(m_eff / 8.0) / undamped(m_eff / 8.0) > fixed.collision_time(m_eff) / undamped(m_eff));
+        assert!(
+            fixed.collision_time(m_eff / 8.0) / undamped(m_eff / 8.0) > fixed.collision_time(m_eff) / undamped(m_eff)
+        );
     }
 }

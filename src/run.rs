@@ -40,15 +40,18 @@ pub fn run(built: Built, out: &Path) -> Result<Summary, RunError> {
         Ok(())
     };
     let mut result = Ok(());
-    for _ in 0..plan.steps {
-        if let Err(e) = sim.step() {
+    while sim.steps < plan.steps {
+        // advance in one go up to the next output (the state is a full step's there)
+        let next = if plan.output_interval > 0 {
+            (sim.steps / plan.output_interval + 1) * plan.output_interval
+        } else {
+            plan.steps
+        };
+        if let Err(e) = sim.advance(next.min(plan.steps) - sim.steps) {
             result = Err(e);
             break;
         }
-        let at_interval = plan.output_interval > 0 && sim.steps % plan.output_interval == 0;
-        if at_interval || sim.steps == plan.steps {
-            write_output(&mut sim)?;
-        }
+        write_output(&mut sim)?;
     }
     if plan.steps == 0 {
         write_output(&mut sim)?;

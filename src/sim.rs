@@ -35,6 +35,8 @@ pub struct SimConfig {
 enum Half {
     BeforeForces,
     AfterForces,
+    /// Velocity Verlet's closing half kick fused with the next step's opening half.
+    Between,
 }
 
 /// Counters accumulated over the run.
@@ -110,32 +112,47 @@ impl Simulation {
 
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), RunError> {
-        if self.config.integrator == Integrator::VelocityVerlet {
-            if !self.forces_current {
-                self.forces()?;
+        self.advance(1)
+    }
+
+    /// Advances `n` time steps; the state at the end is a full step's (velocities included).
+    /// Velocity Verlet fuses each step's closing half kick with the next step's opening one
+    /// (one pass over the particles instead of two, bitwise the same result).
+    pub fn advance(&mut self, n: u64) -> Result<(), RunError> {
+        let verlet = self.config.integrator == Integrator::VelocityVerlet;
+        for k in 0..n {
+            let last = k + 1 == n;
+            if verlet && (k == 0) {
+                if !self.forces_current {
+                    self.forces()?;
+                }
+                self.integrate(Half::BeforeForces);
             }
-            self.integrate(Half::BeforeForces);
+            self.forces()?;
+            self.integrate(if verlet && !last { Half::Between } else { Half::AfterForces });
+            // Verlet's closing half kick leaves positions alone, so its forces serve the next
+            // step's opening half kick; Euler's drift makes them stale.
+            self.forces_current = verlet && last;
+            self.check_finite()?;
+            self.steps += 1;
+            self.time = self.steps as f64 * self.config.dt;
+            self.rebuild.stepped();
         }
-        self.forces()?;
-        self.integrate(Half::AfterForces);
-        // Verlet's closing half kick leaves positions alone, so its forces serve the next
-        // step's opening half kick; Euler's drift makes them stale.
-        self.forces_current = self.config.integrator == Integrator::VelocityVerlet;
-        if !self.finite {
-            let i =
-                self.particles.pos.iter().zip(&self.particles.vel).position(|(x, v)| !x.is_finite() || !v.is_finite());
-            return Err(RunError::Unstable {
-                step: self.steps,
-                diagnosis: format!(
-                    "{} has a non-finite position or velocity; lower the time step (raise run.dt_ratio)",
-                    i.map_or("a particle".to_string(), |i| format!("particle {}", self.particles.id[i]))
-                ),
-            });
-        }
-        self.steps += 1;
-        self.time = self.steps as f64 * self.config.dt;
-        self.rebuild.stepped();
         Ok(())
+    }
+
+    fn check_finite(&self) -> Result<(), RunError> {
+        if self.finite {
+            return Ok(());
+        }
+        let i = self.particles.pos.iter().zip(&self.particles.vel).position(|(x, v)| !x.is_finite() || !v.is_finite());
+        Err(RunError::Unstable {
+            step: self.steps,
+            diagnosis: format!(
+                "{} has a non-finite position or velocity; lower the time step (raise run.dt_ratio)",
+                i.map_or("a particle".to_string(), |i| format!("particle {}", self.particles.id[i]))
+            ),
+        })
     }
 
     /// The integrator's part before or after the force evaluation (timed), recording
@@ -147,6 +164,7 @@ impl Simulation {
         let motion = t.time(Stage::Integrate, || match half {
             Half::BeforeForces => integrator.before_forces(p, d, g, dt),
             Half::AfterForces => integrator.after_forces(p, d, g, dt, resolved && !kicked),
+            Half::Between => integrator.close_and_open(p, d, g, dt),
         });
         self.finite &= motion.finite;
         self.kicked = true;

@@ -30,8 +30,9 @@ fn printed(x: f64) -> f64 {
 
 fn check(name: &str, neighbor: &str) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/lammps");
-    let reference: Reference = toml::from_str(&std::fs::read_to_string(dir.join(format!("{name}.lammps.toml"))).unwrap())
-        .expect("reference parses");
+    let reference: Reference =
+        toml::from_str(&std::fs::read_to_string(dir.join(format!("{name}.lammps.toml"))).unwrap())
+            .expect("reference parses");
     let scene = Scene::from_file(&dir.join(format!("{name}.toml"))).expect("scene parses");
     let mut sim = scene.build(&Overrides { steps: None, neighbor: Some(neighbor.into()) }).expect("scene builds").sim;
     let mut mismatches = Vec::new();

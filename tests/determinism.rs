@@ -119,3 +119,12 @@ fn skin_and_rebuild_policy_change_speed_not_results() {
     assert_eq!(h_small, h_ref);
     assert_eq!(h_every, h_ref);
 }
+
+#[test]
+fn fused_verlet_steps_equal_single_steps() {
+    let text = scene(0.4e-3, "").replace("[run]\n", "[run]\nintegrator = \"velocity-verlet\"\n");
+    let mut fused = build(&text, "multi-grid");
+    let (_, h_single) = run(build(&text, "multi-grid"), 300, 1);
+    fused.advance(300).expect("the run is stable");
+    assert_eq!(fused.state_hash(), h_single);
+}
