@@ -15,7 +15,10 @@ fn contact(c: &mut Criterion) {
         ("lambda8", "experiments/mixing-layer/lambda8-N97k.toml"),
     ] {
         let scene = Scene::from_file(&root.join(file)).expect("scene loads");
-        let mut sim = scene.build(&Overrides { steps: None, neighbor: Some("multi-grid".into()) }).expect("builds").sim;
+        let mut sim = scene
+            .build(&Overrides { steps: None, neighbor: Some("multi-grid".into()), ..Default::default() })
+            .expect("builds")
+            .sim;
         (0..200).for_each(|_| sim.step().expect("stable"));
         let mut list = NeighborList::default();
         MultiGrid::new(polydem::neighbor::CutoffRule::SizeAware, TypeMap::PerSpecies).build(

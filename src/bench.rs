@@ -40,7 +40,8 @@ pub fn bench(scene: &Scene, neighbors: &[String], steps: u64, repeats: usize) ->
     let mut best: Vec<Option<BenchResult>> = vec![None; neighbors.len()];
     for _ in 0..repeats {
         for (k, name) in neighbors.iter().enumerate() {
-            let built = scene.build(&Overrides { steps: Some(steps), neighbor: Some(name.clone()) })?;
+            let built =
+                scene.build(&Overrides { steps: Some(steps), neighbor: Some(name.clone()), ..Default::default() })?;
             let mut sim = built.sim;
             let start = Instant::now();
             if let Err(e) = sim.advance(steps) {

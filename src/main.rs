@@ -30,6 +30,10 @@ enum Command {
         /// Neighbor search strategy (overrides neighbor.method).
         #[arg(long)]
         neighbor: Option<String>,
+        /// Debug: check the neighbor list against brute force at every step and stop at the
+        /// first missed pair (O(N²) per step).
+        #[arg(long)]
+        verify_neighbors: bool,
     },
     /// Run a scene with each of several neighbor strategies from the same initial state
     /// (interleaved repetitions) and report time per step and list statistics.
@@ -61,12 +65,14 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scene, steps, out, threads, neighbor } => {
+        Command::Run { scene, steps, out, threads, neighbor, verify_neighbors } => {
             let pool = match worker_pool(threads) {
                 Ok(p) => p,
                 Err(code) => return code,
             };
-            let built = match Scene::from_file(&scene).and_then(|s| s.build(&Overrides { steps, neighbor })) {
+            let built = match Scene::from_file(&scene)
+                .and_then(|s| s.build(&Overrides { steps, neighbor, verify_neighbors }))
+            {
                 Ok(b) => b,
                 Err(e) => return bad_input(&e),
             };

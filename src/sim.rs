@@ -5,7 +5,9 @@ use crate::domain::Domain;
 use crate::error::RunError;
 use crate::integrate::Integrator;
 use crate::material::MaterialTable;
-use crate::neighbor::{cell_order, BuildStats, NeighborList, NeighborSearch, RebuildPolicy, RebuildTracker};
+use crate::neighbor::{
+    cell_order, first_missed_pair, BuildStats, NeighborList, NeighborSearch, RebuildPolicy, RebuildTracker,
+};
 use crate::particles::Particles;
 use crate::timers::{Stage, StageTimers};
 use crate::wall::Wall;
@@ -29,6 +31,8 @@ pub struct SimConfig {
     pub rebuild: RebuildPolicy,
     /// Stop the run when an overlap exceeds this fraction of the smaller radius.
     pub max_overlap_ratio: f64,
+    /// Check the list against brute force at every step (debug; O(N²)).
+    pub verify_neighbors: bool,
 }
 
 #[derive(Clone, Copy)]
@@ -180,6 +184,9 @@ impl Simulation {
         if due {
             self.rebuild_list();
         }
+        if self.config.verify_neighbors {
+            self.verify_list(due)?;
+        }
         let window = self.force_window();
         let stats = {
             let (c, p, l, d, m, w, dt) = (
@@ -235,6 +242,36 @@ impl Simulation {
         self.counters.candidate_tests += stats.candidate_tests;
         self.counters.last_build = stats;
         self.timers.add(Stage::Neighbor, t.elapsed());
+    }
+
+    /// Debug mode: every pair within r_i + r_j + skin must be in a freshly built list, every
+    /// touching pair in the list in use.
+    fn verify_list(&self, rebuilt: bool) -> Result<(), RunError> {
+        let extra = if rebuilt { self.config.skin } else { 0.0 };
+        let Some(m) = first_missed_pair(&self.particles, &self.domain, &self.list, extra) else {
+            return Ok(());
+        };
+        let diagnosis = if rebuilt {
+            format!(
+                "neighbor check: the list `{}` just built misses particles {} and {} (gap {:.3e} m, within the skin \
+                 {:.3e} m): a bug in that strategy; run with `--neighbor brute-force` meanwhile",
+                self.neighbor.name(),
+                m.ids.0,
+                m.ids.1,
+                m.gap,
+                self.config.skin
+            )
+        } else {
+            format!(
+                "neighbor check: particles {} and {} touch (overlap {:.3e} m) but are not in the list built {} steps \
+                 ago: they moved more than the skin allows; use a larger neighbor.skin or rebuild = \"displacement\"",
+                m.ids.0,
+                m.ids.1,
+                -m.gap,
+                self.rebuild.steps_since_build()
+            )
+        };
+        Err(RunError::Unstable { step: self.steps, diagnosis })
     }
 
     /// Stops a run that is going wrong, naming the step and the particles.

@@ -34,7 +34,10 @@ fn check(name: &str, neighbor: &str) {
         toml::from_str(&std::fs::read_to_string(dir.join(format!("{name}.lammps.toml"))).unwrap())
             .expect("reference parses");
     let scene = Scene::from_file(&dir.join(format!("{name}.toml"))).expect("scene parses");
-    let mut sim = scene.build(&Overrides { steps: None, neighbor: Some(neighbor.into()) }).expect("scene builds").sim;
+    let mut sim = scene
+        .build(&Overrides { steps: None, neighbor: Some(neighbor.into()), ..Default::default() })
+        .expect("scene builds")
+        .sim;
     let mut mismatches = Vec::new();
     for t in &reference.thermo {
         while sim.steps < t.step {

@@ -70,7 +70,7 @@ skin = {skin}
 
 fn build(text: &str, neighbor: &str) -> Simulation {
     Scene::parse(text, ".".into(), "determinism")
-        .and_then(|s| s.build(&Overrides { steps: None, neighbor: Some(neighbor.into()) }))
+        .and_then(|s| s.build(&Overrides { steps: None, neighbor: Some(neighbor.into()), ..Default::default() }))
         .expect("scene builds")
         .sim
 }
@@ -127,4 +127,14 @@ fn fused_verlet_steps_equal_single_steps() {
     let (_, h_single) = run(build(&text, "multi-grid"), 300, 1);
     fused.advance(300).expect("the run is stable");
     assert_eq!(fused.state_hash(), h_single);
+}
+
+#[test]
+fn verify_mode_passes_sound_lists_and_stops_at_a_stale_one() {
+    let mut good = build(&scene(0.4e-3, "verify = true"), "multi-grid-paper");
+    good.advance(60).expect("sound lists pass the brute-force check");
+    // a skin far too thin for 200 steps between rebuilds: a contact is missed
+    let mut stale = build(&scene(1e-7, "rebuild = \"every\"\nevery = 200\nverify = true"), "single-grid");
+    let err = stale.advance(300).expect_err("the stale list is caught").to_string();
+    assert!(err.contains("neighbor check: particles") && err.contains("moved more than the skin allows"), "{err}");
 }

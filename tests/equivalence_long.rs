@@ -58,7 +58,7 @@ fn fingerprint(pairs: &[(u32, u32)]) -> u64 {
 /// (per-step contact fingerprints, total contacts, final state hash).
 fn run(text: &str, neighbor: &str) -> (Vec<u64>, usize, String) {
     let mut sim = Scene::parse(text, ".".into(), "equivalence")
-        .and_then(|s| s.build(&Overrides { steps: None, neighbor: Some(neighbor.into()) }))
+        .and_then(|s| s.build(&Overrides { steps: None, neighbor: Some(neighbor.into()), ..Default::default() }))
         .expect("scene builds")
         .sim;
     let mut prints = Vec::with_capacity(STEPS as usize);

@@ -10,6 +10,7 @@ mod list;
 mod multi_grid;
 mod rebuild;
 mod single_grid;
+mod verify;
 
 pub use bins::{cell_order, CellGrid, DenseBins, StencilRuns};
 pub use brute_force::BruteForce;
@@ -17,6 +18,7 @@ pub use list::{NeighborList, MAX_PARTICLES};
 pub use multi_grid::{MultiGrid, TypeMap};
 pub use rebuild::{RebuildPolicy, RebuildTracker};
 pub use single_grid::SingleGrid;
+pub use verify::{first_missed_pair, MissedPair};
 
 use crate::domain::Domain;
 use crate::particles::Particles;

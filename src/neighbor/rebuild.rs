@@ -99,6 +99,11 @@ impl RebuildTracker {
     }
 
     /// Called once per completed step.
+    /// Steps since the list was last built.
+    pub fn steps_since_build(&self) -> u64 {
+        self.steps_since
+    }
+
     pub fn stepped(&mut self) {
         self.steps_since += 1;
     }

@@ -36,6 +36,8 @@ pub struct Scene {
 pub struct Overrides {
     pub steps: Option<u64>,
     pub neighbor: Option<String>,
+    /// `--verify-neighbors`: turn on neighbor.verify.
+    pub verify_neighbors: bool,
 }
 
 /// What the run driver needs beyond the simulation itself.
@@ -315,6 +317,7 @@ impl Scene {
             skin,
             rebuild,
             max_overlap_ratio: r.max_overlap,
+            verify_neighbors: s.neighbor.verify || ov.verify_neighbors,
         };
         let plan = RunPlan {
             name: self.name.clone(),

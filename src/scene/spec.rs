@@ -293,11 +293,21 @@ pub struct NeighborSpec {
     /// Steps between rebuilds for `rebuild = "every"`.
     #[serde(default = "default_every")]
     pub every: u64,
+    /// Debug: check the list against brute force at every step and stop at the first missed
+    /// pair (O(N²) per step: for small scenes).
+    #[serde(default)]
+    pub verify: bool,
 }
 
 impl Default for NeighborSpec {
     fn default() -> Self {
-        Self { method: default_method(), skin: None, rebuild: RebuildName::default(), every: default_every() }
+        Self {
+            method: default_method(),
+            skin: None,
+            rebuild: RebuildName::default(),
+            every: default_every(),
+            verify: false,
+        }
     }
 }
 
