@@ -25,16 +25,75 @@ pub struct BenchResult {
     pub stage_seconds: BTreeMap<String, f64>,
     /// List entries at the end.
     pub neighbor_pairs: usize,
-    /// Candidate pair tests over the run.
+    /// Candidate pair tests over the timed steps.
     pub candidate_tests: u64,
+    /// List builds in the timed steps (the warm-up step's first build not counted).
     pub rebuilds: u64,
     pub contacts: usize,
     pub state_hash: String,
 }
 
-/// Runs `steps` steps of the scene for each strategy, `repeats` times, interleaved
+/// Everything one `bench` run measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchReport {
+    /// One object per strategy, in the order given.
+    pub strategies: Vec<BenchResult>,
+    /// N_SG / N_MG for each cutoff rule that was run with both grids.
+    pub list_ratios: Vec<ListRatio>,
+}
+
+/// The litmus ratio of the seed's Eq. (3): single-grid over multi-grid list entries.
+#[derive(Clone, Debug, Serialize)]
+pub struct ListRatio {
+    /// `paper` or `size-aware`.
+    pub rule: &'static str,
+    pub single_grid_pairs: usize,
+    pub multi_grid_pairs: usize,
+    pub measured: f64,
+    /// Eq. (3) for two size classes spread homogeneously over the domain (paper rule, two
+    /// species only).
+    pub eq3_predicted: Option<f64>,
+}
+
+/// Eq. (3) from the scene's two species (count and volume fraction over the whole domain).
+fn eq3_prediction(scene: &Scene) -> Result<Option<f64>, SceneError> {
+    use polydem_strategies::{litmus, SizeClass};
+    let report = scene.build(&Overrides { steps: Some(0), ..Default::default() })?.report;
+    let classes: Vec<SizeClass> = report
+        .species
+        .iter()
+        .filter(|s| s.count > 0)
+        .map(|s| SizeClass { radius: s.radius_max, count: s.count as f64, volume_fraction: s.volume_fraction })
+        .collect();
+    Ok(match classes[..] {
+        [a, b] if a.radius >= b.radius => Some(litmus::bidisperse_ratio(a, b)),
+        [a, b] => Some(litmus::bidisperse_ratio(b, a)),
+        _ => None,
+    })
+}
+
+fn list_ratios(scene: &Scene, results: &[BenchResult]) -> Result<Vec<ListRatio>, SceneError> {
+    let pairs = |name: &str| results.iter().find(|r| r.neighbor == name).map(|r| r.neighbor_pairs);
+    let mut out = Vec::new();
+    for (rule, sg, mg) in
+        [("paper", "single-grid-paper", "multi-grid-paper"), ("size-aware", "single-grid", "multi-grid")]
+    {
+        if let (Some(s), Some(m)) = (pairs(sg), pairs(mg)) {
+            out.push(ListRatio {
+                rule,
+                single_grid_pairs: s,
+                multi_grid_pairs: m,
+                measured: s as f64 / m.max(1) as f64,
+                eq3_predicted: if rule == "paper" { eq3_prediction(scene)? } else { None },
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// Runs one warm-up step and then `steps` timed steps of the scene for each strategy, `repeats` times, interleaved
 /// (strategy a, b, ..., a, b, ...) so that machine noise hits all strategies alike.
-pub fn bench(scene: &Scene, neighbors: &[String], steps: u64, repeats: usize) -> Result<Vec<BenchResult>, SceneError> {
+pub fn bench(scene: &Scene, neighbors: &[String], steps: u64, repeats: usize) -> Result<BenchReport, SceneError> {
     let repeats = repeats.max(1);
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); neighbors.len()];
     let mut best: Vec<Option<BenchResult>> = vec![None; neighbors.len()];
@@ -43,6 +102,13 @@ pub fn bench(scene: &Scene, neighbors: &[String], steps: u64, repeats: usize) ->
             let built =
                 scene.build(&Overrides { steps: Some(steps), neighbor: Some(name.clone()), ..Default::default() })?;
             let mut sim = built.sim;
+            // one untimed warm-up step holds the setup (first list build and forces), as
+            // LAMMPS's loop time leaves out its setup; what is timed is the steady state
+            if let Err(e) = sim.advance(1) {
+                return Err(SceneError::new("bench", format!("the run with `{name}` failed: {e}")));
+            }
+            sim.timers = Default::default();
+            let (tests0, rebuilds0) = (sim.counters.candidate_tests, sim.rebuilds());
             let start = Instant::now();
             if let Err(e) = sim.advance(steps) {
                 return Err(SceneError::new("bench", format!("the run with `{name}` failed: {e}")));
@@ -66,15 +132,15 @@ pub fn bench(scene: &Scene, neighbors: &[String], steps: u64, repeats: usize) ->
                     ns_per_particle_step: per / sim.particles.len().max(1) as f64 * 1e9,
                     stage_seconds,
                     neighbor_pairs: sim.neighbor_pairs(),
-                    candidate_tests: sim.counters.candidate_tests,
-                    rebuilds: sim.rebuilds(),
+                    candidate_tests: sim.counters.candidate_tests - tests0,
+                    rebuilds: sim.rebuilds() - rebuilds0,
                     contacts: sim.contacts(),
                     state_hash: sim.state_hash(),
                 });
             }
         }
     }
-    Ok(best
+    let strategies: Vec<BenchResult> = best
         .into_iter()
         .zip(times)
         .map(|(b, mut t)| {
@@ -83,5 +149,7 @@ pub fn bench(scene: &Scene, neighbors: &[String], steps: u64, repeats: usize) ->
             b.median_seconds_per_step = t[t.len() / 2];
             b
         })
-        .collect())
+        .collect();
+    let list_ratios = list_ratios(scene, &strategies)?;
+    Ok(BenchReport { strategies, list_ratios })
 }

@@ -44,11 +44,11 @@ impl Domain {
     }
 
     /// Minimum-image separation along periodic axes, for separations of positions wrapped
-    /// into the box (|d| < L): d − L·([d > L/2] − [d < −L/2]). Branch-free and bitwise equal
-    /// to compare-and-subtract (x − 0 = x exactly), and symmetric (−d maps to −result).
+    /// into the box (|d| < L): d − L when d > L/2, d + L when d < −L/2, else d exactly.
+    /// Branch-free (masks, no bool-to-float conversions) and symmetric (−d maps to −result).
     #[inline(always)]
     pub fn min_image(&self, d: DVec3) -> DVec3 {
-        let step = |d: f64, l: f64, h: f64| d - l * ((d > h) as i32 - (d < -h) as i32) as f64;
+        let step = |d: f64, l: f64, h: f64| d - (masked(l, d > h) + masked(-l, d < -h));
         DVec3::new(
             step(d.x, self.period.x, self.half_period.x),
             step(d.y, self.period.y, self.half_period.y),
@@ -81,10 +81,10 @@ impl Domain {
     }
 
     /// Wraps a position that moved less than one box length in one step, branch-free:
-    /// x − L·([x ≥ hi] − [x < lo]); cheap enough for every particle every step.
+    /// x − L when x ≥ hi, x + L when x < lo; cheap enough for every particle every step.
     #[inline(always)]
     pub fn wrap_step(&self, x: DVec3) -> DVec3 {
-        let step = |x: f64, l: f64, lo: f64, hi: f64| x - l * ((x >= hi) as i32 - (x < lo) as i32) as f64;
+        let step = |x: f64, l: f64, lo: f64, hi: f64| x - (masked(l, x >= hi) + masked(-l, x < lo));
         DVec3::new(
             step(x.x, self.period.x, self.wrap_lo.x, self.wrap_hi.x),
             step(x.y, self.period.y, self.wrap_lo.y, self.wrap_hi.y),
@@ -96,6 +96,13 @@ impl Domain {
     pub fn contains(&self, x: DVec3) -> bool {
         (0..3).all(|a| self.periodic[a] || (x[a] >= self.lo[a] && x[a] <= self.hi[a]))
     }
+}
+
+/// `v` if `keep`, else +0.0, by a bit mask (x − 0.0 = x exactly, so unshifted separations and
+/// positions are returned bit for bit).
+#[inline(always)]
+fn masked(v: f64, keep: bool) -> f64 {
+    f64::from_bits(v.to_bits() & 0u64.wrapping_sub(keep as u64))
 }
 
 #[cfg(test)]

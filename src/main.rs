@@ -119,7 +119,7 @@ fn main() -> ExitCode {
                 Ok(s) => s,
                 Err(e) => return bad_input(&e),
             };
-            let results = match pool.install(|| polydem::bench::bench(&scene, &names, steps, repeat)) {
+            let report = match pool.install(|| polydem::bench::bench(&scene, &names, steps, repeat)) {
                 Ok(r) => r,
                 Err(e) => return bad_input(&e),
             };
@@ -136,7 +136,7 @@ fn main() -> ExitCode {
                 "rebuilds",
                 "contacts"
             );
-            for r in &results {
+            for r in &report.strategies {
                 println!(
                     "{:<20} {:>9} {:>12.4} {:>10.2} {:>10.4} {:>10.4} {:>10.4} {:>11} {:>9} {:>8}  {}",
                     r.neighbor,
@@ -152,8 +152,15 @@ fn main() -> ExitCode {
                     r.state_hash
                 );
             }
+            for q in &report.list_ratios {
+                let predicted = q.eq3_predicted.map_or(String::new(), |p| format!(", seed Eq. (3) predicts {p:.3}"));
+                println!(
+                    "N_SG/N_MG ({} rule): {} / {} = {:.3} measured{predicted}",
+                    q.rule, q.single_grid_pairs, q.multi_grid_pairs, q.measured
+                );
+            }
             if let Some(path) = json {
-                let text = serde_json::to_string_pretty(&results).expect("results serialize");
+                let text = serde_json::to_string_pretty(&report).expect("results serialize");
                 if let Err(e) = std::fs::write(&path, text + "\n") {
                     eprintln!("error: cannot write `{}`: {e}", path.display());
                     return ExitCode::from(1);

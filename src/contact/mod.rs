@@ -154,6 +154,7 @@ const SIDE_B: u32 = 1 << 31;
 pub struct ContactStage {
     pub law: ContactLaw,
     chunk_hits: Vec<Vec<Contact>>,
+    chunk_counts: Vec<usize>,
     contacts: Vec<Contact>,
     forces: Vec<PairForce>,
     /// History of this step's contacts (same order) and of the previous step's (sorted by entry).
@@ -177,6 +178,7 @@ impl ContactStage {
         Self {
             law,
             chunk_hits: Vec::new(),
+            chunk_counts: Vec::new(),
             contacts: Vec::new(),
             forces: Vec::new(),
             history: Vec::new(),
@@ -263,18 +265,20 @@ impl ContactStage {
         let n = p.len();
         let n_chunks = n.div_ceil(CHUNK);
         self.chunk_hits.resize_with(n_chunks, Vec::new);
+        self.chunk_counts.resize(n_chunks, 0);
         let margin = if self.law.timing == ContactTiming::Resolved { window.margin } else { 0.0 };
         {
             let pp = &*p;
             self.chunk_hits
                 .par_iter_mut()
+                .zip(self.chunk_counts.par_iter_mut())
                 .enumerate()
                 .with_min_len(block_len(n_chunks))
-                .for_each(|(c, hits)| detect(pp, list, domain, c, margin, hits));
+                .for_each(|(c, (hits, count))| *count = detect(pp, list, domain, c, margin, hits));
         }
         self.contacts.clear();
-        for hits in &self.chunk_hits {
-            self.contacts.extend_from_slice(hits);
+        for (hits, &count) in self.chunk_hits.iter().zip(&self.chunk_counts) {
+            self.contacts.extend_from_slice(&hits[..count]);
         }
         self.pair_forces(p, domain, materials, dt, window);
         self.build_incidence(p);
@@ -513,25 +517,42 @@ impl ContactStage {
     }
 }
 
-/// The distance filter over one chunk of owners: every list entry whose pair touches.
-/// Branch-light: contacts are a few percent of the entries.
+/// The distance filter over one chunk of owners: every list entry whose pair touches, in
+/// entry order. One flat loop over the chunk's entries, writing each candidate and advancing
+/// the count only when it touches: no data-dependent branch (contacts are a few percent of
+/// the entries). `hits` only grows, so no step allocates once the largest chunk has been seen;
+/// returns the number of hits.
 #[inline(never)]
-fn detect(p: &Particles, list: &NeighborList, domain: &Domain, chunk: usize, margin: f64, hits: &mut Vec<Contact>) {
-    hits.clear();
+fn detect(
+    p: &Particles,
+    list: &NeighborList,
+    domain: &Domain,
+    chunk: usize,
+    margin: f64,
+    hits: &mut Vec<Contact>,
+) -> usize {
     let n = p.len();
-    let (pos, rad) = (&p.pos, &p.radius);
-    for i in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
-        let (xi, ri) = (pos[i], rad[i] + margin);
-        let range = list.range(i);
-        for (e, &j) in range.clone().zip(&list.neighbors[range]) {
-            let j = j as usize;
-            let d = domain.min_image(pos[j] - xi);
-            let rs = ri + rad[j];
-            if d.length_squared() < rs * rs {
-                hits.push(Contact { a: i as u32, b: j as u32, entry: e as u32 });
-            }
-        }
+    let (first, last) = (list.offsets[chunk * CHUNK] as usize, list.offsets[((chunk + 1) * CHUNK).min(n)] as usize);
+    if hits.len() < last - first {
+        hits.resize(last - first, Contact { a: 0, b: 0, entry: 0 });
     }
+    let (pos, rad) = (&p.pos[..n], &p.radius[..n]);
+    assert_eq!(list.particles(), n, "the neighbor list was built for another particle set");
+    let entries = list.owners[first..last].iter().zip(&list.neighbors[first..last]);
+    let mut count = 0;
+    for (k, (&i, &j)) in entries.enumerate() {
+        let (i, j) = (i as usize, j as usize);
+        // SAFETY: every owner and neighbor index of a list is a storage index below the
+        // particle count it was built for (`NeighborList::assemble*` only store indices of the
+        // particles passed to the build), and that count is `n` (asserted above).
+        let (xi, xj, ri, rj) =
+            unsafe { (*pos.get_unchecked(i), *pos.get_unchecked(j), *rad.get_unchecked(i), *rad.get_unchecked(j)) };
+        let d = domain.min_image(xj - xi);
+        let rs = ri + margin + rj;
+        hits[count] = Contact { a: i as u32, b: j as u32, entry: (first + k) as u32 };
+        count += (d.length_squared() < rs * rs) as usize;
+    }
+    count
 }
 
 /// Canonical-frame kinematics of touching particles a and b (a has the lower stable id).

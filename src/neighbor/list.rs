@@ -10,6 +10,10 @@ pub const MAX_PARTICLES: usize = u32::MAX as usize;
 pub struct NeighborList {
     pub offsets: Vec<u32>,
     pub neighbors: Vec<u32>,
+    /// The owner of each entry (`owners[e] = i` for e in `range(i)`): lets the contact filter
+    /// run one flat loop over entries, free of the per-particle loop exits that mispredict
+    /// when particles have one or two neighbors each.
+    pub owners: Vec<u32>,
 }
 
 impl NeighborList {
@@ -48,6 +52,7 @@ impl NeighborList {
     pub(crate) fn assemble_pairs(&mut self, n: usize, chunks: &[Vec<(u32, u32)>]) {
         let items = || chunks.iter().flatten().map(|&(i, j)| (i as usize, j));
         crate::bucket::counting_sort(n, items, &mut self.offsets, &mut Vec::new(), &mut self.neighbors);
+        self.fill_owners();
     }
 
     /// Concatenates per-chunk segments (each a run of consecutive particles) into one list.
@@ -65,5 +70,14 @@ impl NeighborList {
             self.neighbors.extend_from_slice(nbrs);
         }
         debug_assert_eq!(self.offsets.len(), n + 1);
+        self.fill_owners();
+    }
+
+    fn fill_owners(&mut self) {
+        self.owners.clear();
+        self.owners.reserve(self.neighbors.len());
+        for (i, w) in self.offsets.windows(2).enumerate() {
+            self.owners.extend(std::iter::repeat_n(i as u32, (w[1] - w[0]) as usize));
+        }
     }
 }
