@@ -1,5 +1,8 @@
-//! Time integrators. Both are split into a part before and a part after the force
-//! evaluation, so the step loop reads the same for either.
+//! Time integrators, described as the passes they make over the particles: each pass is a
+//! [`Kick`] (a velocity kick, applied once or twice, then optionally a drift). The step loop
+//! asks the integrator for the pass that goes before the force evaluation and the one after;
+//! the one after is fused into the contact stage's per-particle gather (the forces are still
+//! in registers there), so a step makes no separate pass over the particles.
 //!
 //! The drift also reports the fastest particle's speed (it touches the velocities anyway):
 //! summed over steps it bounds how far any particle moved since the last neighbor build, so
@@ -20,6 +23,27 @@ pub enum Integrator {
     VelocityVerlet,
 }
 
+/// Where a pass sits relative to the force evaluation of a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Half {
+    BeforeForces,
+    /// The last step of a stretch: the state ends as a full step's.
+    AfterForces,
+    /// Velocity Verlet's closing half kick fused with the next step's opening half (nothing
+    /// happens between them: the forces are the same). Bitwise the same as the two passes.
+    Between,
+}
+
+/// One pass over the particles: `kicks` times v += h (F/m + g), w += h T/I, then, if `drift`
+/// is given, x += drift v (wrapped into the periodic box).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Kick {
+    pub h: f64,
+    pub kicks: u32,
+    pub drift: Option<f64>,
+    pub gravity: DVec3,
+}
+
 /// What an integration pass saw.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Motion {
@@ -29,63 +53,47 @@ pub struct Motion {
     pub max_step: Option<f64>,
 }
 
-impl Integrator {
-    /// Work before forces are evaluated at the new positions.
-    pub fn before_forces(&self, p: &mut Particles, domain: &Domain, gravity: DVec3, dt: f64) -> Motion {
-        match self {
-            Integrator::SymplecticEuler => Motion { finite: true, max_step: None },
-            Integrator::VelocityVerlet => advance(p, domain, gravity, 0.5 * dt, Some(dt)),
-        }
+/// Running totals of a pass: Σ|v|² (finite iff every new velocity is — then so is every new
+/// position —) and the largest |v|².
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MotionSums {
+    pub v2_sum: f64,
+    pub v2_max: f64,
+}
+
+impl MotionSums {
+    pub fn merge(self, o: MotionSums) -> MotionSums {
+        MotionSums { v2_sum: self.v2_sum + o.v2_sum, v2_max: self.v2_max.max(o.v2_max) }
     }
 
-    /// Work after forces are evaluated.
+    pub fn motion(self, kick: &Kick) -> Motion {
+        Motion { finite: self.v2_sum.is_finite(), max_step: kick.drift.map(|h| self.v2_max.sqrt() * h) }
+    }
+}
+
+impl Integrator {
+    /// The pass at `half` of a step, or none (symplectic Euler does nothing before forces).
     ///
     /// `leapfrog_start` makes symplectic Euler's first kick a half kick, so that its velocity
     /// becomes the half-step velocity of a leapfrog started from (x0, v0) and positions follow
     /// the trajectory to second order (MFIX-Exa kicks a whole step: it starts dt/2 late).
-    pub fn after_forces(
-        &self,
-        p: &mut Particles,
-        domain: &Domain,
-        gravity: DVec3,
-        dt: f64,
-        leapfrog_start: bool,
-    ) -> Motion {
-        match self {
-            Integrator::SymplecticEuler => {
-                advance(p, domain, gravity, if leapfrog_start { 0.5 * dt } else { dt }, Some(dt))
-            }
-            Integrator::VelocityVerlet => advance(p, domain, gravity, 0.5 * dt, None),
+    pub fn pass(&self, half: Half, gravity: DVec3, dt: f64, leapfrog_start: bool) -> Option<Kick> {
+        let kick = |h: f64, kicks: u32, drift: Option<f64>| Some(Kick { h, kicks, drift, gravity });
+        match (self, half) {
+            (Integrator::SymplecticEuler, Half::BeforeForces) => None,
+            (Integrator::SymplecticEuler, _) => kick(if leapfrog_start { 0.5 * dt } else { dt }, 1, Some(dt)),
+            (Integrator::VelocityVerlet, Half::BeforeForces) => kick(0.5 * dt, 1, Some(dt)),
+            (Integrator::VelocityVerlet, Half::AfterForces) => kick(0.5 * dt, 1, None),
+            (Integrator::VelocityVerlet, Half::Between) => kick(0.5 * dt, 2, Some(dt)),
         }
     }
-
-    /// Velocity Verlet's closing half kick of one step and the opening half kick and drift of
-    /// the next in one pass over the particles (nothing happens between them: the forces are
-    /// the same). Bitwise the same as the two passes: each half kick is still added on its own.
-    pub fn close_and_open(&self, p: &mut Particles, domain: &Domain, gravity: DVec3, dt: f64) -> Motion {
-        debug_assert_eq!(*self, Integrator::VelocityVerlet);
-        advance_with::<2>(p, domain, gravity, 0.5 * dt, Some(dt))
-    }
 }
 
-/// Kick every mobile particle by `kick` (v += h (F/m + g), w += h T/I), then, if `drift` is
-/// given, move it with the new velocity (x += drift v, wrapped into the periodic box).
-fn advance(p: &mut Particles, domain: &Domain, gravity: DVec3, kick: f64, drift: Option<f64>) -> Motion {
-    advance_with::<1>(p, domain, gravity, kick, drift)
-}
-
-/// [`advance`] with the kick applied `KICKS` times in a row.
-fn advance_with<const KICKS: usize>(
-    p: &mut Particles,
-    domain: &Domain,
-    gravity: DVec3,
-    kick: f64,
-    drift: Option<f64>,
-) -> Motion {
+/// The pass `kick` over every particle, on its own (not fused into the contact stage).
+pub fn apply(p: &mut Particles, domain: &Domain, kick: &Kick) -> Motion {
     let (force, torque, inv_m, inv_i) = (&p.force, &p.torque, &p.inv_mass, &p.inv_inertia);
     let block = block_len(inv_m.len().div_ceil(CHUNK));
-    let (check, vmax2) = p
-        .vel
+    p.vel
         .par_chunks_mut(CHUNK)
         .zip(p.omega.par_chunks_mut(CHUNK))
         .zip(p.pos.par_chunks_mut(CHUNK))
@@ -93,59 +101,42 @@ fn advance_with<const KICKS: usize>(
         .zip(inv_m.par_chunks(CHUNK).zip(inv_i.par_chunks(CHUNK)))
         .with_min_len(block)
         .map(|((((v, w), x), (f, t)), (im, ii))| {
-            let body = Chunk { v, w, x, f, t, inv_m: im, inv_i: ii };
-            match drift {
-                Some(h) => advance_chunk::<true, KICKS>(body, domain, gravity, kick, h),
-                None => advance_chunk::<false, KICKS>(body, domain, gravity, kick, 0.0),
+            let mut sums = MotionSums::default();
+            for k in 0..v.len() {
+                kick_one(kick, domain, &mut v[k], &mut w[k], &mut x[k], f[k], t[k], im[k], ii[k], &mut sums);
             }
+            sums
         })
-        .reduce(|| (0.0, 0.0f64), |a, b| (a.0 + b.0, a.1.max(b.1)));
-    Motion { finite: check.is_finite(), max_step: drift.map(|h| vmax2.sqrt() * h) }
+        .reduce(MotionSums::default, MotionSums::merge)
+        .motion(kick)
 }
 
-/// One chunk's slices of the particle arrays.
-struct Chunk<'a> {
-    v: &'a mut [DVec3],
-    w: &'a mut [DVec3],
-    x: &'a mut [DVec3],
-    f: &'a [DVec3],
-    t: &'a [DVec3],
-    inv_m: &'a [f64],
-    inv_i: &'a [f64],
-}
-
-/// Returns (Σ|v|², finite iff every new velocity is — then so is every new position —, and
-/// the largest |v|²).
-#[inline(never)]
-fn advance_chunk<const DRIFT: bool, const KICKS: usize>(
-    c: Chunk,
+/// The pass for one particle (fixed particles, inverse mass 0, never move).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn kick_one(
+    kick: &Kick,
     domain: &Domain,
-    gravity: DVec3,
-    kick: f64,
-    h: f64,
-) -> (f64, f64) {
-    let mut check = 0.0;
-    let mut vmax2 = 0.0f64;
-    let bodies =
-        c.v.iter_mut()
-            .zip(c.w.iter_mut())
-            .zip(c.x.iter_mut())
-            .zip(c.f.iter().zip(c.t))
-            .zip(c.inv_m.iter().zip(c.inv_i));
-    for ((((v, w), x), (f, t)), (&im, &ii)) in bodies {
-        if im == 0.0 {
-            continue; // fixed particle
-        }
-        for _ in 0..KICKS {
-            *v += kick * (*f * im + gravity);
-            *w += kick * (*t * ii);
-        }
-        let v2 = v.length_squared();
-        check += v2;
-        vmax2 = vmax2.max(v2);
-        if DRIFT {
-            *x = domain.wrap_step(*x + h * *v);
-        }
+    v: &mut DVec3,
+    w: &mut DVec3,
+    x: &mut DVec3,
+    f: DVec3,
+    t: DVec3,
+    inv_m: f64,
+    inv_i: f64,
+    sums: &mut MotionSums,
+) {
+    if inv_m == 0.0 {
+        return;
     }
-    (check, vmax2)
+    for _ in 0..kick.kicks {
+        *v += kick.h * (f * inv_m + kick.gravity);
+        *w += kick.h * (t * inv_i);
+    }
+    let v2 = v.length_squared();
+    sums.v2_sum += v2;
+    sums.v2_max = sums.v2_max.max(v2);
+    if let Some(h) = kick.drift {
+        *x = domain.wrap_step(*x + h * *v);
+    }
 }

@@ -3,7 +3,7 @@
 use crate::contact::{ContactLaw, ContactStage, ContactStats, ContactTiming, ForceWindow};
 use crate::domain::Domain;
 use crate::error::RunError;
-use crate::integrate::Integrator;
+use crate::integrate::{self, Half, Integrator, Motion};
 use crate::material::MaterialTable;
 use crate::neighbor::{
     cell_order, first_missed_pair, BuildStats, NeighborList, NeighborSearch, RebuildPolicy, RebuildTracker,
@@ -33,14 +33,6 @@ pub struct SimConfig {
     pub max_overlap_ratio: f64,
     /// Check the list against brute force at every step (debug; O(N²)).
     pub verify_neighbors: bool,
-}
-
-#[derive(Clone, Copy)]
-enum Half {
-    BeforeForces,
-    AfterForces,
-    /// Velocity Verlet's closing half kick fused with the next step's opening half.
-    Between,
 }
 
 /// Counters accumulated over the run.
@@ -128,15 +120,11 @@ impl Simulation {
             let last = k + 1 == n;
             if verlet && (k == 0) {
                 if !self.forces_current {
-                    self.forces()?;
+                    self.forces(None)?;
                 }
                 self.integrate(Half::BeforeForces);
             }
-            self.forces()?;
-            self.integrate(if verlet && !last { Half::Between } else { Half::AfterForces });
-            // Verlet's closing half kick leaves positions alone, so its forces serve the next
-            // step's opening half kick; Euler's drift makes them stale.
-            self.forces_current = verlet && last;
+            self.forces(Some(if verlet && !last { Half::Between } else { Half::AfterForces }))?;
             self.check_finite()?;
             self.steps += 1;
             self.time = self.steps as f64 * self.config.dt;
@@ -159,17 +147,21 @@ impl Simulation {
         })
     }
 
-    /// The integrator's part before or after the force evaluation (timed), recording
-    /// blow-ups and the displacement since the last list build.
+    /// The integration pass at `half` on its own (timed as the integrate stage).
     fn integrate(&mut self, half: Half) {
-        let (dt, g, integrator) = (self.config.dt, self.config.gravity, self.config.integrator);
-        let (resolved, kicked) = (self.config.law.timing == ContactTiming::Resolved, self.kicked);
+        let Some(kick) = self.pass(half) else { return };
         let (p, d, t) = (&mut self.particles, &self.domain, &mut self.timers);
-        let motion = t.time(Stage::Integrate, || match half {
-            Half::BeforeForces => integrator.before_forces(p, d, g, dt),
-            Half::AfterForces => integrator.after_forces(p, d, g, dt, resolved && !kicked),
-            Half::Between => integrator.close_and_open(p, d, g, dt),
-        });
+        let motion = t.time(Stage::Integrate, || integrate::apply(p, d, &kick));
+        self.moved(motion);
+    }
+
+    fn pass(&self, half: Half) -> Option<integrate::Kick> {
+        let resolved = self.config.law.timing == ContactTiming::Resolved;
+        self.config.integrator.pass(half, self.config.gravity, self.config.dt, resolved && !self.kicked)
+    }
+
+    /// Records a pass: blow-ups and the displacement since the last list build.
+    fn moved(&mut self, motion: Motion) {
         self.finite &= motion.finite;
         self.kicked = true;
         if let Some(step) = motion.max_step {
@@ -178,8 +170,9 @@ impl Simulation {
         }
     }
 
-    /// Neighbor stage (when due) and contact stage at the current state.
-    fn forces(&mut self) -> Result<(), RunError> {
+    /// Neighbor stage (when due) and contact stage at the current state, with the integration
+    /// pass at `then` fused into the contact stage's gather.
+    fn forces(&mut self, then: Option<Half>) -> Result<(), RunError> {
         let due = self.timers.time(Stage::Neighbor, || self.rebuild.due(&self.particles, &self.domain));
         if due {
             self.rebuild_list();
@@ -188,7 +181,8 @@ impl Simulation {
             self.verify_list(due)?;
         }
         let window = self.force_window();
-        let stats = {
+        let kick = then.and_then(|h| self.pass(h));
+        let (stats, motion) = {
             let (c, p, l, d, m, w, dt) = (
                 &mut self.contacts,
                 &mut self.particles,
@@ -198,9 +192,14 @@ impl Simulation {
                 &self.walls,
                 self.config.dt,
             );
-            self.timers.time(Stage::Contact, || c.apply(p, l, d, m, w, dt, &window))
+            self.timers.time(Stage::Contact, || c.apply(p, l, d, m, w, dt, &window, kick.as_ref()))
         };
-        self.forces_current = true;
+        if let Some(motion) = motion {
+            self.moved(motion);
+        }
+        // a pass without drift (Verlet's closing half kick) leaves the positions alone, so
+        // these forces serve the next step's opening half kick; a drift makes them stale
+        self.forces_current = kick.is_none_or(|k| k.drift.is_none());
         self.guard(&stats)
     }
 

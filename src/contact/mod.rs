@@ -11,6 +11,7 @@ mod law;
 pub use law::{Kinematics, PairForce, Tangential, TorqueArms};
 
 use crate::domain::Domain;
+use crate::integrate::{kick_one, Kick, Motion, MotionSums};
 use crate::material::{effective_mass, MaterialTable};
 use crate::neighbor::NeighborList;
 use crate::particles::Particles;
@@ -251,7 +252,10 @@ impl ContactStage {
             perm.iter().flat_map(|&k| old[k as usize * nw..(k as usize + 1) * nw].iter().copied()).collect();
     }
 
-    /// Computes contact forces and torques into `p.force` / `p.torque` (overwriting them).
+    /// Computes contact forces and torques into `p.force` / `p.torque` (overwriting them), and
+    /// when `kick` is given also applies that integration pass to each particle right after
+    /// its forces are summed (returning what it saw).
+    #[allow(clippy::too_many_arguments)]
     pub fn apply(
         &mut self,
         p: &mut Particles,
@@ -261,7 +265,8 @@ impl ContactStage {
         walls: &[Wall],
         dt: f64,
         window: &ForceWindow,
-    ) -> ContactStats {
+        kick: Option<&Kick>,
+    ) -> (ContactStats, Option<Motion>) {
         let n = p.len();
         let n_chunks = n.div_ceil(CHUNK);
         self.chunk_hits.resize_with(n_chunks, Vec::new);
@@ -282,9 +287,9 @@ impl ContactStage {
         }
         self.pair_forces(p, domain, materials, dt, window);
         self.build_incidence(p);
-        let (wall_contacts, worst_wall) = self.gather(p, materials, walls, dt, window, margin);
+        let (wall_contacts, worst_wall, sums) = self.gather(p, domain, materials, walls, dt, window, margin, kick);
         self.stats = self.summarize(p, domain, wall_contacts, worst_wall);
-        self.stats
+        (self.stats, kick.map(|k| sums.motion(k)))
     }
 
     /// Evaluates the law for every contact, in parallel into the per-contact array; drops the
@@ -382,17 +387,21 @@ impl ContactStage {
         );
     }
 
-    /// Sums each particle's contacts sorted by partner id, then its walls in wall order.
-    /// Returns the wall-contact count and the worst wall overlap (ratio, storage index).
+    /// Sums each particle's contacts sorted by partner id, then its walls in wall order, then
+    /// applies the fused integration pass to it. Returns the wall-contact count, the worst
+    /// wall overlap (ratio, storage index) and the pass's motion sums.
+    #[allow(clippy::too_many_arguments)]
     fn gather(
         &mut self,
         p: &mut Particles,
+        domain: &Domain,
         materials: &MaterialTable,
         walls: &[Wall],
         dt: f64,
         window: &ForceWindow,
         margin: f64,
-    ) -> (usize, (f64, u32)) {
+        kick: Option<&Kick>,
+    ) -> (usize, (f64, u32), MotionSums) {
         let n = p.len();
         let n_chunks = n.div_ceil(CHUNK);
         let nw = walls.len();
@@ -413,21 +422,22 @@ impl ContactStage {
             (0..n_chunks).map(|_| <&mut [DVec3]>::default()).collect()
         };
         let forces = &self.forces;
-        let (pos, vel, omega, radius, inv_mass, species) =
-            (&p.pos, &p.vel, &p.omega, &p.radius, &p.inv_mass, &p.species);
+        let (radius, inv_mass, inv_inertia, species) = (&p.radius, &p.inv_mass, &p.inv_inertia, &p.species);
         p.force
             .par_chunks_mut(CHUNK)
             .zip(p.torque.par_chunks_mut(CHUNK))
+            .zip(p.vel.par_chunks_mut(CHUNK).zip(p.omega.par_chunks_mut(CHUNK)).zip(p.pos.par_chunks_mut(CHUNK)))
             .zip(incidence_chunks.into_par_iter())
             .zip(wall_hist_chunks.into_par_iter())
             .enumerate()
             .with_min_len(block_len(n_chunks))
-            .map(|(c, (((fs, ts), inc), wh))| {
+            .map(|(c, ((((fs, ts), ((vs, ws), xs)), inc), wh))| {
                 let base = c * CHUNK;
                 let inc_base = offsets[base] as usize;
                 let mut wall_contacts = 0usize;
                 let mut worst = (0.0f64, u32::MAX);
-                for (o, (f_out, t_out)) in fs.iter_mut().zip(ts.iter_mut()).enumerate() {
+                let mut sums = MotionSums::default();
+                for o in 0..fs.len() {
                     let i = base + o;
                     let seg = &mut inc[offsets[i] as usize - inc_base..offsets[i + 1] as usize - inc_base];
                     if seg.len() > 1 {
@@ -445,9 +455,9 @@ impl ContactStage {
                             t += pf.torque_b;
                         }
                     }
-                    let last_f = *f_out;
+                    let last_f = fs[o];
                     for (w, wall) in walls.iter().enumerate() {
-                        let s = wall.distance(pos[i]);
+                        let s = wall.distance(xs[o]);
                         let delta = radius[i] - s;
                         let mut kin = Kinematics {
                             n: -wall.normal,
@@ -457,9 +467,9 @@ impl ContactStage {
                             arm_b: 0.0,
                             radius_a: radius[i],
                             radius_b: 0.0,
-                            dv: vel[i],
-                            normal_rate: -vel[i].dot(wall.normal),
-                            omega_a: omega[i],
+                            dv: vs[o],
+                            normal_rate: -vs[o].dot(wall.normal),
+                            omega_a: ws[o],
                             omega_b: DVec3::ZERO,
                             m_eff: 1.0 / inv_mass[i],
                         };
@@ -484,12 +494,29 @@ impl ContactStage {
                             wh[o * nw + w] = DVec3::ZERO;
                         }
                     }
-                    *f_out = f;
-                    *t_out = t;
+                    fs[o] = f;
+                    ts[o] = t;
+                    if let Some(k) = kick {
+                        kick_one(
+                            k,
+                            domain,
+                            &mut vs[o],
+                            &mut ws[o],
+                            &mut xs[o],
+                            f,
+                            t,
+                            inv_mass[i],
+                            inv_inertia[i],
+                            &mut sums,
+                        );
+                    }
                 }
-                (wall_contacts, worst)
+                (wall_contacts, worst, sums)
             })
-            .reduce(|| (0, (0.0, u32::MAX)), |x, y| (x.0 + y.0, if y.1 .0 > x.1 .0 { y.1 } else { x.1 }))
+            .reduce(
+                || (0, (0.0, u32::MAX), MotionSums::default()),
+                |x, y| (x.0 + y.0, if y.1 .0 > x.1 .0 { y.1 } else { x.1 }, x.2.merge(y.2)),
+            )
     }
 
     /// Counts and the largest overlap, for the report and the stability guard.
