@@ -17,8 +17,12 @@ pub fn counting_sort<T: Copy + Default, I: Iterator<Item = (usize, T)>>(
     for (b, _) in items() {
         offsets[b + 1] += 1;
     }
-    for b in 0..buckets {
-        offsets[b + 1] += offsets[b];
+    // running sum in a register: the loop-carried dependency through memory would cost a
+    // store-to-load forward per bucket
+    let mut acc = 0;
+    for o in offsets.iter_mut() {
+        acc += *o;
+        *o = acc;
     }
     cursor.clear();
     cursor.extend_from_slice(&offsets[..buckets]);

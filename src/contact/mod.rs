@@ -285,15 +285,26 @@ impl ContactStage {
         for (hits, &count) in self.chunk_hits.iter().zip(&self.chunk_counts) {
             self.contacts.extend_from_slice(&hits[..count]);
         }
-        self.pair_forces(p, domain, materials, dt, window);
+        let worst_pair = self.pair_forces(p, domain, materials, dt, window);
         self.build_incidence(p);
         let (wall_contacts, worst_wall, sums) = self.gather(p, domain, materials, walls, dt, window, margin, kick);
-        self.stats = self.summarize(p, domain, wall_contacts, worst_wall);
+        let worst = if worst_wall.1 == u32::MAX {
+            worst_pair
+        } else {
+            worst_pair.max(Worst { ratio: worst_wall.0, ids: (p.id[worst_wall.1 as usize], u32::MAX) })
+        };
+        self.stats = ContactStats {
+            contacts: self.contacts.len(),
+            wall_contacts,
+            max_overlap_ratio: worst.ratio,
+            max_overlap_ids: worst.ids,
+        };
         (self.stats, kick.map(|k| sums.motion(k)))
     }
 
     /// Evaluates the law for every contact, in parallel into the per-contact array; drops the
-    /// near-contacts that turn out not to touch within the step.
+    /// near-contacts that turn out not to touch within the step. Returns the largest overlap
+    /// relative to the smaller radius among the candidates.
     fn pair_forces(
         &mut self,
         p: &Particles,
@@ -301,7 +312,7 @@ impl ContactStage {
         materials: &MaterialTable,
         dt: f64,
         window: &ForceWindow,
-    ) {
+    ) -> Worst {
         let nc = self.contacts.len();
         let law = self.law;
         let with_history = law.needs_history();
@@ -310,20 +321,23 @@ impl ContactStage {
         self.active.resize(nc, true);
         let contacts = &self.contacts;
         let (prev_e, prev_h) = (&self.prev_entries, &self.prev_history);
-        self.forces
+        let worst = self
+            .forces
             .par_chunks_mut(CHUNK)
             .zip(self.history.par_chunks_mut(CHUNK))
             .zip(self.active.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(ci, ((fs, hs), act))| {
+            .map(|(ci, ((fs, hs), act))| {
                 // contacts and the previous histories are both sorted by entry: one search
                 // per chunk, then a merge
                 let k0 = ci * CHUNK;
+                let mut worst = Worst::default();
                 let mut idx = if with_history { prev_e.partition_point(|&e| e < contacts[k0].entry) } else { 0 };
                 for (o, ((f, h), on)) in fs.iter_mut().zip(hs.iter_mut()).zip(act.iter_mut()).enumerate() {
                     let c = contacts[k0 + o];
                     let (a, b) = (c.a as usize, c.b as usize);
                     let mut kin = pair_kinematics(p, domain, a, b);
+                    worst.see(kin.delta / kin.radius_a.min(kin.radius_b), (p.id[a], p.id[b]));
                     if law.timing == ContactTiming::Resolved {
                         let (va, vb) = (window.centred(p, a, p.force[a]), window.centred(p, b, p.force[b]));
                         kin.normal_rate = (va - vb).dot(kin.n);
@@ -345,7 +359,9 @@ impl ContactStage {
                         PairForce::default()
                     };
                 }
-            });
+                worst
+            })
+            .reduce(Worst::default, Worst::max);
         if self.active.iter().any(|&on| !on) {
             let mut keep = 0;
             for k in 0..nc {
@@ -367,6 +383,7 @@ impl ContactStage {
             self.prev_history.clear();
             self.prev_history.extend_from_slice(&self.history);
         }
+        worst
     }
 
     /// Per-particle incidence (CSR) of the contacts: (partner stable id, contact | side).
@@ -518,29 +535,35 @@ impl ContactStage {
                 |x, y| (x.0 + y.0, if y.1 .0 > x.1 .0 { y.1 } else { x.1 }, x.2.merge(y.2)),
             )
     }
+}
 
-    /// Counts and the largest overlap, for the report and the stability guard.
-    fn summarize(&self, p: &Particles, domain: &Domain, wall_contacts: usize, worst_wall: (f64, u32)) -> ContactStats {
-        let mut stats = ContactStats {
-            contacts: self.contacts.len(),
-            wall_contacts,
-            max_overlap_ratio: 0.0,
-            max_overlap_ids: (u32::MAX, u32::MAX),
-        };
-        if worst_wall.1 != u32::MAX {
-            stats.max_overlap_ratio = worst_wall.0;
-            stats.max_overlap_ids = (p.id[worst_wall.1 as usize], u32::MAX);
+/// The largest overlap ratio seen and its pair's stable ids (`ids.1 == u32::MAX`: a wall); a
+/// NaN ratio wins, so a blow-up is always reported.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Worst {
+    ratio: f64,
+    ids: (u32, u32),
+}
+
+impl Default for Worst {
+    fn default() -> Self {
+        Self { ratio: 0.0, ids: (u32::MAX, u32::MAX) }
+    }
+}
+
+impl Worst {
+    #[inline(always)]
+    fn see(&mut self, ratio: f64, ids: (u32, u32)) {
+        if ratio > self.ratio || ratio.is_nan() {
+            *self = Worst { ratio, ids };
         }
-        for c in &self.contacts {
-            let (a, b) = (c.a as usize, c.b as usize);
-            let d = domain.min_image(p.pos[b] - p.pos[a]).length();
-            let ratio = (p.radius[a] + p.radius[b] - d) / p.radius[a].min(p.radius[b]);
-            if ratio > stats.max_overlap_ratio || ratio.is_nan() {
-                stats.max_overlap_ratio = ratio;
-                stats.max_overlap_ids = (p.id[a], p.id[b]);
-            }
+    }
+
+    fn max(mut self, o: Worst) -> Worst {
+        if !self.ratio.is_nan() && (o.ratio > self.ratio || o.ratio.is_nan()) {
+            self = o;
         }
-        stats
+        self
     }
 }
 
