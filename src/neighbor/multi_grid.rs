@@ -78,12 +78,25 @@ impl MultiGrid {
         self.type_of.clear();
         self.type_of.extend((0..n).map(|i| self.types.type_of(p.species[i], p.radius[i]) as u16));
         let n_types = self.type_of.iter().map(|&t| t as usize + 1).max().unwrap_or(0);
-        let mut members = vec![Vec::new(); n_types];
         let mut radius = vec![0.0f64; n_types];
         for i in 0..n {
             let t = self.type_of[i] as usize;
-            members[t].push(i as u32);
             radius[t] = radius[t].max(p.radius[i]);
+        }
+        if self.types == TypeMap::PerSpecies {
+            // species of the same size share one grid: two grids of one cell size would only
+            // double the binning and the cross-type search
+            let merged: Vec<u16> =
+                (0..n_types).map(|t| (0..=t).find(|&u| radius[u] == radius[t]).unwrap_or(t) as u16).collect();
+            if merged.iter().enumerate().any(|(t, &u)| u as usize != t) {
+                for t in self.type_of.iter_mut() {
+                    *t = merged[*t as usize];
+                }
+            }
+        }
+        let mut members = vec![Vec::new(); n_types];
+        for i in 0..n {
+            members[self.type_of[i] as usize].push(i as u32);
         }
         self.grids.clear();
         for (t, m) in members.into_iter().enumerate() {
