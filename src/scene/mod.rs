@@ -9,7 +9,7 @@ use crate::domain::Domain;
 use crate::error::SceneError;
 use crate::integrate::Integrator;
 use crate::material::{effective_mass, MaterialTable, PairMaterial};
-use crate::neighbor::{self, NeighborList, NeighborSearch, RebuildPolicy, SingleGrid};
+use crate::neighbor::{self, MultiGrid, NeighborList, NeighborSearch, RebuildPolicy, TypeMap};
 use crate::particles::{ParticleInit, Particles};
 use crate::sim::{SimConfig, Simulation};
 use crate::wall::Wall;
@@ -980,11 +980,14 @@ fn check_particles(
             ));
         }
     }
-    // pairwise overlaps, found with the single grid at zero skin
+    // pairwise overlaps, found at zero skin with a grid per factor of 2 in radius (one grid
+    // sized by the largest radius would test ~lambda³ candidates per small particle)
     let mut list = NeighborList::default();
     let mut probe = p.clone();
     probe.inv_mass.iter_mut().for_each(|m| *m = 1.0); // test fixed–fixed pairs too
-    SingleGrid::new(neighbor::CutoffRule::SizeAware).build(&probe, domain, 0.0, &mut list);
+    let (r_min, r_max) = (p.min_radius(), p.max_radius());
+    let edges: Vec<f64> = (1..).map(|k| r_min * 2f64.powi(k)).take_while(|&e| e <= r_max).collect();
+    MultiGrid::new(neighbor::CutoffRule::SizeAware, TypeMap::RadiusEdges(edges)).build(&probe, domain, 0.0, &mut list);
     for (i, j) in list.sorted_pairs() {
         let (i, j) = (i as usize, j as usize);
         let d = domain.min_image(p.pos[j] - p.pos[i]).length();
