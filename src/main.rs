@@ -78,11 +78,12 @@ fn main() -> ExitCode {
             };
             let out = out.unwrap_or_else(|| Path::new("out").join(&built.plan.name));
             eprintln!(
-                "polydem: {} particles, dt = {:.4e} s, {} steps, neighbor {}; output in {}",
+                "polydem: {} particles, dt = {:.4e} s, {} steps, neighbor {} (rebuilt {}); output in {}",
                 built.report.particles,
                 built.report.dt,
                 built.plan.steps,
                 built.report.neighbor,
+                built.report.rebuild,
                 out.display()
             );
             for w in overlap_warnings(&built.report) {
@@ -247,5 +248,5 @@ fn print_report(r: &Report) {
         println!("{w}");
     }
     println!("steps: {} (simulated time {:.4e} s)", r.steps, r.sim_time);
-    println!("neighbor: {}, skin {:.4e} m", r.neighbor, r.skin);
+    println!("neighbor: {}, skin {:.4e} m, rebuilt {}", r.neighbor, r.skin, r.rebuild);
 }

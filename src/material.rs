@@ -53,6 +53,19 @@ impl PairMaterial {
         }
     }
 
+    /// Normal restitution of a free binary collision of effective mass `m_eff` (the scene's
+    /// value unless eta_n is fixed, when it varies with m_eff).
+    pub fn restitution_at(&self, m_eff: f64) -> f64 {
+        let c = self.damping_ratio(m_eff);
+        if self.fixed_eta_n.is_none() {
+            return self.restitution;
+        }
+        if c >= 1.0 {
+            return 0.0;
+        }
+        (-std::f64::consts::PI * c / (1.0 - c * c).sqrt()).exp()
+    }
+
     /// Duration of a free binary collision of effective mass `m_eff`
     /// (pi / damped angular frequency of the linear spring–dashpot).
     pub fn collision_time(&self, m_eff: f64) -> f64 {
@@ -149,6 +162,8 @@ mod tests {
         let fixed = PairMaterial { fixed_eta_n: Some(base.eta_n(m_eff)), ..base };
         assert_eq!(fixed.eta_n(1.0), base.eta_n(m_eff));
         assert!((fixed.collision_time(m_eff) / base.collision_time(m_eff) - 1.0).abs() < 1e-14);
+        assert!((fixed.restitution_at(m_eff) - 0.9).abs() < 1e-12);
+        assert!(fixed.restitution_at(m_eff / 8.0) < 0.9);
         // a lighter pair is more damped with the same eta: its collision lasts longer relative
         // to its undamped half period
         let undamped = |m: f64| std::f64::consts::PI * (m / 1000.0f64).sqrt();

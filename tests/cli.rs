@@ -241,3 +241,33 @@ fn bad_flags_exit_2() {
     assert!(text(&res.stderr).contains("cannot read the scene file"));
     assert!(!out.exists());
 }
+
+#[test]
+fn bench_reports_every_strategy_and_the_list_ratios() {
+    let tmp = tempfile::tempdir().unwrap();
+    let json_path = tmp.path().join("bench.json");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/lammps/l4_N3k.toml");
+    let names = "single-grid,multi-grid,single-grid-paper,multi-grid-paper";
+    let args = ["bench", path.to_str().unwrap(), "--neighbor", names, "--steps", "20", "--repeat", "1"];
+    let res = polydem(&[&args[..], &["--json", json_path.to_str().unwrap()]].concat());
+    assert_eq!(res.status.code(), Some(0), "stderr: {}", text(&res.stderr));
+    let out = text(&res.stdout);
+    assert!(out.contains("N_SG/N_MG (paper rule)") && out.contains("seed Eq. (3) predicts"), "{out}");
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(&json_path).unwrap()).unwrap();
+    let strategies = report["strategies"].as_array().expect("one object per strategy");
+    assert_eq!(strategies.len(), 4);
+    let fields =
+        ["neighbor", "particles", "seconds_per_step", "stage_seconds", "neighbor_pairs", "candidate_tests", "rebuilds"];
+    for s in strategies {
+        for key in fields.iter().chain(&["contacts", "state_hash"]) {
+            assert!(s.get(key).is_some(), "bench JSON lacks `{key}`: {s}");
+        }
+        assert_eq!(s["state_hash"], strategies[0]["state_hash"], "strategies disagree: {report}");
+        assert_eq!(s["particles"], 3022);
+    }
+    let ratios = report["list_ratios"].as_array().unwrap();
+    let paper = ratios.iter().find(|r| r["rule"] == "paper").expect("paper-rule ratio");
+    // lambda 4: the single grid's 3 R_max sphere holds many more small neighbors
+    assert!(paper["measured"].as_f64().unwrap() > 4.0, "{paper}");
+    assert!(paper["eq3_predicted"].as_f64().unwrap() > 4.0, "{paper}");
+}

@@ -129,15 +129,19 @@ def main():
     p.add_argument('--N', required=True, help='comma-separated target particle counts')
     p.add_argument('--outdir', required=True)
     p.add_argument('--steps', type=int, default=1000)
+    p.add_argument('--phi', type=float, default=0.35, help='volume fraction of every layer (0.2 to 0.5)')
     p.add_argument('--method', default='multi-grid', help='neighbor.method written into the polydem scene')
     p.add_argument('--gen', default=os.path.join(HERE, 'gen.py'))
     a = p.parse_args()
+    if not 0.2 <= a.phi <= 0.5:
+        p.error(f'--phi {a.phi}: the lattice layers are built for volume fractions 0.2 to 0.5')
     os.makedirs(a.outdir, exist_ok=True)
     for lam in (float(x) for x in a.lam.split(',')):
         for n in (int(float(x)) for x in a.N.split(',')):
             name = case_name(lam, n)
             subprocess.run([sys.executable, a.gen, '--lam', f'{lam:g}', '--N', str(n), '--steps', str(a.steps),
-                            '--name', name, '--outdir', a.outdir], check=True, stdout=subprocess.DEVNULL)
+                            '--phi', str(a.phi), '--name', name, '--outdir', a.outdir], check=True,
+                           stdout=subprocess.DEVNULL)
             info = json.load(open(os.path.join(a.outdir, name + '.json')))
             box, atoms, vel = read_data(os.path.join(a.outdir, name + '.data'))
             write_csv(os.path.join(a.outdir, name + '.csv'), atoms, vel)

@@ -63,6 +63,8 @@ pub struct Report {
     pub sim_time: f64,
     pub skin: f64,
     pub neighbor: String,
+    /// The rebuild policy in words.
+    pub rebuild: String,
     pub estimated_impact_speed: f64,
     /// `run.max_overlap`: the overlap (fraction of the smaller radius) that stops a run.
     pub max_overlap: f64,
@@ -303,6 +305,10 @@ impl Scene {
             sim_time: steps as f64 * dt,
             skin,
             neighbor: method.clone(),
+            rebuild: match rebuild {
+                RebuildPolicy::Displacement => "when a particle has moved half the skin".into(),
+                RebuildPolicy::Every(k) => format!("every {k} steps"),
+            },
             estimated_impact_speed: speed,
             max_overlap: r.max_overlap,
         };
@@ -1056,7 +1062,7 @@ fn pair_reports(
         out.push(PairReport {
             between,
             kn: m.kn,
-            restitution: m.restitution,
+            restitution: m.restitution_at(m_eff),
             friction: m.friction,
             tcoll,
             peak_overlap_ratio: m.peak_overlap(m_eff, speed) / r_small,
