@@ -1,5 +1,6 @@
-//! Contact-stage benchmark (distance filter over the list, pair forces, canonical gather)
-//! at size ratio 1 and 8, after 200 steps so the list and contacts have settled.
+//! Contact-stage benchmark (distance filter over the list, pair forces, canonical gather;
+//! without the fused integration pass) at size ratio 1 and 8, after 200 steps so the list and
+//! contacts have settled.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use polydem::contact::{ContactStage, ForceWindow};
@@ -42,7 +43,7 @@ fn contact(c: &mut Criterion) {
                 pool.install(|| {
                     let t = Instant::now();
                     for _ in 0..iters {
-                        stage.apply(p, &list, &sim.domain, &sim.materials, &sim.walls, dt, &window);
+                        stage.apply(p, &list, &sim.domain, &sim.materials, &sim.walls, dt, &window, None);
                     }
                     t.elapsed()
                 })
