@@ -34,6 +34,9 @@ enum Command {
         /// first missed pair (O(N²) per step).
         #[arg(long)]
         verify_neighbors: bool,
+        /// Also write the final state as DIR/state.csv (a `kind = "csv"` init reads it back).
+        #[arg(long)]
+        write_state: bool,
     },
     /// Run a scene with each of several neighbor strategies from the same initial state
     /// (interleaved repetitions) and report time per step and list statistics.
@@ -65,17 +68,18 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scene, steps, out, threads, neighbor, verify_neighbors } => {
+        Command::Run { scene, steps, out, threads, neighbor, verify_neighbors, write_state } => {
             let pool = match worker_pool(threads) {
                 Ok(p) => p,
                 Err(code) => return code,
             };
-            let built = match Scene::from_file(&scene)
+            let mut built = match Scene::from_file(&scene)
                 .and_then(|s| s.build(&Overrides { steps, neighbor, verify_neighbors }))
             {
                 Ok(b) => b,
                 Err(e) => return bad_input(&e),
             };
+            built.plan.state |= write_state;
             let out = out.unwrap_or_else(|| Path::new("out").join(&built.plan.name));
             eprintln!(
                 "polydem: {} particles, dt = {:.4e} s, {} steps, neighbor {} (rebuilt {}); output in {}",

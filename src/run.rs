@@ -1,4 +1,5 @@
-//! The run driver: steps a built scene to its end, writing outputs at their interval.
+//! The run driver: steps a built scene to its end, writing outputs at their interval (and the
+//! final state when asked).
 
 use crate::error::RunError;
 use crate::io::series::SeriesWriter;
@@ -10,7 +11,8 @@ use crate::timers::Stage;
 use std::path::Path;
 use std::time::Instant;
 
-/// Runs `built` and writes `out/summary.json`, `out/series.csv` and `out/vtk/*.vtk`.
+/// Runs `built` and writes `out/summary.json`, `out/series.csv`, `out/vtk/*.vtk` and, with
+/// `output.state`, `out/state.csv`.
 /// On a failing run the summary records the diagnosis and the error is returned.
 pub fn run(built: Built, out: &Path) -> Result<Summary, RunError> {
     let Built { mut sim, plan, .. } = built;
@@ -60,6 +62,11 @@ pub fn run(built: Built, out: &Path) -> Result<Summary, RunError> {
         // the state where the run stopped, for diagnosis; the run's own error is what matters,
         // so a failure to write this is not reported over it
         let _ = write_output(&mut sim);
+    }
+    if plan.state {
+        let path = out.join("state.csv");
+        crate::io::state::write(&path, &sim.particles, &plan.species)
+            .map_err(|e| RunError::io(path.display().to_string(), e))?;
     }
     let summary = summarize(&sim, &plan, start.elapsed().as_secs_f64(), result.as_ref().err().map(|e| e.to_string()));
     let path = out.join("summary.json");

@@ -271,3 +271,34 @@ fn bench_reports_every_strategy_and_the_list_ratios() {
     assert!(paper["measured"].as_f64().unwrap() > 4.0, "{paper}");
     assert!(paper["eq3_predicted"].as_f64().unwrap() > 4.0, "{paper}");
 }
+
+#[test]
+fn written_state_reads_back_bit_for_bit() {
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/lammps/l4_N3k.toml");
+    let tmp = tempfile::tempdir().unwrap();
+    let first = tmp.path().join("first");
+    let res = polydem(&[
+        "run",
+        fixture.to_str().unwrap(),
+        "--steps",
+        "400",
+        "--out",
+        first.to_str().unwrap(),
+        "--write-state",
+    ]);
+    assert_eq!(res.status.code(), Some(0), "stderr: {}", text(&res.stderr));
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(first.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["contacts"].as_u64().unwrap() > 0, "the state must hold contacts: {summary}");
+    // the same scene starting from the written state (it holds contacts, so allow overlaps)
+    let text_scene = std::fs::read_to_string(&fixture)
+        .unwrap()
+        .replace("file = \"l4_N3k.csv\"", &format!("file = {:?}", first.join("state.csv").to_str().unwrap()))
+        .replace("[run]\n", "[run]\nmax_initial_overlap = 0.3\n");
+    let scene2 = tmp.path().join("restart.toml");
+    std::fs::write(&scene2, text_scene).unwrap();
+    let second = tmp.path().join("second");
+    let res = polydem(&["run", scene2.to_str().unwrap(), "--steps", "0", "--out", second.to_str().unwrap()]);
+    assert_eq!(res.status.code(), Some(0), "stderr: {}", text(&res.stderr));
+    let again: Value = serde_json::from_str(&std::fs::read_to_string(second.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(again["state_hash"], summary["state_hash"], "the state file lost bits");
+}

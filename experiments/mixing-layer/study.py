@@ -88,6 +88,9 @@ def main():
     p.add_argument('--steps', type=int, default=300)
     p.add_argument('--repeat-cells', default='', help='cases run twice (both repetitions recorded)')
     p.add_argument('--max-pairs', type=float, default=4e8)
+    p.add_argument('--cap-steps', type=int, default=100, help='steps of the cells above lambda 3')
+    p.add_argument('--skin-factor', type=float, help='polydem skin = this times the small radius (default: the '
+                   "scene's default); recorded in the strategy name")
     a = p.parse_args()
     binary = os.path.abspath(a.polydem)
     done = set()
@@ -112,7 +115,13 @@ def main():
             scene = os.path.join(a.cases, name + '.toml')
             lamf = float(lam)
             base = dict(case=name, lam=lam, N=n, particles=info['N'], threads=a.threads)
-            cell_steps = a.steps if lamf <= 3 else min(a.steps, 100)
+            cell_steps = a.steps if lamf <= 3 else min(a.steps, a.cap_steps)
+            label = ''
+            if a.skin_factor:
+                label = f' skin {a.skin_factor:g} r_min'
+                text = open(scene).read().replace('[neighbor]\n', f'[neighbor]\nskin = {a.skin_factor * info["Rs"]!r}\n')
+                scene = os.path.join(a.cases, f'{name}.skin{a.skin_factor:g}.toml')
+                open(scene, 'w').write(text)
             fast = ['multi-grid', 'multi-grid-paper']
             slow = [('single-grid', cell_steps), ('single-grid-paper', cell_steps)]
             if a.strategies != 'all':
@@ -131,14 +140,14 @@ def main():
                               comm_ms=part['Comm'] * 1e3, note='every 25 steps, skin R_small'))
 
                 def run_polydem(strategies, steps, note=''):
-                    todo = [s for s in strategies if (name, 'polydem', s, str(a.threads), str(rep)) not in done]
+                    todo = [s for s in strategies if (name, 'polydem', s + label, str(a.threads), str(rep)) not in done]
                     if not todo:
                         return
                     rep_json = polydem(binary, scene, todo, steps, a.threads)
                     eq3 = next((q['eq3_predicted'] for q in rep_json['list_ratios'] if q['eq3_predicted']), '')
                     for r in rep_json['strategies']:
                         st = r['stage_seconds']
-                        emit(dict(base, code='polydem', strategy=r['neighbor'], repeat=rep, steps=steps,
+                        emit(dict(base, code='polydem', strategy=r['neighbor'] + label, repeat=rep, steps=steps,
                                   ms_per_step=r['seconds_per_step'] * 1e3,
                                   ns_per_particle_step=r['ns_per_particle_step'], neighbor_ms=st['neighbor'] * 1e3,
                                   force_ms=st['contact'] * 1e3, integrate_ms=st['integrate'] * 1e3, comm_ms=0,

@@ -48,6 +48,10 @@ pub struct RunPlan {
     pub output_interval: u64,
     pub vtk: bool,
     pub csv: bool,
+    /// Write the final state as `state.csv` (a `kind = "csv"` init reads it back).
+    pub state: bool,
+    /// Species names by index (for the state file).
+    pub species: Vec<String>,
 }
 
 /// Derived quantities, printed by `polydem check`.
@@ -184,7 +188,20 @@ impl Scene {
         for p in &inits {
             particles.push(p);
         }
-        check_particles(&particles, &inits, &origins, &species, &domain, &walls)?;
+        let r = &s.run;
+        if !(r.max_initial_overlap.is_finite()
+            && r.max_initial_overlap >= 0.0
+            && r.max_initial_overlap <= r.max_overlap)
+        {
+            return Err(SceneError::new(
+                "run.max_initial_overlap",
+                format!(
+                    "must be between 0 and run.max_overlap = {} (a fraction of the smaller radius), got {}",
+                    r.max_overlap, r.max_initial_overlap
+                ),
+            ));
+        }
+        check_particles(&particles, &inits, &origins, &species, &domain, &walls, r.max_initial_overlap)?;
 
         // neighbor settings
         let method = ov.neighbor.clone().unwrap_or_else(|| s.neighbor.method.clone());
@@ -331,6 +348,8 @@ impl Scene {
             output_interval: s.output.interval,
             vtk: s.output.vtk,
             csv: s.output.csv,
+            state: s.output.state,
+            species: species.iter().map(|d| d.name.clone()).collect(),
         };
         let wall_list = walls.into_iter().map(|w| w.wall).collect();
         let sim = Simulation::new(particles, domain, wall_list, materials, config, search);
@@ -908,6 +927,7 @@ fn check_particles(
     species: &[SpeciesDef],
     domain: &Domain,
     walls: &[WallDef],
+    max_overlap: f64,
 ) -> Result<(), SceneError> {
     for (i, q) in inits.iter().enumerate() {
         let (key, who) = (origins[i].key(), origins[i].describe(i));
@@ -998,13 +1018,14 @@ fn check_particles(
         let (i, j) = (i as usize, j as usize);
         let d = domain.min_image(p.pos[j] - p.pos[i]).length();
         let overlap = p.radius[i] + p.radius[j] - d;
-        if overlap > 0.01 * p.radius[i].min(p.radius[j]) {
+        if overlap > max_overlap * p.radius[i].min(p.radius[j]) {
             let (a, b) = (p.id[i].min(p.id[j]) as usize, p.id[i].max(p.id[j]) as usize);
             return Err(SceneError::new(
                 origins[b].key(),
                 format!(
-                    "{} overlaps {} by {:.3e} m, more than 1% of the smaller radius: the initial state must be \
-                     (nearly) overlap-free",
+                    "{} overlaps {} by {:.3e} m, more than run.max_initial_overlap = {max_overlap} of the smaller \
+                     radius: the initial state must be (nearly) overlap-free; a state written by a run \
+                     (`--write-state`) may start with contacts: raise run.max_initial_overlap (e.g. to 0.2)",
                     origins[b].describe(b),
                     origins[a].describe(a),
                     overlap

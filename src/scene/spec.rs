@@ -265,12 +265,20 @@ pub struct RunSpec {
     /// Stop when an overlap exceeds this fraction of the smaller radius.
     #[serde(default = "default_max_overlap")]
     pub max_overlap: f64,
+    /// The largest overlap (fraction of the smaller radius) the initial state may hold: 1% by
+    /// default; a state written by a run starts with its contacts (tangential history restarts
+    /// from zero).
+    #[serde(default = "default_max_initial_overlap")]
+    pub max_initial_overlap: f64,
 }
 
 /// dt = tcoll / 50 unless the scene says otherwise.
 pub const DEFAULT_DT_RATIO: f64 = 50.0;
 fn default_max_overlap() -> f64 {
     0.5
+}
+fn default_max_initial_overlap() -> f64 {
+    0.01
 }
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
@@ -328,11 +336,14 @@ pub struct OutputSpec {
     pub vtk: bool,
     #[serde(default = "yes")]
     pub csv: bool,
+    /// Write the final state as `state.csv`, readable by a `kind = "csv"` init.
+    #[serde(default)]
+    pub state: bool,
 }
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { interval: 0, vtk: true, csv: true }
+        Self { interval: 0, vtk: true, csv: true, state: false }
     }
 }
 
