@@ -135,7 +135,8 @@ pub fn kick_one(
     }
     let v2 = v.length_squared();
     sums.v2_sum += v2;
-    sums.v2_max = sums.v2_max.max(v2);
+    // a plain compare (f64::max pays for NaN rules; a NaN shows in v2_sum anyway)
+    sums.v2_max = if v2 > sums.v2_max { v2 } else { sums.v2_max };
     if let Some(h) = kick.drift {
         *x = domain.wrap_step(*x + h * *v);
     }

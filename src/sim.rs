@@ -64,6 +64,8 @@ pub struct Simulation {
     max_speed: f64,
     /// Whether any kick has happened (the stored velocities are then half-step ones).
     kicked: bool,
+    /// Storage index of each stable id (scratch of the list rebuild, kept to avoid allocating).
+    index_of_id: Vec<u32>,
 }
 
 impl Simulation {
@@ -98,6 +100,7 @@ impl Simulation {
             finite: true,
             max_speed,
             kicked: false,
+            index_of_id: Vec::new(),
         }
     }
 
@@ -232,11 +235,11 @@ impl Simulation {
             self.contacts.permute(&perm);
         }
         let stats = self.neighbor.build(&self.particles, &self.domain, self.config.skin, &mut self.list);
-        let mut index_of_id = vec![0u32; self.particles.len()];
+        self.index_of_id.resize(self.particles.len(), 0);
         for (i, &id) in self.particles.id.iter().enumerate() {
-            index_of_id[id as usize] = i as u32;
+            self.index_of_id[id as usize] = i as u32;
         }
-        self.contacts.import_history(&history, &self.list, &index_of_id);
+        self.contacts.import_history(&history, &self.list, &self.index_of_id);
         self.rebuild.built(&self.particles);
         self.counters.candidate_tests += stats.candidate_tests;
         self.counters.last_build = stats;

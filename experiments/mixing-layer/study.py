@@ -163,7 +163,7 @@ def main():
                         if (name, 'polydem', s, str(a.threads), str(rep)) not in done:
                             emit(dict(base, code='polydem', strategy=s, repeat=rep, steps=0, ms_per_step='nan',
                                       note=f'not run: ~{predicted_pairs_sg_paper(info):.2g} list entries (Eq. 3) '
-                                           f'exceed {a.max_pairs:.0e}'))
+                                           f'exceed {a.max_pairs:.2g}'))
                         continue
                     run_polydem([s], steps)
 

@@ -24,6 +24,19 @@ LAMS = [1, 2, 3, 4, 6, 8, 10]
 NS = ['20k', '50k', '100k', '200k']
 
 
+def finish(fig, ax, name, xlabel, ylabel, logx=False, legend=7):
+    """Axis labels, log scales, grid and legend, then saves the figure as NAME.png here."""
+    if logx:
+        ax.set_xscale('log')
+    ax.set_yscale('log')
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=legend)
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, name + '.png'), dpi=130)
+
+
 def load(path):
     best = {}
     for r in csv.DictReader(open(path)):
@@ -138,14 +151,7 @@ def main():
             ys.append(float(sg['ms_per_step']) / float(mg['ms_per_step']))
         ax.plot(xm, ys, 'o', label=f'N {n}, measured ratio')
         ax.plot(xp, ys, 'x', c=ax.lines[-1].get_color(), label=f'N {n}, Eq. (3)')
-    ax.set_xscale('log')
-    ax.set_yscale('log')
-    ax.set_xlabel('N_SG / N_MG (paper rule)')
-    ax.set_ylabel('speedup MG over SG')
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(os.path.join(HERE, 'fig9_speedup_vs_ratio.png'), dpi=130)
+    finish(fig, ax, 'fig9_speedup_vs_ratio', 'N_SG / N_MG (paper rule)', 'speedup MG over SG', logx=True, legend=6)
 
     # tables
     out.append('### Time per step (ms, 1 thread, best of the repetitions) and speedups\n')
@@ -172,6 +178,23 @@ def main():
                        f"{v['single-grid-paper'] / v['multi-grid']:.1f} | {bp / bl:.3f} | "
                        f"{'' if math.isnan(ratio) else f'{ratio:.1f}'} | {eq3(a.cases, c):.1f} |")
 
+    # the targets: best polydem strategy (any, skin variants included) vs LAMMPS's better style
+    out.append('\n### Target: best polydem / better LAMMPS style <= 0.33 (1 thread)\n')
+    out.append('| lambda | N | best polydem strategy | ms/step | LAMMPS bin | LAMMPS multi | ratio | met |')
+    out.append('|---|---|---|---|---|---|---|---|')
+    for lam in (1, 2, 4, 8):
+        for n in ('20k', '100k'):
+            c = case(lam, n)
+            cands = [(float(r['ms_per_step']), k[2]) for k, r in best.items()
+                     if k[0] == c and k[1] == 'polydem' and k[3] == '1' and r['ms_per_step'] not in ('', 'nan')]
+            if not cands:
+                continue
+            t, strat = min(cands)
+            lb, lm = ms(best, c, 'lammps', 'bin'), ms(best, c, 'lammps', 'multi')
+            ratio = t / min(lb, lm)
+            out.append(f'| {lam} | {n} | {strat} | {t:.3f} | {lb:.3f} | {lm:.3f} | {ratio:.3f} | '
+                       f'{"yes" if ratio <= 0.33 else "no"} |')
+
     # threads and scaling rows, if present
     thr = [(k, r) for k, r in best.items() if k[3] == '2']
     if thr:
@@ -193,7 +216,6 @@ def main():
             slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
             out.append(f'\nScaling, multi-grid, lambda {lam}: time per step ~ N^{slope:.3f} over '
                        f'{int(pts[0][0])}..{int(pts[-1][0])} particles ({len(pts)} points)')
-            plt.figure(1000 + lam)
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for lam in (1, 8):
         pts = [(float(r['particles']), float(r['ns_per_particle_step'])) for n in NS + ['1M']
@@ -204,13 +226,7 @@ def main():
                for r in [best.get((case(lam, n), 'lammps', 'multi', '1'))] if r and r['ms_per_step'] not in ('', 'nan')]
         if pts:
             ax.plot(*zip(*pts), 's--', label=f'LAMMPS multi, lambda {lam}')
-    ax.set_xscale('log')
-    ax.set_xlabel('particles')
-    ax.set_ylabel('ns per particle-step (1 thread)')
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(HERE, 'scaling.png'), dpi=130)
+    finish(fig, ax, 'scaling', 'particles', 'ns per particle-step (1 thread)', logx=True)
     open(os.path.join(HERE, 'tables.md'), 'w').write('\n'.join(out) + '\n')
     print('\n'.join(out))
 

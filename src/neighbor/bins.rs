@@ -120,6 +120,8 @@ pub struct DenseBins {
     pub start: Vec<u32>,
     pub sorted: Vec<u32>,
     pub cell_of: Vec<u32>,
+    /// Scratch of the counting sort, kept between fills.
+    cursor: Vec<u32>,
 }
 
 impl DenseBins {
@@ -133,7 +135,7 @@ impl DenseBins {
             None => (0..pos.len()).for_each(mark),
         }
         let (cell_of, nc) = (&self.cell_of, grid.n_cells());
-        let (start, sorted, cursor) = (&mut self.start, &mut self.sorted, &mut Vec::new());
+        let (start, sorted, cursor) = (&mut self.start, &mut self.sorted, &mut self.cursor);
         let bucket = |i: u32| (cell_of[i as usize] as usize, i);
         match members {
             Some(m) => crate::bucket::counting_sort(nc, || m.iter().map(|&i| bucket(i)), start, cursor, sorted),

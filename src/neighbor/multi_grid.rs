@@ -94,23 +94,33 @@ impl MultiGrid {
                 }
             }
         }
-        let mut members = vec![Vec::new(); n_types];
-        for i in 0..n {
-            members[self.type_of[i] as usize].push(i as u32);
+        // the grids' buffers are kept from build to build: large fresh allocations come back
+        // from the kernel as zeroed pages, a cost per build that reuse avoids
+        self.grids.truncate(n_types);
+        while self.grids.len() < n_types {
+            self.grids.push(TypeGrid {
+                radius: 0.0,
+                grid: CellGrid::new(domain, domain.length().max_element(), 1),
+                bins: DenseBins::default(),
+                members: Vec::new(),
+            });
         }
-        self.grids.clear();
-        for (t, m) in members.into_iter().enumerate() {
-            let r = radius[t];
+        for g in &mut self.grids {
+            g.members.clear();
+        }
+        for i in 0..n {
+            self.grids[self.type_of[i] as usize].members.push(i as u32);
+        }
+        for (t, g) in self.grids.iter_mut().enumerate() {
+            g.radius = radius[t];
             let cell = match self.rule {
-                CutoffRule::SizeAware => 2.0 * r + skin,
-                CutoffRule::Paper => (2.0 * r + skin).max(3.0 * r),
+                CutoffRule::SizeAware => 2.0 * g.radius + skin,
+                CutoffRule::Paper => (2.0 * g.radius + skin).max(3.0 * g.radius),
             };
-            let grid = CellGrid::new(domain, cell, m.len());
-            let mut bins = DenseBins::default();
-            if !m.is_empty() {
-                bins.fill(&grid, &p.pos, Some(&m));
+            g.grid = CellGrid::new(domain, cell, g.members.len());
+            if !g.members.is_empty() {
+                g.bins.fill(&g.grid, &p.pos, Some(&g.members));
             }
-            self.grids.push(TypeGrid { radius: r, grid, bins, members: m });
         }
         self.sorted_rank.clear();
         self.sorted_rank.resize(n, 0);
