@@ -123,7 +123,10 @@ impl ContactLaw {
                 }
                 ft
             }
-            Tangential::LinearHistory => linear_history(mat.kt, mat.eta_t_ratio * eta_n, cap, n, vt, xi, dt),
+            // in-contact share of the step as for the spring-history law (exactly 1 when sampled)
+            Tangential::LinearHistory => {
+                linear_history(mat.kt, k.fraction * (mat.eta_t_ratio * eta_n), cap, n, vt, xi, k.fraction * dt)
+            }
         };
         let (lever_a, lever_b) = match self.arms {
             TorqueArms::Contact => (k.arm_a, k.arm_b),
