@@ -2,7 +2,7 @@
 //! initial state, interleaved, reporting time per step, its split and the list statistics.
 
 use crate::error::SceneError;
-use crate::scene::{Overrides, Scene};
+use crate::scene::{Overrides, Report, Scene};
 use crate::timers::Stage;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -56,23 +56,22 @@ pub struct ListRatio {
 }
 
 /// Eq. (3) from the scene's two species (count and volume fraction over the whole domain).
-fn eq3_prediction(scene: &Scene) -> Result<Option<f64>, SceneError> {
+fn eq3_prediction(report: &Report) -> Option<f64> {
     use polydem_strategies::{litmus, SizeClass};
-    let report = scene.build(&Overrides { steps: Some(0), ..Default::default() })?.report;
     let classes: Vec<SizeClass> = report
         .species
         .iter()
         .filter(|s| s.count > 0)
         .map(|s| SizeClass { radius: s.radius_max, count: s.count as f64, volume_fraction: s.volume_fraction })
         .collect();
-    Ok(match classes[..] {
+    match classes[..] {
         [a, b] if a.radius >= b.radius => Some(litmus::bidisperse_ratio(a, b)),
         [a, b] => Some(litmus::bidisperse_ratio(b, a)),
         _ => None,
-    })
+    }
 }
 
-fn list_ratios(scene: &Scene, results: &[BenchResult]) -> Result<Vec<ListRatio>, SceneError> {
+fn list_ratios(report: &Report, results: &[BenchResult]) -> Vec<ListRatio> {
     let pairs = |name: &str| results.iter().find(|r| r.neighbor == name).map(|r| r.neighbor_pairs);
     let mut out = Vec::new();
     for (rule, sg, mg) in
@@ -84,11 +83,11 @@ fn list_ratios(scene: &Scene, results: &[BenchResult]) -> Result<Vec<ListRatio>,
                 single_grid_pairs: s,
                 multi_grid_pairs: m,
                 measured: s as f64 / m.max(1) as f64,
-                eq3_predicted: if rule == "paper" { eq3_prediction(scene)? } else { None },
+                eq3_predicted: if rule == "paper" { eq3_prediction(report) } else { None },
             });
         }
     }
-    Ok(out)
+    out
 }
 
 /// Runs one warm-up step and then `steps` timed steps of the scene for each strategy, `repeats` times, interleaved
@@ -97,22 +96,21 @@ pub fn bench(scene: &Scene, neighbors: &[String], steps: u64, repeats: usize) ->
     let repeats = repeats.max(1);
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); neighbors.len()];
     let mut best: Vec<Option<BenchResult>> = vec![None; neighbors.len()];
+    let mut report = None;
     for _ in 0..repeats {
         for (k, name) in neighbors.iter().enumerate() {
             let built =
                 scene.build(&Overrides { steps: Some(steps), neighbor: Some(name.clone()), ..Default::default() })?;
+            report.get_or_insert(built.report);
             let mut sim = built.sim;
+            let failed = |e| SceneError::new("bench", format!("the run with `{name}` failed: {e}"));
             // one untimed warm-up step holds the setup (first list build and forces), as
             // LAMMPS's loop time leaves out its setup; what is timed is the steady state
-            if let Err(e) = sim.advance(1) {
-                return Err(SceneError::new("bench", format!("the run with `{name}` failed: {e}")));
-            }
+            sim.advance(1).map_err(failed)?;
             sim.timers = Default::default();
             let (tests0, rebuilds0) = (sim.counters.candidate_tests, sim.rebuilds());
             let start = Instant::now();
-            if let Err(e) = sim.advance(steps) {
-                return Err(SceneError::new("bench", format!("the run with `{name}` failed: {e}")));
-            }
+            sim.advance(steps).map_err(failed)?;
             let wall = start.elapsed().as_secs_f64();
             let per = wall / steps.max(1) as f64;
             times[k].push(per);
@@ -150,6 +148,6 @@ pub fn bench(scene: &Scene, neighbors: &[String], steps: u64, repeats: usize) ->
             b
         })
         .collect();
-    let list_ratios = list_ratios(scene, &strategies)?;
+    let list_ratios = report.map_or_else(Vec::new, |r| list_ratios(&r, &strategies));
     Ok(BenchReport { strategies, list_ratios })
 }

@@ -121,7 +121,7 @@ impl Simulation {
         let verlet = self.config.integrator == Integrator::VelocityVerlet;
         for k in 0..n {
             let last = k + 1 == n;
-            if verlet && (k == 0) {
+            if verlet && k == 0 {
                 if !self.forces_current {
                     self.forces(None)?;
                 }
