@@ -1,10 +1,14 @@
 //! Every grid strategy (single grid, multi-grid; size-aware and paper cutoffs) lists exactly
 //! the pairs the O(N²) reference finds (paper rules: a superset of them), on random
 //! polydisperse configurations (size ratios up to 20, particles straddling cell edges and
-//! periodic boundaries), and each pair once under the lower stable id.
+//! periodic boundaries), and each pair once under the lower stable id. The per-box search
+//! of the dynamic controller is held to the same: random box layouts, a random binning in
+//! every box, pairs across box faces and periodic images found once.
 
 use polydem::domain::Domain;
-use polydem::neighbor::{BruteForce, CutoffRule, MultiGrid, NeighborList, NeighborSearch, SingleGrid, TypeMap};
+use polydem::neighbor::{
+    BoxLayout, BoxedMultiGrid, BruteForce, CutoffRule, MultiGrid, NeighborList, NeighborSearch, SingleGrid, TypeMap,
+};
 use polydem::particles::{ParticleInit, Particles};
 use polydem::DVec3;
 use proptest::prelude::*;
@@ -119,5 +123,50 @@ proptest! {
             // the paper multi-grid list never holds more than the paper single-grid list
             prop_assert!(mgp_pairs.len() <= paper_pairs.len());
         }
+    }
+
+    #[test]
+    fn per_box_binnings_find_exactly_the_brute_force_pairs(
+        unit in prop::collection::vec((0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0), 2..250),
+        ratio in 1.0f64..20.0,
+        skin_frac in 0.0f64..1.0,
+        periodic in prop::array::uniform3(any::<bool>()),
+        box_factor in prop::array::uniform3(2.05f64..7.0),
+        box_edge in 1.0f64..3.0,
+        binnings in prop::collection::vec(prop::collection::vec(0.0f64..1.0, 0..4), 1..400),
+    ) {
+        let r_max = 1.0e-3;
+        let r_min = r_max / ratio;
+        let skin = skin_frac * r_min;
+        let cutoff = 2.0 * r_max + skin;
+        let len = DVec3::new(box_factor[0], box_factor[1], box_factor[2]) * cutoff;
+        let lo = DVec3::new(0.2, -0.7, 1.0) * cutoff;
+        let cloud: Vec<_> = unit.iter().enumerate().map(|(k, &(x, y, z, u))| {
+            // every fifth particle of the largest radius: ties in the (radius, id) order
+            let r = if k % 5 == 1 { r_max } else { r_min * ratio.powf(u) };
+            // every third particle on a box or cell face, some radii exactly on an edge below
+            let y = if k % 3 == 0 { (y * 6.0).round() / 6.0 } else { y };
+            (x, y.min(0.999_999), z, r)
+        }).collect();
+        let p = particles(&cloud, lo, len, |_| 0);
+        let domain = Domain::new(lo, lo + len, periodic);
+        let layout = BoxLayout::new(&domain, box_edge * cutoff, cutoff);
+        let n_boxes = layout.n_boxes();
+        // a binning per box: up to three edges, log-uniform in the radius range (or a radius)
+        let edges: Vec<Vec<f64>> = (0..n_boxes).map(|b| {
+            let mut e: Vec<f64> = binnings[b % binnings.len()].iter().enumerate().map(|(k, &u)| {
+                if k == 0 && u < 0.2 { cloud[b % cloud.len()].3 } else { r_min * ratio.powf(u) }
+            }).collect();
+            e.sort_by(f64::total_cmp);
+            e.dedup();
+            e
+        }).collect();
+        let mut reference = NeighborList::default();
+        BruteForce.build(&p, &domain, skin, &mut reference);
+        let mut boxed = NeighborList::default();
+        let stats = BoxedMultiGrid::new(layout).build(&p, &domain, skin, &edges, &mut boxed);
+        prop_assert_eq!(id_pairs(&p, &boxed), id_pairs(&p, &reference), "{} boxes", n_boxes);
+        prop_assert!(owners_have_lower_ids(&p, &boxed));
+        prop_assert_eq!(stats.pairs as usize, boxed.pairs());
     }
 }

@@ -23,8 +23,13 @@ impl CellGrid {
     /// The finest grid whose cells are at least `min_cell` wide on every axis, coarsened if
     /// needed to stay within a cell budget for `n_particles`.
     pub fn new(domain: &Domain, min_cell: f64, n_particles: usize) -> Self {
+        Self::with_budget(domain, min_cell, (MAX_CELLS_PER_PARTICLE * n_particles).max(MIN_CELL_BUDGET))
+    }
+
+    /// The finest grid whose cells are at least `min_cell` wide and whose cell count stays
+    /// within `budget` (coarser cells only cost more candidate tests, never a missed pair).
+    pub fn with_budget(domain: &Domain, min_cell: f64, budget: usize) -> Self {
         let len = domain.length();
-        let budget = (MAX_CELLS_PER_PARTICLE * n_particles).max(MIN_CELL_BUDGET);
         let mut h = min_cell.max(f64::MIN_POSITIVE);
         loop {
             let dims = [0, 1, 2].map(|a| ((len[a] / h).floor() as usize).clamp(1, 1 << 20));
@@ -144,7 +149,7 @@ impl DenseBins {
     }
 }
 
-/// The 3×3×3 stencil of a cell as ranges of the sorted bin array.
+/// The 3×3×3 stencil of a cell as ranges of a sorted bin array (`start` of its dense bins).
 #[derive(Default)]
 pub struct StencilRuns {
     pub runs: [(u32, u32); 27],
@@ -154,7 +159,7 @@ pub struct StencilRuns {
 impl StencilRuns {
     /// The runs of the stencil around the cell with coordinates `c`.
     #[inline]
-    pub fn fill(&mut self, grid: &CellGrid, bins: &DenseBins, c: [usize; 3]) {
+    pub fn fill(&mut self, grid: &CellGrid, start: &[u32], c: [usize; 3]) {
         let [nx, ny, _] = grid.dims;
         let (xr, kx) = grid.x_runs(c[0]);
         let (ys, ky) = grid.axis_stencil(1, c[1]);
@@ -164,7 +169,7 @@ impl StencilRuns {
             for &y in &ys[..ky] {
                 let row = (z * ny + y) * nx;
                 for &(first, last) in &xr[..kx] {
-                    let (s, e) = (bins.start[row + first], bins.start[row + last + 1]);
+                    let (s, e) = (start[row + first], start[row + last + 1]);
                     if e > s {
                         self.runs[self.len] = (s, e);
                         self.len += 1;
@@ -179,14 +184,14 @@ impl StencilRuns {
     /// The forward half of the stencil (the 13 cells after `c` in z, then y, then x order), as
     /// runs of the sorted bin array: with the rest of the own cell, each pair of particles is
     /// visited once. Needs at least 3 cells on every periodic axis ([`CellGrid::half_stencil_ok`]).
-    pub fn fill_forward(&mut self, grid: &CellGrid, bins: &DenseBins, c: [usize; 3]) {
+    pub fn fill_forward(&mut self, grid: &CellGrid, start: &[u32], c: [usize; 3]) {
         let [nx, ny, _] = grid.dims;
         let (xr, kx) = grid.x_runs(c[0]);
         self.len = 0;
         let push_row = |this: &mut Self, y: usize, z: usize, runs: &[(usize, usize)]| {
             let row = (z * ny + y) * nx;
             for &(first, last) in runs {
-                let (s, e) = (bins.start[row + first], bins.start[row + last + 1]);
+                let (s, e) = (start[row + first], start[row + last + 1]);
                 if e > s {
                     this.runs[this.len] = (s, e);
                     this.len += 1;
@@ -237,7 +242,7 @@ mod tests {
         let mut b = DenseBins::default();
         b.fill(&g, &pos, None);
         let mut runs = StencilRuns::default();
-        runs.fill(&g, &b, [1, 0, 1]);
+        runs.fill(&g, &b.start, [1, 0, 1]);
         let mut seen: Vec<u32> =
             runs.runs[..runs.len].iter().flat_map(|r| b.sorted[r.0 as usize..r.1 as usize].to_vec()).collect();
         seen.sort();

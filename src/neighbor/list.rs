@@ -49,8 +49,8 @@ impl NeighborList {
 
     /// Builds the list from (owner, partner) pairs in any owner order (a counting sort by
     /// owner; within an owner, pairs keep their order of appearance, chunk after chunk).
-    pub(crate) fn assemble_pairs(&mut self, n: usize, chunks: &[Vec<(u32, u32)>]) {
-        let items = || chunks.iter().flatten().map(|&(i, j)| (i as usize, j));
+    pub(crate) fn assemble_pairs<C: AsRef<[(u32, u32)]>>(&mut self, n: usize, chunks: &[C]) {
+        let items = || chunks.iter().flat_map(|c| c.as_ref()).map(|&(i, j)| (i as usize, j));
         crate::bucket::counting_sort(n, items, &mut self.offsets, &mut Vec::new(), &mut self.neighbors);
         self.fill_owners();
     }

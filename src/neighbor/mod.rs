@@ -4,7 +4,9 @@
 //! Split as in LAMMPS: binning (counting sort of particles into cells, [`bins`]), a stencil
 //! of cells to visit, and the pair build that filters candidates by the pair cutoff.
 
+mod adaptive;
 mod bins;
+mod boxes;
 mod brute_force;
 mod list;
 mod multi_grid;
@@ -12,7 +14,9 @@ mod rebuild;
 mod single_grid;
 mod verify;
 
+pub use adaptive::{BoxCounts, BoxedMultiGrid};
 pub use bins::{cell_order, CellGrid, DenseBins, StencilRuns};
+pub use boxes::{BoxLayout, HaloImage};
 pub use brute_force::BruteForce;
 pub use list::{NeighborList, MAX_PARTICLES};
 pub use multi_grid::{MultiGrid, TypeMap};

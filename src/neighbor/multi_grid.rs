@@ -177,10 +177,10 @@ impl NeighborSearch for MultiGrid {
                         // the same type only partners with a greater id.
                         let half = l == s && tg.grid.half_stencil_ok();
                         let own_rest = if half {
-                            runs.fill_forward(&tg.grid, &tg.bins, tg.grid.coords(xi));
+                            runs.fill_forward(&tg.grid, &tg.bins.start, tg.grid.coords(xi));
                             (sorted_rank[i] + 1, tg.bins.start[tg.bins.cell_of[i] as usize + 1])
                         } else {
-                            runs.fill(&tg.grid, &tg.bins, tg.grid.coords(xi));
+                            runs.fill(&tg.grid, &tg.bins.start, tg.grid.coords(xi));
                             (0, 0)
                         };
                         for r in std::iter::once(&own_rest).chain(&runs.runs[..runs.len]) {

@@ -100,7 +100,7 @@ fn forward_pairs(
         let i = bins.sorted[k] as usize;
         let cell = bins.cell_of[i];
         if cell != last_cell {
-            runs.fill_forward(grid, bins, grid.coords(p.pos[i]));
+            runs.fill_forward(grid, &bins.start, grid.coords(p.pos[i]));
             last_cell = cell;
         }
         let (xi, ri, idi) = (p.pos[i], p.radius[i], p.id[i]);
@@ -148,7 +148,7 @@ fn pairs_of_owners(
         let c = grid.coords(xi);
         let cell = grid.linear(c);
         if cell != last_cell {
-            runs.fill(grid, bins, c);
+            runs.fill(grid, &bins.start, c);
             last_cell = cell;
         }
         let before = nbrs.len();
