@@ -1,6 +1,7 @@
 //! `polydem bench`: the same scene run with several neighbor strategies from the same
 //! initial state, interleaved, reporting time per step, its split and the list statistics.
 
+use crate::controller::ControllerReport;
 use crate::error::SceneError;
 use crate::scene::{Overrides, Report, Scene};
 use crate::timers::Stage;
@@ -31,6 +32,8 @@ pub struct BenchResult {
     pub rebuilds: u64,
     pub contacts: usize,
     pub state_hash: String,
+    /// The binning controller's account (its overhead, regrids, boxes), when there is one.
+    pub controller: Option<ControllerReport>,
 }
 
 /// Everything one `bench` run measured.
@@ -92,15 +95,31 @@ fn list_ratios(report: &Report, results: &[BenchResult]) -> Vec<ListRatio> {
 
 /// Runs one warm-up step and then `steps` timed steps of the scene for each strategy, `repeats` times, interleaved
 /// (strategy a, b, ..., a, b, ...) so that machine noise hits all strategies alike.
-pub fn bench(scene: &Scene, neighbors: &[String], steps: u64, repeats: usize) -> Result<BenchReport, SceneError> {
+/// An entry `NAME:BINNING` sets its own binning strategy; `binning` is that of the others.
+pub fn bench(
+    scene: &Scene,
+    neighbors: &[String],
+    binning: Option<&str>,
+    steps: u64,
+    repeats: usize,
+) -> Result<BenchReport, SceneError> {
     let repeats = repeats.max(1);
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); neighbors.len()];
     let mut best: Vec<Option<BenchResult>> = vec![None; neighbors.len()];
     let mut report = None;
     for _ in 0..repeats {
         for (k, name) in neighbors.iter().enumerate() {
-            let built =
-                scene.build(&Overrides { steps: Some(steps), neighbor: Some(name.clone()), ..Default::default() })?;
+            let (method, own) = match name.split_once(':') {
+                Some((m, b)) => (m, Some(b)),
+                None => (name.as_str(), None),
+            };
+            let takes_binning = method == "multi-grid" || method == "dynamic";
+            let built = scene.build(&Overrides {
+                steps: Some(steps),
+                neighbor: Some(method.into()),
+                binning: own.or(binning.filter(|_| takes_binning)).map(String::from),
+                ..Default::default()
+            })?;
             report.get_or_insert(built.report);
             let mut sim = built.sim;
             let failed = |e| SceneError::new("bench", format!("the run with `{name}` failed: {e}"));
@@ -120,7 +139,7 @@ pub fn bench(scene: &Scene, neighbors: &[String], steps: u64, repeats: usize) ->
                     stage_seconds.insert(s.name().to_string(), sim.timers.seconds(s) / steps.max(1) as f64);
                 }
                 best[k] = Some(BenchResult {
-                    neighbor: sim.neighbor_name().to_string(),
+                    neighbor: name.clone(),
                     particles: sim.particles.len(),
                     steps,
                     threads: rayon::current_num_threads(),
@@ -134,6 +153,7 @@ pub fn bench(scene: &Scene, neighbors: &[String], steps: u64, repeats: usize) ->
                     rebuilds: sim.rebuilds() - rebuilds0,
                     contacts: sim.contacts(),
                     state_hash: sim.state_hash(),
+                    controller: sim.controller().map(|c| c.report()),
                 });
             }
         }

@@ -8,6 +8,7 @@
 pub mod bench;
 pub mod bucket;
 pub mod contact;
+pub mod controller;
 pub mod domain;
 pub mod error;
 pub mod hash;

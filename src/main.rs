@@ -27,9 +27,12 @@ enum Command {
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
-        /// Neighbor search strategy (overrides neighbor.method).
+        /// Neighbor search strategy (overrides neighbor.method): a static one or `dynamic`.
         #[arg(long)]
         neighbor: Option<String>,
+        /// Binning strategy of `multi-grid` or `dynamic` (overrides neighbor.binning).
+        #[arg(long)]
+        binning: Option<String>,
         /// Debug: check the neighbor list against brute force at every step and stop at the
         /// first missed pair (O(N²) per step).
         #[arg(long)]
@@ -42,9 +45,13 @@ enum Command {
     /// (interleaved repetitions) and report time per step and list statistics.
     Bench {
         scene: PathBuf,
-        /// Comma-separated strategy names.
+        /// Comma-separated strategy names; `multi-grid:BINNING` or `dynamic:BINNING` picks a
+        /// binning strategy for one entry.
         #[arg(long, default_value = "single-grid")]
         neighbor: String,
+        /// Binning strategy of the `multi-grid` and `dynamic` entries without their own.
+        #[arg(long)]
+        binning: Option<String>,
         #[arg(long, default_value_t = 1000)]
         steps: u64,
         #[arg(long)]
@@ -68,13 +75,13 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scene, steps, out, threads, neighbor, verify_neighbors, write_state } => {
+        Command::Run { scene, steps, out, threads, neighbor, binning, verify_neighbors, write_state } => {
             let pool = match worker_pool(threads) {
                 Ok(p) => p,
                 Err(code) => return code,
             };
             let mut built = match Scene::from_file(&scene)
-                .and_then(|s| s.build(&Overrides { steps, neighbor, verify_neighbors }))
+                .and_then(|s| s.build(&Overrides { steps, neighbor, binning, verify_neighbors }))
             {
                 Ok(b) => b,
                 Err(e) => return bad_input(&e),
@@ -113,7 +120,7 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Bench { scene, neighbor, steps, threads, repeat, json } => {
+        Command::Bench { scene, neighbor, binning, steps, threads, repeat, json } => {
             let pool = match worker_pool(threads) {
                 Ok(p) => p,
                 Err(code) => return code,
@@ -124,7 +131,8 @@ fn main() -> ExitCode {
                 Ok(s) => s,
                 Err(e) => return bad_input(&e),
             };
-            let report = match pool.install(|| polydem::bench::bench(&scene, &names, steps, repeat)) {
+            let report = match pool.install(|| polydem::bench::bench(&scene, &names, binning.as_deref(), steps, repeat))
+            {
                 Ok(r) => r,
                 Err(e) => return bad_input(&e),
             };

@@ -12,7 +12,7 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Runs `built` and writes `out/summary.json`, `out/series.csv`, `out/vtk/*.vtk` and, with
-/// `output.state`, `out/state.csv`.
+/// `output.state`, `out/state.csv`; with a binning controller, `out/decisions.csv`.
 /// On a failing run the summary records the diagnosis and the error is returned.
 pub fn run(built: Built, out: &Path) -> Result<Summary, RunError> {
     let Built { mut sim, plan, .. } = built;
@@ -68,6 +68,15 @@ pub fn run(built: Built, out: &Path) -> Result<Summary, RunError> {
         crate::io::state::write(&path, &sim.particles, &plan.species)
             .map_err(|e| RunError::io(path.display().to_string(), e))?;
     }
+    if let Some(c) = sim.controller().filter(|_| plan.decisions) {
+        let path = out.join("decisions.csv");
+        let write = |path: &Path| -> std::io::Result<()> {
+            let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+            crate::controller::write_decisions(&mut f, c.decisions())?;
+            std::io::Write::flush(&mut f)
+        };
+        write(&path).map_err(|e| RunError::io(path.display().to_string(), e))?;
+    }
     let summary = summarize(&sim, &plan, start.elapsed().as_secs_f64(), result.as_ref().err().map(|e| e.to_string()));
     let path = out.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).expect("summary serializes");
@@ -98,5 +107,6 @@ pub fn summarize(sim: &Simulation, plan: &RunPlan, wall_seconds: f64, error: Opt
         kinetic_energy: sim.particles.kinetic_energy(),
         rotational_energy: sim.particles.rotational_energy(),
         state_hash: sim.state_hash(),
+        controller: sim.controller().map(|c| c.report()),
     }
 }

@@ -104,6 +104,11 @@ impl Simulation {
         }
     }
 
+    /// The binning controller's report, when the neighbor search has one.
+    pub fn controller(&self) -> Option<&crate::controller::Controlled> {
+        self.neighbor.controlled()
+    }
+
     /// Name of the neighbor strategy in use.
     pub fn neighbor_name(&self) -> &'static str {
         self.neighbor.name()
@@ -234,6 +239,7 @@ impl Simulation {
             self.particles.permute(&perm);
             self.contacts.permute(&perm);
         }
+        self.neighbor.set_step(self.steps);
         let stats = self.neighbor.build(&self.particles, &self.domain, self.config.skin, &mut self.list);
         self.index_of_id.resize(self.particles.len(), 0);
         for (i, &id) in self.particles.id.iter().enumerate() {

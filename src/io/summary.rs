@@ -25,4 +25,7 @@ pub struct Summary {
     pub kinetic_energy: f64,
     pub rotational_energy: f64,
     pub state_hash: String,
+    /// The binning controller's account, for `multi-grid` with a binning and `dynamic`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller: Option<crate::controller::ControllerReport>,
 }

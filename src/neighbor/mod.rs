@@ -52,6 +52,12 @@ pub trait NeighborSearch: Send {
     /// Rebuilds `list` with every pair (once, under the lower stable id) whose separation is
     /// below its cutoff. Pairs of two fixed particles are never listed: they cannot interact.
     fn build(&mut self, p: &Particles, domain: &Domain, skin: f64, list: &mut NeighborList) -> BuildStats;
+    /// Told the step count before each build (an adaptive search logs its decisions by it).
+    fn set_step(&mut self, _step: u64) {}
+    /// The controller, for a search whose binning one chooses.
+    fn controlled(&self) -> Option<&crate::controller::Controlled> {
+        None
+    }
 }
 
 /// Whether the pair may interact at all (two fixed particles never do).

@@ -5,6 +5,7 @@ pub mod init;
 pub mod spec;
 
 use crate::contact::{ContactLaw, ContactTiming, Tangential, TorqueArms};
+use crate::controller::{Controlled, ControllerConfig};
 use crate::domain::Domain;
 use crate::error::SceneError;
 use crate::integrate::Integrator;
@@ -36,6 +37,8 @@ pub struct Scene {
 pub struct Overrides {
     pub steps: Option<u64>,
     pub neighbor: Option<String>,
+    /// `--binning`: the binning strategy of `multi-grid` or `dynamic`.
+    pub binning: Option<String>,
     /// `--verify-neighbors`: turn on neighbor.verify.
     pub verify_neighbors: bool,
 }
@@ -52,6 +55,8 @@ pub struct RunPlan {
     pub state: bool,
     /// Species names by index (for the state file).
     pub species: Vec<String>,
+    /// Write the binning controller's decisions (`decisions.csv`).
+    pub decisions: bool,
 }
 
 /// Derived quantities, printed by `polydem check`.
@@ -206,9 +211,8 @@ impl Scene {
         // neighbor settings
         let method = ov.neighbor.clone().unwrap_or_else(|| s.neighbor.method.clone());
         let key = if ov.neighbor.is_some() { "--neighbor" } else { "neighbor.method" };
-        let search = neighbor::by_name(&method).ok_or_else(|| {
-            SceneError::new(key, format!("unknown neighbor search `{method}` (known: {})", neighbor::NAMES.join(", ")))
-        })?;
+        let binning = ov.binning.clone().or_else(|| s.neighbor.binning.clone());
+        let search = neighbor_search(&method, key, binning.as_deref(), ov.binning.is_some(), &s.neighbor.controller)?;
         let r_min = particles.min_radius();
         let r_max = particles.max_radius();
         let skin = match s.neighbor.skin {
@@ -321,7 +325,10 @@ impl Scene {
             steps,
             sim_time: steps as f64 * dt,
             skin,
-            neighbor: method.clone(),
+            neighbor: match &binning {
+                Some(b) => format!("{method} (binning {b})"),
+                None => method.clone(),
+            },
             rebuild: match rebuild {
                 RebuildPolicy::Displacement => "when a particle has moved half the skin".into(),
                 RebuildPolicy::Every(k) => format!("every {k} steps"),
@@ -349,6 +356,7 @@ impl Scene {
             vtk: s.output.vtk,
             csv: s.output.csv,
             state: s.output.state,
+            decisions: s.neighbor.controller.log.unwrap_or(true),
             species: species.iter().map(|d| d.name.clone()).collect(),
         };
         let wall_list = walls.into_iter().map(|w| w.wall).collect();
@@ -1139,4 +1147,104 @@ fn species_reports(p: &Particles, species: &[SpeciesDef], domain: &Domain) -> Ve
             }
         })
         .collect()
+}
+
+/// The neighbor search a scene asks for: a plain strategy, a multi-grid search with one
+/// binning chosen by a strategy, or the dynamic controller.
+fn neighbor_search(
+    method: &str,
+    key: &str,
+    binning: Option<&str>,
+    binning_from_flag: bool,
+    c: &spec::ControllerSpec,
+) -> Result<Box<dyn NeighborSearch>, SceneError> {
+    let bkey = if binning_from_flag { "--binning" } else { "neighbor.binning" };
+    let ckey = |k: &str| format!("neighbor.controller.{k}");
+    let config = match (method, binning) {
+        ("dynamic", b) => ControllerConfig::dynamic(b.unwrap_or("optimal")),
+        ("multi-grid", Some(b)) => ControllerConfig::fixed(b),
+        (m, Some(_)) if neighbor::by_name(m).is_some() => {
+            return Err(SceneError::new(
+                bkey,
+                format!("a binning applies to `multi-grid` and `dynamic`, not to `{m}`: drop it or change the method"),
+            ))
+        }
+        (m, None) => {
+            return neighbor::by_name(m).ok_or_else(|| {
+                let known = [neighbor::NAMES, &["dynamic"]].concat().join(", ");
+                SceneError::new(key, format!("unknown neighbor search `{m}` (known: {known})"))
+            })
+        }
+        (m, Some(_)) => {
+            let known = [neighbor::NAMES, &["dynamic"]].concat().join(", ");
+            return Err(SceneError::new(key, format!("unknown neighbor search `{m}` (known: {known})")));
+        }
+    };
+    let mut config = config;
+    if let Some(e) = c.every {
+        if e == 0 {
+            return Err(SceneError::new(ckey("every"), "must be at least 1 list build"));
+        }
+        config.every = if config.is_dynamic() { e } else { 0 };
+    }
+    if let Some(h) = c.hysteresis {
+        if !(h.is_finite() && (0.0..1.0).contains(&h)) {
+            return Err(SceneError::new(
+                ckey("hysteresis"),
+                format!("must be in [0, 1) (a fraction of the cost), got {h}"),
+            ));
+        }
+        config.hysteresis = h;
+    }
+    if let Some(m) = c.max_types {
+        if !(1..=16).contains(&m) {
+            return Err(SceneError::new(ckey("max_types"), format!("must be between 1 and 16, got {m}")));
+        }
+        config.params.max_types = m;
+    }
+    if let Some(b) = c.box_size {
+        if !(b.is_finite() && b > 0.0) {
+            return Err(SceneError::new(ckey("box_size"), format!("must be a positive length in metres, got {b}")));
+        }
+        if config.is_dynamic() {
+            config.box_size = Some(b);
+        }
+    }
+    if let Some(n) = c.histogram_bins {
+        if !(1..=1024).contains(&n) {
+            return Err(SceneError::new(ckey("histogram_bins"), format!("must be between 1 and 1024, got {n}")));
+        }
+        config.histogram_bins = n;
+    }
+    if let Some(cal) = c.calibrate {
+        config.calibrate = cal;
+    }
+    if let Some(e) = &c.edges {
+        if e.iter().any(|x| !(x.is_finite() && *x > 0.0)) || e.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(SceneError::new(ckey("edges"), "must be positive radii (m) in strictly ascending order"));
+        }
+        config.params.edges = e.clone();
+    } else if config.strategy == "fixed" {
+        return Err(SceneError::new(ckey("edges"), "the `fixed` binning needs its radius edges (m), e.g. [2e-4]"));
+    }
+    if let Some(t) = c.litmus_threshold {
+        if !(t.is_finite() && t >= 1.0) {
+            return Err(SceneError::new(ckey("litmus_threshold"), format!("must be at least 1, got {t}")));
+        }
+        config.params.litmus_threshold = t;
+    }
+    if let Some(r) = c.ratio {
+        if !(r.is_finite() && r > 1.0) {
+            return Err(SceneError::new(ckey("ratio"), format!("must be a size ratio above 1, got {r}")));
+        }
+        config.params.ratio = r;
+    }
+    let name = config.strategy.clone();
+    let search = Controlled::new(config).ok_or_else(|| {
+        SceneError::new(
+            bkey,
+            format!("unknown binning strategy `{name}` (known: {})", polydem_strategies::NAMES.join(", ")),
+        )
+    })?;
+    Ok(Box::new(search))
 }

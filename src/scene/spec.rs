@@ -305,6 +305,11 @@ pub struct NeighborSpec {
     /// pair (O(N²) per step: for small scenes).
     #[serde(default)]
     pub verify: bool,
+    /// The binning strategy: with `multi-grid` one binning for the run (default: one type per
+    /// species); with `dynamic` the strategy the controller runs per box (default `optimal`).
+    pub binning: Option<String>,
+    #[serde(default)]
+    pub controller: ControllerSpec,
 }
 
 impl Default for NeighborSpec {
@@ -315,8 +320,38 @@ impl Default for NeighborSpec {
             rebuild: RebuildName::default(),
             every: default_every(),
             verify: false,
+            binning: None,
+            controller: ControllerSpec::default(),
         }
     }
+}
+
+/// Settings of the binning strategies and the dynamic controller (`[neighbor.controller]`);
+/// every key has a default.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// Decide every this many list builds (dynamic; default 10).
+    pub every: Option<u64>,
+    /// Regrid only for a predicted gain above this fraction (default 0.1).
+    pub hysteresis: Option<f64>,
+    /// Most types a binning may have (default 4).
+    pub max_types: Option<usize>,
+    /// Box edge (m) of the dynamic controller (default 8 largest cutoffs).
+    pub box_size: Option<f64>,
+    /// Log bins of each box's radius histogram (default 32).
+    pub histogram_bins: Option<usize>,
+    /// Time a few binnings at the first build to calibrate the cost model (default: dynamic
+    /// and `optimal`).
+    pub calibrate: Option<bool>,
+    /// Radius edges (m) of the `fixed` strategy, ascending.
+    pub edges: Option<Vec<f64>>,
+    /// Split ratio the `litmus` strategy needs (default 4, the seed's CPU value).
+    pub litmus_threshold: Option<f64>,
+    /// Size ratio between the levels of `geometric` and `equal-count` (default 2).
+    pub ratio: Option<f64>,
+    /// Write the controller's decisions to `decisions.csv` in the output folder (default true).
+    pub log: Option<bool>,
 }
 
 fn default_method() -> String {

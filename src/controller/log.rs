@@ -1,0 +1,67 @@
+//! The decision log: every choice the controller makes, with what it predicted and what
+//! the box measured, as one CSV row.
+
+use std::io::Write;
+
+/// What a decision is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scope {
+    /// One box's binning.
+    Box(usize),
+    /// The domain searched as one box on global grids (per-box grids did not pay).
+    Global,
+    /// Per-box grids chosen over one global binning.
+    PerBox,
+}
+
+/// One decision.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decision {
+    pub step: u64,
+    /// List builds before this decision.
+    pub build: u64,
+    pub scope: Scope,
+    pub particles: u64,
+    pub halo: u64,
+    /// The binning in force after the decision (empty for one type; for `PerBox`, none).
+    pub edges: Vec<f64>,
+    /// Box decisions: the predicted build seconds of the current binning and of the one in
+    /// force after it. Global and per-box decisions: one global binning, then per-box grids.
+    pub predicted_before_s: f64,
+    pub predicted_after_s: f64,
+    /// Whether the decision changed the grids.
+    pub regrid: bool,
+    /// The box's measured seconds at the last per-box build, when there was one.
+    pub measured_s: Option<f64>,
+}
+
+pub const HEADER: &str =
+    "step,build,scope,box,particles,halo,types,edges,predicted_before_s,predicted_after_s,regrid,measured_s";
+
+/// Writes the decisions as CSV (edges separated by `;`).
+pub fn write_decisions(out: &mut impl Write, decisions: &[Decision]) -> std::io::Result<()> {
+    writeln!(out, "{HEADER}")?;
+    for d in decisions {
+        let (scope, b) = match d.scope {
+            Scope::Box(b) => ("box", b.to_string()),
+            Scope::Global => ("global", String::new()),
+            Scope::PerBox => ("per-box", String::new()),
+        };
+        let edges: Vec<String> = d.edges.iter().map(|e| format!("{e:e}")).collect();
+        let types = if d.scope == Scope::PerBox { String::new() } else { (d.edges.len() + 1).to_string() };
+        writeln!(
+            out,
+            "{},{},{scope},{b},{},{},{types},{},{:e},{:e},{},{}",
+            d.step,
+            d.build,
+            d.particles,
+            d.halo,
+            edges.join(";"),
+            d.predicted_before_s,
+            d.predicted_after_s,
+            d.regrid,
+            d.measured_s.map(|t| format!("{t:e}")).unwrap_or_default()
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,332 @@
+//! The dynamic MGNS controller (the seed's §6 future work): every K list builds it samples
+//! the size distribution of every box, asks a [`BinningStrategy`] for each box's binning,
+//! and regrids a box (like AMR regridding) only when its calibrated cost model predicts a
+//! gain beyond a hysteresis threshold. When every box would use the same binning, or boxes
+//! do not pay for their halos, the domain is searched as one box on global grids: the
+//! solver skips what the scene does not need.
+//!
+//! A static binning (`neighbor.binning` with `multi-grid`) is the same machinery with one
+//! decision at the first build.
+
+mod calibrate;
+mod log;
+mod sample;
+
+pub use log::{write_decisions, Decision};
+pub use sample::{sample_boxes, BoxSamples};
+
+use crate::domain::Domain;
+use crate::neighbor::{
+    BoxCounts, BoxLayout, BoxedMultiGrid, BuildStats, CutoffRule, MultiGrid, NeighborList, NeighborSearch, SingleGrid,
+    TypeMap,
+};
+use crate::particles::Particles;
+use polydem_strategies::{Binning, BinningStrategy, CostModel, Counts, PsdSample, StrategyParams};
+use std::collections::VecDeque;
+use std::time::Instant;
+
+/// Default box edge in units of the largest cutoff 2 R_max + skin: halos then add about
+/// (1 + 2/8)³ − 1 ≈ 95% of the box's particles at most (less for small ones, whose reach is
+/// shorter), while boxes stay small enough to follow a layered or segregating scene.
+pub const DEFAULT_BOX_CUTOFFS: f64 = 8.0;
+
+/// Observations kept for refitting the cost model (the newest ones).
+const MAX_OBSERVATIONS: usize = 4096;
+
+/// How the controller works.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerConfig {
+    /// The binning strategy's registry name.
+    pub strategy: String,
+    pub params: StrategyParams,
+    /// Decide every this many list builds; 0 decides once, at the first build (static).
+    pub every: u64,
+    /// Regrid a box only when the predicted gain exceeds this fraction of its current cost.
+    pub hysteresis: f64,
+    /// Box edge (m); `None`: [`DEFAULT_BOX_CUTOFFS`] largest cutoffs; infinite: one box.
+    pub box_size: Option<f64>,
+    /// Log bins of the radius histogram each box is sampled into.
+    pub histogram_bins: usize,
+    /// Time a few binnings on the scene at the first build to calibrate the cost model.
+    pub calibrate: bool,
+}
+
+impl ControllerConfig {
+    /// The dynamic controller running `strategy` per box.
+    pub fn dynamic(strategy: &str) -> Self {
+        Self {
+            strategy: strategy.into(),
+            params: StrategyParams::default(),
+            every: 10,
+            hysteresis: 0.10,
+            box_size: None,
+            histogram_bins: 32,
+            calibrate: true,
+        }
+    }
+
+    /// One binning for the whole domain, chosen at the first build.
+    pub fn fixed(strategy: &str) -> Self {
+        Self { every: 0, box_size: Some(f64::INFINITY), calibrate: strategy == "optimal", ..Self::dynamic(strategy) }
+    }
+
+    pub fn is_dynamic(&self) -> bool {
+        self.every > 0
+    }
+}
+
+/// What the controller reports at the end of a run.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct ControllerReport {
+    pub strategy: String,
+    pub boxes: usize,
+    pub box_dims: [usize; 3],
+    pub controls: u64,
+    pub regrids: u64,
+    /// Builds on per-box grids (the rest used global grids).
+    pub boxed_builds: u64,
+    pub builds: u64,
+    /// Seconds spent sampling, choosing and calibrating (the controller's overhead).
+    pub overhead_s: f64,
+    pub calibration_s: f64,
+    /// Seconds in list builds (calibration builds excluded).
+    pub build_s: f64,
+    /// Types of each box's binning at the end.
+    pub final_types: Vec<usize>,
+    pub cost_model: [f64; 6],
+}
+
+/// The controller's grids, set up at the first build (they need the particles).
+struct Grids {
+    boxed: BoxedMultiGrid,
+    /// Each box's binning.
+    edges: Vec<Vec<f64>>,
+    /// The binning of the global grids when they are in use.
+    uniform: Option<Vec<f64>>,
+    single: SingleGrid,
+    multi: MultiGrid,
+    range: (f64, f64),
+}
+
+/// A neighbor search whose binning a strategy chooses and the controller adapts.
+pub struct Controlled {
+    config: ControllerConfig,
+    strategy: Box<dyn BinningStrategy>,
+    grids: Option<Grids>,
+    cost: CostModel,
+    observations: VecDeque<(Counts, f64)>,
+    builds: u64,
+    step: u64,
+    decisions: Vec<Decision>,
+    report: ControllerReport,
+}
+
+impl Controlled {
+    /// `None` when the strategy name is unknown.
+    pub fn new(config: ControllerConfig) -> Option<Self> {
+        let strategy = polydem_strategies::by_name(&config.strategy, &config.params)?;
+        let report = ControllerReport { strategy: config.strategy.clone(), ..Default::default() };
+        Some(Self {
+            config,
+            strategy,
+            grids: None,
+            cost: CostModel::default(),
+            observations: VecDeque::new(),
+            builds: 0,
+            step: 0,
+            decisions: Vec::new(),
+            report,
+        })
+    }
+
+    /// Every decision so far, in order.
+    pub fn decisions(&self) -> &[Decision] {
+        &self.decisions
+    }
+
+    pub fn report(&self) -> ControllerReport {
+        let mut r = self.report.clone();
+        r.builds = self.builds;
+        r.cost_model = calibrate::coefficients(&self.cost);
+        if let Some(g) = &self.grids {
+            r.boxes = g.boxed.layout().n_boxes();
+            r.box_dims = g.boxed.layout().dims;
+            r.final_types = g.edges.iter().map(|e| e.len() + 1).collect();
+        }
+        r
+    }
+
+    fn setup(&mut self, p: &Particles, domain: &Domain, skin: f64) -> Grids {
+        let reach = 2.0 * p.max_radius() + skin;
+        let edge = self.config.box_size.unwrap_or(DEFAULT_BOX_CUTOFFS * reach);
+        let layout = BoxLayout::new(domain, edge, reach);
+        let n = layout.n_boxes();
+        Grids {
+            boxed: BoxedMultiGrid::new(layout),
+            edges: vec![Vec::new(); n],
+            uniform: Some(Vec::new()),
+            single: SingleGrid::new(CutoffRule::SizeAware),
+            multi: MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(Vec::new())),
+            range: (p.min_radius(), p.max_radius()),
+        }
+    }
+
+    /// Samples every box, chooses binnings and decides between per-box and global grids.
+    fn control(&mut self, p: &Particles, skin: f64) {
+        let t = Instant::now();
+        let first = self.report.controls == 0;
+        let g = self.grids.as_mut().expect("grids are set up before the first control");
+        let s = sample_boxes(p, g.boxed.layout(), g.range, self.config.histogram_bins, skin);
+        if let Some(fit) = CostModel::fit(self.observations.make_contiguous(), &self.cost) {
+            self.cost = fit;
+        }
+        let (cost, h) = (self.cost, self.config.hysteresis);
+        let predict = |sample: &PsdSample, edges: &[f64], halo: u64| {
+            let mut c = Counts::estimate(sample, &Binning { edges: edges.to_vec() });
+            c.particles_binned += halo as f64;
+            cost.predict(&c)
+        };
+        // the binning of the domain as one box, kept unless a new one gains more than h
+        let current_uniform = g.uniform.clone().unwrap_or_else(|| g.edges[0].clone());
+        let mut uniform = self.strategy.choose(&s.global, &cost).edges;
+        let uniform_cost = |e: &[f64]| s.samples.iter().map(|b| predict(b, e, 0)).sum::<f64>();
+        if !first && uniform_cost(&uniform) >= (1.0 - h) * uniform_cost(&current_uniform) {
+            uniform = current_uniform;
+        }
+        let measured: Vec<BoxCounts> = g.boxed.box_counts().copied().collect();
+        let mut proposed = Vec::with_capacity(s.samples.len());
+        let mut regrids = 0;
+        let mut boxed_total = 0.0;
+        for (b, sample) in s.samples.iter().enumerate() {
+            let current = if g.uniform.is_some() { &uniform } else { &g.edges[b] };
+            let chosen = self.strategy.choose(sample, &cost).edges;
+            let (before, after) = (predict(sample, current, s.halo[b]), predict(sample, &chosen, s.halo[b]));
+            let regrid = first || after < (1.0 - h) * before;
+            let edges = if regrid { chosen } else { current.clone() };
+            regrids += (regrid && edges != g.edges[b]) as u64;
+            boxed_total += if regrid { after } else { before };
+            self.decisions.push(Decision {
+                step: self.step,
+                build: self.builds,
+                scope: log::Scope::Box(b),
+                particles: sample.count() as u64,
+                halo: s.halo[b],
+                edges: edges.clone(),
+                predicted_before_s: before,
+                predicted_after_s: if regrid { after } else { before },
+                regrid,
+                measured_s: measured.get(b).map(|m| m.seconds).filter(|&t| t > 0.0),
+            });
+            proposed.push(edges);
+        }
+        // per-box grids only where they pay for their halos: otherwise one global binning
+        let uniform_total = uniform_cost(&uniform);
+        let all_equal = proposed.windows(2).all(|w| w[0] == w[1]);
+        let use_boxes = proposed.len() > 1 && !all_equal && boxed_total < (1.0 - h) * uniform_total;
+        self.decisions.push(Decision {
+            step: self.step,
+            build: self.builds,
+            scope: if use_boxes { log::Scope::PerBox } else { log::Scope::Global },
+            particles: p.len() as u64,
+            halo: s.halo.iter().sum(),
+            edges: if use_boxes { Vec::new() } else { uniform.clone() },
+            predicted_before_s: uniform_total,
+            predicted_after_s: boxed_total,
+            regrid: use_boxes != g.uniform.is_none(),
+            measured_s: None,
+        });
+        if use_boxes {
+            g.edges = proposed;
+            g.uniform = None;
+        } else {
+            if g.uniform.as_ref() != Some(&uniform) {
+                g.multi = MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(uniform.clone()));
+            }
+            g.edges = vec![uniform.clone(); proposed.len()];
+            g.uniform = Some(uniform);
+        }
+        self.report.regrids += regrids;
+        self.report.controls += 1;
+        self.report.overhead_s += t.elapsed().as_secs_f64();
+    }
+}
+
+/// Keeps the boxes' measured counts and times of the last per-box build for the next refit.
+fn observe(observations: &mut VecDeque<(Counts, f64)>, boxed: &BoxedMultiGrid) {
+    for c in boxed.box_counts() {
+        if c.seconds > 0.0 && c.particles_binned > 0 {
+            observations.push_back((calibrate::counts(c), c.seconds));
+        }
+    }
+    while observations.len() > MAX_OBSERVATIONS {
+        observations.pop_front();
+    }
+}
+
+impl NeighborSearch for Controlled {
+    fn name(&self) -> &'static str {
+        if self.config.is_dynamic() {
+            "dynamic"
+        } else {
+            "multi-grid"
+        }
+    }
+
+    fn set_step(&mut self, step: u64) {
+        self.step = step;
+    }
+
+    fn controlled(&self) -> Option<&Controlled> {
+        Some(self)
+    }
+
+    fn build(&mut self, p: &Particles, domain: &Domain, skin: f64, list: &mut NeighborList) -> BuildStats {
+        if self.grids.is_none() {
+            let grids = self.setup(p, domain, skin);
+            self.grids = Some(grids);
+            if self.config.calibrate {
+                let t = Instant::now();
+                self.calibrate(p, domain, skin, list);
+                let s = t.elapsed().as_secs_f64();
+                self.report.calibration_s += s;
+                self.report.overhead_s += s;
+            }
+        }
+        let due = self.builds == 0 || (self.config.every > 0 && self.builds % self.config.every == 0);
+        if due {
+            self.control(p, skin);
+        }
+        let t = Instant::now();
+        let g = self.grids.as_mut().expect("set up");
+        let stats = match &g.uniform {
+            Some(e) if e.is_empty() => g.single.build(p, domain, skin, list),
+            Some(_) => g.multi.build(p, domain, skin, list),
+            None => {
+                let stats = g.boxed.build(p, domain, skin, &g.edges, list);
+                self.report.boxed_builds += 1;
+                observe(&mut self.observations, &g.boxed);
+                stats
+            }
+        };
+        self.report.build_s += t.elapsed().as_secs_f64();
+        self.builds += 1;
+        stats
+    }
+}
+
+impl Controlled {
+    /// The start-up micro-benchmark: per-box builds of the scene under a few binnings, each
+    /// box's counts and time an observation, fitted into the cost model.
+    fn calibrate(&mut self, p: &Particles, domain: &Domain, skin: f64, list: &mut NeighborList) {
+        let g = self.grids.as_mut().expect("set up");
+        let s = sample_boxes(p, g.boxed.layout(), g.range, self.config.histogram_bins, skin);
+        for trial in calibrate::trial_binnings(&s.global) {
+            let edges = vec![trial; g.boxed.layout().n_boxes()];
+            g.boxed.build(p, domain, skin, &edges, list);
+            observe(&mut self.observations, &g.boxed);
+        }
+        if let Some(fit) = CostModel::fit(self.observations.make_contiguous(), &self.cost) {
+            self.cost = fit;
+        }
+    }
+}

@@ -1,0 +1,291 @@
+//! The work of one neighbor build under a binning (generalized Appendix A, size-aware search) and
+//! the engine-calibrated linear model that turns it into seconds.
+
+use crate::{pair_sum, Binning, PsdSample};
+
+/// Counts of one neighbor build under a binning, estimated for a homogeneous region.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Counts {
+    /// Distance tests: own grid with a half stencil, every larger type's grid with 27 cells.
+    pub candidate_tests: f64,
+    /// Pairs within r_i + r_j + skin.
+    pub list_entries: f64,
+    pub particles_binned: f64,
+    /// (particle, grid) stencil walks: a particle visits its own grid and every larger one.
+    pub stencil_visits: f64,
+    pub grid_cells: f64,
+    pub grids: f64,
+}
+
+impl Counts {
+    pub fn estimate(sample: &PsdSample, b: &Binning) -> Counts {
+        Counts { list_entries: sample.list_entries(), ..Counts::grid_work(sample, b) }
+    }
+
+    /// Everything but the list entries, which do not depend on the binning: what a search over
+    /// binnings recomputes.
+    pub(crate) fn grid_work(sample: &PsdSample, b: &Binning) -> Counts {
+        let classes = sample.classes(b);
+        let cells: Vec<(f64, f64)> =
+            classes.iter().map(|c| (c.count, (2.0 * c.radius + sample.skin).powi(3))).collect();
+        // classes ascend, so the second of a pair is the larger type, whose grid is searched: its
+        // 27 cells for a smaller type, half of them (13.5) for its own
+        let candidate_tests = pair_sum(&cells, sample.volume, |_, larger| 27.0 * larger);
+        let grids = cells.len();
+        Counts {
+            candidate_tests,
+            list_entries: 0.0,
+            particles_binned: cells.iter().map(|c| c.0).sum(),
+            stencil_visits: cells.iter().enumerate().map(|(m, c)| c.0 * (grids - m) as f64).sum(),
+            grid_cells: cells.iter().map(|c| sample.volume / c.1).sum(),
+            grids: grids as f64,
+        }
+    }
+
+    fn columns(&self) -> [f64; 6] {
+        [
+            self.candidate_tests,
+            self.list_entries,
+            self.particles_binned,
+            self.stencil_visits,
+            self.grid_cells,
+            self.grids,
+        ]
+    }
+}
+
+/// Predicted seconds of one neighbor build: a linear model in the counts, calibrated by the engine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CostModel {
+    pub per_test: f64,
+    pub per_entry: f64,
+    pub per_particle: f64,
+    pub per_stencil: f64,
+    pub per_cell: f64,
+    pub per_grid: f64,
+}
+
+impl Default for CostModel {
+    /// Nanosecond-scale guesses for a modern CPU core, until the engine has measured.
+    fn default() -> Self {
+        CostModel {
+            per_test: 2e-9,
+            per_entry: 3e-9,
+            per_particle: 3e-8,
+            per_stencil: 2e-8,
+            per_cell: 1e-9,
+            per_grid: 1e-6,
+        }
+    }
+}
+
+/// A column is "varying" when it spreads by more than this relative to its size.
+const VARIES: f64 = 1e-9;
+/// Smallest Cholesky pivot of the unit-column Gram matrix for the data to determine the model.
+const DETERMINED: f64 = 1e-10;
+
+impl CostModel {
+    pub fn predict(&self, c: &Counts) -> f64 {
+        self.coefficients().iter().zip(c.columns()).map(|(k, x)| k * x).sum()
+    }
+
+    /// Non-negative least squares fit to (counts, measured seconds), in relative residuals so that
+    /// large and small boxes weigh alike. A column that never varies would only fit an intercept
+    /// (whatever fixed cost the timings hold), so it keeps `prior`'s coefficient. None when there
+    /// are fewer observations than varying columns or those columns are (nearly) dependent: keep
+    /// the previous model then.
+    pub fn fit(observations: &[(Counts, f64)], prior: &CostModel) -> Option<CostModel> {
+        let rows: Vec<([f64; 6], f64)> = observations
+            .iter()
+            .map(|(c, t)| (c.columns(), *t))
+            .filter(|(x, t)| *t > 0.0 && t.is_finite() && x.iter().all(|v| v.is_finite()))
+            .collect();
+        let varies = |j: usize| {
+            let (lo, hi) =
+                rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| (lo.min(r.0[j]), hi.max(r.0[j])));
+            hi - lo > VARIES * hi.abs().max(lo.abs())
+        };
+        let free: Vec<usize> = (0..6).filter(|&j| varies(j)).collect();
+        if free.is_empty() || rows.len() < free.len() {
+            return None;
+        }
+        let mut coefficients = prior.coefficients();
+        let held = |x: &[f64; 6]| (0..6).filter(|j| !free.contains(j)).map(|j| coefficients[j] * x[j]).sum::<f64>();
+        let design: Vec<Vec<f64>> = rows.iter().map(|(x, t)| free.iter().map(|&j| x[j] / t).collect()).collect();
+        let target: Vec<f64> = rows.iter().map(|(x, t)| (t - held(x)) / t).collect();
+        let solution = nnls(&design, &target)?;
+        for (&j, k) in free.iter().zip(solution) {
+            coefficients[j] = k;
+        }
+        Some(CostModel::from_coefficients(coefficients))
+    }
+
+    fn coefficients(&self) -> [f64; 6] {
+        [self.per_test, self.per_entry, self.per_particle, self.per_stencil, self.per_cell, self.per_grid]
+    }
+
+    fn from_coefficients(k: [f64; 6]) -> CostModel {
+        let [per_test, per_entry, per_particle, per_stencil, per_cell, per_grid] = k;
+        CostModel { per_test, per_entry, per_particle, per_stencil, per_cell, per_grid }
+    }
+}
+
+/// min ||A x - y|| over x >= 0 for a handful of columns, exactly: the optimum is the
+/// unconstrained least squares solution on its own support, so the best feasible one over all
+/// supports is it. None when the columns are dependent.
+fn nnls(a: &[Vec<f64>], y: &[f64]) -> Option<Vec<f64>> {
+    let n = a.first().map_or(0, Vec::len);
+    // unit columns keep the normal equations well scaled across counts of very different sizes
+    let norms: Vec<f64> = (0..n).map(|j| a.iter().map(|r| r[j] * r[j]).sum::<f64>().sqrt()).collect();
+    if norms.contains(&0.0) {
+        return None;
+    }
+    let column = |j: usize, r: &[f64]| r[j] / norms[j];
+    let gram: Vec<Vec<f64>> =
+        (0..n).map(|i| (0..n).map(|j| a.iter().map(|r| column(i, r) * column(j, r)).sum()).collect()).collect();
+    let rhs: Vec<f64> = (0..n).map(|j| a.iter().zip(y).map(|(r, yi)| column(j, r) * yi).sum()).collect();
+    let all: Vec<usize> = (0..n).collect();
+    solve_on(&gram, &rhs, &all)?;
+    let residual = |x: &[f64]| {
+        a.iter().zip(y).map(|(r, yi)| (0..n).map(|j| column(j, r) * x[j]).sum::<f64>() - yi).map(|e| e * e).sum::<f64>()
+    };
+    let mut best = (vec![0.0; n], residual(&vec![0.0; n]));
+    for mask in 1u32..(1 << n) {
+        let support: Vec<usize> = (0..n).filter(|&j| mask & (1 << j) != 0).collect();
+        let Some(sub) = solve_on(&gram, &rhs, &support) else { continue };
+        if sub.iter().any(|&v| v < 0.0) {
+            continue;
+        }
+        let mut x = vec![0.0; n];
+        for (&j, v) in support.iter().zip(sub) {
+            x[j] = v;
+        }
+        let r = residual(&x);
+        if r < best.1 {
+            best = (x, r);
+        }
+    }
+    Some(best.0.iter().zip(&norms).map(|(x, s)| x / s).collect())
+}
+
+/// Cholesky solve of the normal equations restricted to `support`; None on a tiny pivot.
+fn solve_on(gram: &[Vec<f64>], rhs: &[f64], support: &[usize]) -> Option<Vec<f64>> {
+    let k = support.len();
+    let mut l = vec![vec![0.0; k]; k];
+    for i in 0..k {
+        for j in 0..=i {
+            let s = gram[support[i]][support[j]] - (0..j).map(|p| l[i][p] * l[j][p]).sum::<f64>();
+            if i == j {
+                if s <= DETERMINED {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    let mut z = vec![0.0; k];
+    for i in 0..k {
+        z[i] = (rhs[support[i]] - (0..i).map(|p| l[i][p] * z[p]).sum::<f64>()) / l[i][i];
+    }
+    for i in (0..k).rev() {
+        z[i] = (z[i] - (i + 1..k).map(|p| l[p][i] * z[p]).sum::<f64>()) / l[i][i];
+    }
+    Some(z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixtures;
+
+    #[test]
+    fn estimate_scales_linearly_with_n_at_fixed_density() {
+        let one = fixtures::lognormal(1);
+        let two = fixtures::lognormal(2);
+        let b = Binning { edges: vec![fixtures::R_LARGE / 5.0, fixtures::R_LARGE / 2.0] };
+        let (c1, c2) = (Counts::estimate(&one, &b), Counts::estimate(&two, &b));
+        assert_eq!(c1.grids, 3.0);
+        assert_eq!(c2.grids, c1.grids, "the grid count does not scale");
+        for (x1, x2) in c1.columns().iter().zip(c2.columns()).take(5) {
+            assert!(*x1 > 0.0 && (x2 / x1 - 2.0).abs() < 1e-9, "{x1} {x2}");
+        }
+    }
+
+    #[test]
+    fn estimate_matches_hand_counts_for_two_types() {
+        // two radii, one particle each per unit volume: every term written out
+        let s = PsdSample::from_radii([1.0, 3.0], 1.0, 3.0, 2, 1.0, 0.5, vec![]);
+        let c = Counts::estimate(&s, &Binning { edges: vec![3.0] });
+        let (h1, h2) = (2.5f64.powi(3), 6.5f64.powi(3));
+        assert!((c.candidate_tests - (13.5 * h1 + 13.5 * h2 + 27.0 * h2)).abs() < 1e-9);
+        let v = |d: f64| 4.0 / 3.0 * std::f64::consts::PI * d.powi(3);
+        assert!((c.list_entries - (0.5 * v(2.5) + 0.5 * v(6.5) + v(4.5))).abs() < 1e-9);
+        assert_eq!((c.particles_binned, c.stencil_visits, c.grids), (2.0, 3.0, 2.0));
+        assert!((c.grid_cells - (1.0 / h1 + 1.0 / h2)).abs() < 1e-12);
+    }
+
+    fn synthetic(k: usize) -> Counts {
+        // deterministic, non-proportional spreads of every column
+        let f = |a: f64, b: f64| 1.0 + ((k as f64) * a + b).sin().abs() * 3.0;
+        Counts {
+            candidate_tests: 1e7 * f(0.7, 0.1),
+            list_entries: 2e6 * f(1.3, 0.5),
+            particles_binned: 1e5 * f(2.1, 0.9),
+            stencil_visits: 2e5 * f(0.4, 1.7),
+            grid_cells: 5e5 * f(3.3, 0.2),
+            grids: 1.0 + (k % 4) as f64,
+        }
+    }
+
+    #[test]
+    fn fit_recovers_known_coefficients() {
+        let truth = CostModel {
+            per_test: 1.5e-9,
+            per_entry: 4e-9,
+            per_particle: 2.5e-8,
+            per_stencil: 1e-8,
+            per_cell: 3e-9,
+            per_grid: 2e-6,
+        };
+        let obs: Vec<(Counts, f64)> = (0..24).map(|k| (synthetic(k), truth.predict(&synthetic(k)))).collect();
+        let fit = CostModel::fit(&obs, &CostModel::default()).expect("determined");
+        for (a, b) in fit.coefficients().iter().zip(truth.coefficients()) {
+            assert!((a / b - 1.0).abs() < 1e-6, "{fit:?}");
+        }
+    }
+
+    #[test]
+    fn fit_holds_constant_columns_and_clips_negatives() {
+        let prior = CostModel::default();
+        let truth = CostModel { per_cell: 0.0, ..prior };
+        // one grid throughout: per_grid cannot be fitted and stays at the prior
+        let obs: Vec<(Counts, f64)> = (0..24)
+            .map(|k| {
+                let c = Counts { grids: 1.0, ..synthetic(k) };
+                // a negative cell cost in the data: NNLS clips it to zero
+                (c, truth.predict(&c) - 1e-10 * c.grid_cells)
+            })
+            .collect();
+        let fit = CostModel::fit(&obs, &prior).expect("determined");
+        assert_eq!(fit.per_grid, prior.per_grid);
+        assert_eq!(fit.per_cell, 0.0);
+        assert!((fit.per_test / truth.per_test - 1.0).abs() < 0.05, "{fit:?}");
+    }
+
+    #[test]
+    fn fit_refuses_too_few_or_dependent_observations() {
+        let prior = CostModel::default();
+        let few: Vec<(Counts, f64)> = (0..3).map(|k| (synthetic(k), 1e-3)).collect();
+        assert_eq!(CostModel::fit(&few, &prior), None);
+        let dependent: Vec<(Counts, f64)> = (0..24)
+            .map(|k| {
+                let c = synthetic(k);
+                (Counts { list_entries: 0.2 * c.candidate_tests, ..c }, prior.predict(&c))
+            })
+            .collect();
+        assert_eq!(CostModel::fit(&dependent, &prior), None);
+        assert_eq!(CostModel::fit(&[], &prior), None);
+    }
+}

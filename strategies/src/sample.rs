@@ -1,0 +1,222 @@
+//! What a strategy sees of a region (a radius histogram) and what it returns (the type edges).
+
+use crate::{pair_sum, SizeClass};
+use std::f64::consts::PI;
+
+pub(crate) fn sphere_volume(r: f64) -> f64 {
+    4.0 / 3.0 * PI * r.powi(3)
+}
+
+/// One histogram bin: enough per bin to give a class its grid (largest radius), its density
+/// (count) and its volume fraction, and the list entries their mean radii.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RadiusBin {
+    pub lo: f64,
+    pub hi: f64,
+    pub count: f64,
+    pub max_radius: f64,
+    pub radius_sum: f64,
+    /// Sum of the particle volumes (4/3 pi r³).
+    pub volume: f64,
+}
+
+impl RadiusBin {
+    /// Mean radius (0 for an empty bin).
+    pub fn mean_radius(&self) -> f64 {
+        if self.count > 0.0 {
+            self.radius_sum / self.count
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The radius distribution of one region, as the engine samples it per box.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PsdSample {
+    /// Region volume (m³) the sample was taken in.
+    pub volume: f64,
+    /// Verlet skin (m).
+    pub skin: f64,
+    /// Ascending, contiguous histogram bins (empty bins allowed).
+    pub bins: Vec<RadiusBin>,
+    /// (min, max) radius of each species present in the region.
+    pub species: Vec<(f64, f64)>,
+}
+
+impl PsdSample {
+    /// Log-spaced histogram of `n_bins` over [lo, hi] (lo < hi; lo == hi allowed -> one bin);
+    /// radii outside are clamped into the end bins (their largest radius is still recorded).
+    pub fn from_radii(
+        radii: impl IntoIterator<Item = f64>,
+        lo: f64,
+        hi: f64,
+        n_bins: usize,
+        volume: f64,
+        skin: f64,
+        species: Vec<(f64, f64)>,
+    ) -> Self {
+        let log_spaced = lo > 0.0 && hi > lo && hi.is_finite();
+        let n = if log_spaced { n_bins.max(1) } else { 1 };
+        let edge = |k: usize| match k {
+            0 => lo,
+            k if k == n => hi,
+            k => lo * (hi / lo).powf(k as f64 / n as f64),
+        };
+        let mut bins: Vec<RadiusBin> =
+            (0..n).map(|k| RadiusBin { lo: edge(k), hi: edge(k + 1), ..Default::default() }).collect();
+        let per_log = n as f64 / (hi / lo).ln();
+        for r in radii {
+            let k = if !log_spaced || r <= lo {
+                0
+            } else if r >= hi {
+                n - 1
+            } else {
+                let mut k = (((r / lo).ln() * per_log) as usize).min(n - 1);
+                // the logarithm rounds: settle on the bin whose [lo, hi) really holds r, so that an
+                // edge at a bin's `lo` puts every radius of that bin in the upper type
+                while k + 1 < n && r >= bins[k + 1].lo {
+                    k += 1;
+                }
+                while k > 0 && r < bins[k].lo {
+                    k -= 1;
+                }
+                k
+            };
+            let bin = &mut bins[k];
+            bin.count += 1.0;
+            bin.max_radius = bin.max_radius.max(r);
+            bin.radius_sum += r;
+            bin.volume += sphere_volume(r);
+        }
+        PsdSample { volume, skin, bins, species }
+    }
+
+    pub(crate) fn occupied(&self) -> impl Iterator<Item = &RadiusBin> {
+        self.bins.iter().filter(|b| b.count > 0.0)
+    }
+
+    pub fn count(&self) -> f64 {
+        self.occupied().map(|b| b.count).sum()
+    }
+
+    /// A lower bound from the histogram (it keeps no per-bin minimum): the first occupied bin's
+    /// `lo`, or its largest radius when radii were clamped below `lo`.
+    pub fn min_radius(&self) -> Option<f64> {
+        self.occupied().next().map(|b| b.lo.min(b.max_radius))
+    }
+
+    pub fn max_radius(&self) -> Option<f64> {
+        self.occupied().map(|b| b.max_radius).reduce(f64::max)
+    }
+
+    /// Non-empty classes of a binning, ascending. A bin goes whole to the type of its largest
+    /// radius: exact for discrete species radii, where an edge sits at a species' radius.
+    pub fn classes(&self, b: &Binning) -> Vec<SizeClass> {
+        let mut classes = vec![SizeClass { radius: 0.0, count: 0.0, volume_fraction: 0.0 }; b.types()];
+        for bin in self.occupied() {
+            let class = &mut classes[b.type_of(bin.max_radius)];
+            class.radius = class.radius.max(bin.max_radius);
+            class.count += bin.count;
+            class.volume_fraction += bin.volume / self.volume;
+        }
+        classes.retain(|c| c.count > 0.0);
+        classes
+    }
+
+    /// Candidate edge positions: the `lo` of every non-empty bin except the first non-empty one
+    /// (every binning the histogram can tell apart has its edges among these).
+    pub fn candidate_edges(&self) -> Vec<f64> {
+        self.occupied().skip(1).map(|b| b.lo).collect()
+    }
+
+    /// The binning with these edges, sorted and deduplicated, minus those that would leave a type
+    /// of this sample empty (so also those outside its radius range): the form every strategy
+    /// returns, so that the type count is the grid count.
+    pub fn binning(&self, edges: impl IntoIterator<Item = f64>) -> Binning {
+        let mut edges: Vec<f64> = edges.into_iter().filter(|e| e.is_finite()).collect();
+        edges.sort_by(f64::total_cmp);
+        edges.dedup();
+        let keys: Vec<f64> = self.occupied().map(|b| b.max_radius).collect();
+        let mut kept = Vec::new();
+        let mut below = 0; // occupied bins already in a kept type
+        for e in edges {
+            let upto = keys.partition_point(|&r| r < e);
+            if upto > below {
+                kept.push(e);
+                below = upto;
+            }
+        }
+        if below == keys.len() {
+            // the top type is empty: its lower edge goes, merging it into the non-empty one below
+            kept.pop();
+        }
+        Binning { edges: kept }
+    }
+
+    /// List entries under the size-aware cutoff r_i + r_j + skin, from the bins' mean radii. The
+    /// cutoff does not involve the types, so neither does this: it is computed once per sample.
+    pub(crate) fn list_entries(&self) -> f64 {
+        let groups: Vec<(f64, f64)> = self.occupied().map(|b| (b.count, b.mean_radius())).collect();
+        pair_sum(&groups, self.volume, |a, b| sphere_volume(a + b + self.skin))
+    }
+}
+
+/// Type edges: type k holds radii in `[edges[k-1], edges[k])`, so an edge radius goes up.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Binning {
+    /// Strictly ascending.
+    pub edges: Vec<f64>,
+}
+
+impl Binning {
+    pub fn single() -> Self {
+        Self::default()
+    }
+
+    pub fn type_of(&self, r: f64) -> usize {
+        self.edges.partition_point(|&e| e <= r)
+    }
+
+    /// M = edges + 1 (a type may be empty for a sample it was not made from).
+    pub fn types(&self) -> usize {
+        self.edges.len() + 1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn histogram_bins_clamps_and_keeps_boundaries() {
+        let s = PsdSample::from_radii([0.5, 1.0, 2.0, 4.0, 8.0, 20.0], 1.0, 16.0, 4, 1.0, 0.0, vec![]);
+        let counts: Vec<f64> = s.bins.iter().map(|b| b.count).collect();
+        // bins [1,2) [2,4) [4,8) [8,16]: a radius at a bin's lo lands in that bin
+        assert_eq!(counts, [2.0, 1.0, 1.0, 2.0]);
+        assert_eq!(s.bins[3].max_radius, 20.0);
+        let close = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+        assert!(close(&s.bins.iter().map(|b| b.lo).collect::<Vec<_>>(), &[1.0, 2.0, 4.0, 8.0]));
+        // a lower bound: the clamped 0.5 is not seen, the first bin's lo is
+        assert_eq!(s.min_radius(), Some(1.0));
+        assert_eq!(s.max_radius(), Some(20.0));
+        assert!(close(&s.candidate_edges(), &[2.0, 4.0, 8.0]));
+        let one = PsdSample::from_radii([3.0, 3.0], 3.0, 3.0, 32, 1.0, 0.0, vec![]);
+        assert_eq!(one.bins.len(), 1);
+        assert_eq!(one.count(), 2.0);
+        assert!(one.candidate_edges().is_empty());
+    }
+
+    #[test]
+    fn binning_drops_edges_that_empty_a_type() {
+        let s = PsdSample::from_radii([1.0, 3.0, 9.0], 1.0, 16.0, 4, 1.0, 0.0, vec![]);
+        // 0.5 and 20 lie outside, 2.5 leaves [2, 2.5) empty, 2 duplicates
+        let b = s.binning([20.0, 2.0, 2.5, 0.5, 2.0, 8.0]);
+        assert_eq!(b.edges, [2.0, 8.0]);
+        assert_eq!(s.binning([9.5]).edges, Vec::<f64>::new());
+        assert_eq!(PsdSample::default().binning([1.0, 2.0]), Binning::single());
+        let classes = s.classes(&b);
+        assert_eq!(classes.iter().map(|c| c.count).collect::<Vec<_>>(), [1.0, 1.0, 1.0]);
+        assert_eq!(b.type_of(8.0), 2);
+    }
+}

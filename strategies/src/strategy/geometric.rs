@@ -1,0 +1,50 @@
+//! Levels growing by a constant size ratio from the smallest radius (MercuryDPM's exponential
+//! hierarchy): cell sizes then grow by the same ratio from grid to grid.
+
+use super::BinningStrategy;
+use crate::{Binning, CostModel, PsdSample};
+
+pub struct Geometric {
+    pub ratio: f64,
+    pub max_types: usize,
+}
+
+impl BinningStrategy for Geometric {
+    fn name(&self) -> &'static str {
+        "geometric"
+    }
+
+    fn choose(&self, sample: &PsdSample, _: &CostModel) -> Binning {
+        sample.binning(levels(sample, self.ratio, self.max_types))
+    }
+}
+
+/// r_min ratio^k for k >= 1 below r_max, for at most `max_types` types; before
+/// [`PsdSample::binning`], so that `optimal` can start from exactly `max_types - 1` edges.
+pub(crate) fn levels(sample: &PsdSample, ratio: f64, max_types: usize) -> Vec<f64> {
+    let (Some(lo), Some(hi)) = (sample.min_radius(), sample.max_radius()) else { return Vec::new() };
+    let mut edges = Vec::new();
+    if lo > 0.0 && ratio > 1.0 && ratio.is_finite() {
+        let mut e = lo * ratio;
+        while e < hi && edges.len() + 1 < max_types {
+            edges.push(e);
+            e *= ratio;
+        }
+    }
+    edges
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_to_ten_by_two() {
+        let radii = [1.0, 1.5, 3.0, 5.0, 9.0, 10.0];
+        let s = PsdSample::from_radii(radii, 1.0, 10.0, 32, 1.0, 0.1, vec![]);
+        let geometric = |max_types| Geometric { ratio: 2.0, max_types }.choose(&s, &CostModel::default()).edges;
+        assert_eq!(geometric(4), [2.0, 4.0, 8.0]);
+        assert_eq!(geometric(2), [2.0]);
+        assert_eq!(geometric(9), [2.0, 4.0, 8.0]);
+    }
+}
