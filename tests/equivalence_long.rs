@@ -1,7 +1,8 @@
 //! The seed's §3 verification made stronger: bidisperse and tridisperse scenes run 10,000 steps
 //! with single-grid and multi-grid search under both cutoff rules. Every strategy must see the
 //! identical collision set at every step, and strategies with the same cutoff rule must end in
-//! the identical state (bitwise; in fact every strategy does, which is also checked).
+//! the identical state (bitwise; in fact every strategy does, which is also checked). The
+//! dynamic controller is held to the same, on 27 boxes that regrid at every list build.
 
 use polydem::scene::{Overrides, Scene};
 
@@ -48,6 +49,9 @@ dt_ratio = 20
     )
 }
 
+/// The controller on per-box grids (27 boxes of 2.6 mm), deciding at every list build.
+const PER_BOX: &str = "[neighbor.controller]\nbox_size = 0.0026\nevery = 1\nhysteresis = 0.0\ngrids = \"per-box\"\n";
+
 /// Order-independent fingerprint of one step's sorted contact set.
 fn fingerprint(pairs: &[(u32, u32)]) -> u64 {
     pairs.iter().fold(pairs.len() as u64, |h, &(a, b)| {
@@ -57,10 +61,14 @@ fn fingerprint(pairs: &[(u32, u32)]) -> u64 {
 
 /// (per-step contact fingerprints, total contacts, final state hash).
 fn run(text: &str, neighbor: &str) -> (Vec<u64>, usize, String) {
-    let mut sim = Scene::parse(text, ".".into(), "equivalence")
-        .and_then(|s| s.build(&Overrides { steps: None, neighbor: Some(neighbor.into()), ..Default::default() }))
-        .expect("scene builds")
-        .sim;
+    let (neighbor, binning) = match neighbor.split_once(':') {
+        Some((n, b)) => (n, Some(b.to_string())),
+        None => (neighbor, None),
+    };
+    let text = if neighbor == "dynamic" { format!("{text}{PER_BOX}") } else { text.to_string() };
+    let overrides = Overrides { neighbor: Some(neighbor.into()), binning, ..Default::default() };
+    let mut sim =
+        Scene::parse(&text, ".".into(), "equivalence").and_then(|s| s.build(&overrides)).expect("scene builds").sim;
     let mut prints = Vec::with_capacity(STEPS as usize);
     let mut total = 0;
     for _ in 0..STEPS {
@@ -69,17 +77,24 @@ fn run(text: &str, neighbor: &str) -> (Vec<u64>, usize, String) {
         total += pairs.len();
         prints.push(fingerprint(&pairs));
     }
+    if let Some(c) = sim.controller().filter(|_| neighbor == "dynamic") {
+        let r = c.report();
+        assert_eq!((r.boxes, r.boxed_builds, r.controls), (27, r.builds, r.builds), "per-box grids at every build");
+        let types: std::collections::BTreeSet<usize> = r.final_types.iter().copied().collect();
+        eprintln!("{neighbor}: {} builds, {} regrids, types per box at the end {types:?}", r.builds, r.regrids);
+    }
     (prints, total, sim.state_hash())
 }
 
 fn check(classes: &[(f64, usize)]) {
     let text = scene(classes);
-    let runs: Vec<_> = ["single-grid", "multi-grid", "single-grid-paper", "multi-grid-paper"]
-        .iter()
-        .map(|n| (*n, run(&text, n)))
-        .collect();
+    let runs: Vec<_> =
+        ["single-grid", "multi-grid", "single-grid-paper", "multi-grid-paper", "dynamic", "dynamic:geometric"]
+            .iter()
+            .map(|n| (*n, run(&text, n)))
+            .collect();
     let (_, (reference, total, _)) = &runs[0];
-    eprintln!("{classes:?}: {total} contact-steps over {STEPS} steps, 4 strategies agree");
+    eprintln!("{classes:?}: {total} contact-steps over {STEPS} steps, {} strategies agree", runs.len());
     assert!(*total > 20 * STEPS as usize, "the scene must keep colliding, saw {total} contacts over the run");
     for (name, (prints, _, _)) in &runs[1..] {
         if let Some(step) = reference.iter().zip(prints).position(|(a, b)| a != b) {
@@ -90,6 +105,9 @@ fn check(classes: &[(f64, usize)]) {
     assert_eq!(runs[0].1 .2, runs[1].1 .2, "size-aware rule: single-grid and multi-grid end in different states");
     assert_eq!(runs[2].1 .2, runs[3].1 .2, "paper rule: single-grid and multi-grid end in different states");
     assert_eq!(runs[0].1 .2, runs[2].1 .2, "the cutoff rule changed the result");
+    for (name, (_, _, hash)) in &runs[4..] {
+        assert_eq!(&runs[0].1 .2, hash, "{name} ends in another state than single-grid");
+    }
 }
 
 #[test]

@@ -49,6 +49,9 @@ pub struct ControllerConfig {
     pub histogram_bins: usize,
     /// Time a few binnings on the scene at the first build to calibrate the cost model.
     pub calibrate: bool,
+    /// Keep per-box grids even where one global binning is predicted cheaper (for studies
+    /// and tests of the per-box machinery).
+    pub always_per_box: bool,
 }
 
 impl ControllerConfig {
@@ -62,6 +65,7 @@ impl ControllerConfig {
             box_size: None,
             histogram_bins: 32,
             calibrate: true,
+            always_per_box: false,
         }
     }
 
@@ -222,7 +226,8 @@ impl Controlled {
         // per-box grids only where they pay for their halos: otherwise one global binning
         let uniform_total = uniform_cost(&uniform);
         let all_equal = proposed.windows(2).all(|w| w[0] == w[1]);
-        let use_boxes = proposed.len() > 1 && !all_equal && boxed_total < (1.0 - h) * uniform_total;
+        let use_boxes =
+            self.config.always_per_box || (proposed.len() > 1 && !all_equal && boxed_total < (1.0 - h) * uniform_total);
         self.decisions.push(Decision {
             step: self.step,
             build: self.builds,

@@ -1219,6 +1219,7 @@ fn neighbor_search(
     if let Some(cal) = c.calibrate {
         config.calibrate = cal;
     }
+    config.always_per_box = c.grids == Some(spec::GridsName::PerBox);
     if let Some(e) = &c.edges {
         if e.iter().any(|x| !(x.is_finite() && *x > 0.0)) || e.windows(2).any(|w| w[1] <= w[0]) {
             return Err(SceneError::new(ckey("edges"), "must be positive radii (m) in strictly ascending order"));

@@ -352,6 +352,16 @@ pub struct ControllerSpec {
     pub ratio: Option<f64>,
     /// Write the controller's decisions to `decisions.csv` in the output folder (default true).
     pub log: Option<bool>,
+    /// `auto` (default): per-box grids only where the cost model says they pay for their
+    /// halos; `per-box`: always (to study or test them).
+    pub grids: Option<GridsName>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum GridsName {
+    Auto,
+    PerBox,
 }
 
 fn default_method() -> String {
