@@ -1,6 +1,7 @@
 //! `polydem bench`: the same scene run with several neighbor strategies from the same
 //! initial state, interleaved, reporting time per step, its split and the list statistics.
 
+use crate::controller::litmus::LitmusPrediction;
 use crate::controller::ControllerReport;
 use crate::error::SceneError;
 use crate::scene::{Overrides, Report, Scene};
@@ -43,6 +44,9 @@ pub struct BenchReport {
     pub strategies: Vec<BenchResult>,
     /// N_SG / N_MG for each cutoff rule that was run with both grids.
     pub list_ratios: Vec<ListRatio>,
+    /// List entries of the paper's rules predicted from the initial state (generalized
+    /// Appendix A, per box and homogeneous).
+    pub litmus_prediction: Option<LitmusPrediction>,
 }
 
 /// The litmus ratio of the seed's Eq. (3): single-grid over multi-grid list entries.
@@ -107,6 +111,7 @@ pub fn bench(
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); neighbors.len()];
     let mut best: Vec<Option<BenchResult>> = vec![None; neighbors.len()];
     let mut report = None;
+    let mut prediction = None;
     for _ in 0..repeats {
         for (k, name) in neighbors.iter().enumerate() {
             let (method, own) = match name.split_once(':') {
@@ -122,6 +127,9 @@ pub fn bench(
             })?;
             report.get_or_insert(built.report);
             let mut sim = built.sim;
+            if prediction.is_none() {
+                prediction = Some(crate::controller::litmus::predict(&sim.particles, &sim.domain, sim.config.skin));
+            }
             let failed = |e| SceneError::new("bench", format!("the run with `{name}` failed: {e}"));
             // one untimed warm-up step holds the setup (first list build and forces), as
             // LAMMPS's loop time leaves out its setup; what is timed is the steady state
@@ -169,5 +177,5 @@ pub fn bench(
         })
         .collect();
     let list_ratios = report.map_or_else(Vec::new, |r| list_ratios(&r, &strategies));
-    Ok(BenchReport { strategies, list_ratios })
+    Ok(BenchReport { strategies, list_ratios, litmus_prediction: prediction })
 }

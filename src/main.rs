@@ -137,7 +137,7 @@ fn main() -> ExitCode {
                 Err(e) => return bad_input(&e),
             };
             println!(
-                "{:<20} {:>9} {:>12} {:>10} {:>10} {:>10} {:>10} {:>11} {:>9} {:>8}  state_hash",
+                "{:<24} {:>9} {:>12} {:>10} {:>10} {:>10} {:>10} {:>11} {:>9} {:>8}  state_hash",
                 "neighbor",
                 "particles",
                 "ms/step",
@@ -151,7 +151,7 @@ fn main() -> ExitCode {
             );
             for r in &report.strategies {
                 println!(
-                    "{:<20} {:>9} {:>12.4} {:>10.2} {:>10.4} {:>10.4} {:>10.4} {:>11} {:>9} {:>8}  {}",
+                    "{:<24} {:>9} {:>12.4} {:>10.2} {:>10.4} {:>10.4} {:>10.4} {:>11} {:>9} {:>8}  {}",
                     r.neighbor,
                     r.particles,
                     r.seconds_per_step * 1e3,
@@ -165,11 +165,43 @@ fn main() -> ExitCode {
                     r.state_hash
                 );
             }
+            for r in &report.strategies {
+                if let Some(c) = &r.controller {
+                    let run_s = r.seconds_per_step * r.steps as f64;
+                    println!(
+                        "{}: {} boxes {:?}, {} decisions, {} regrids, per-box grids in {} of {} builds, overhead {:.4} s \
+                         ({:.2}% of the timed run, calibration {:.4} s)",
+                        r.neighbor,
+                        c.boxes,
+                        c.box_dims,
+                        c.controls,
+                        c.regrids,
+                        c.boxed_builds,
+                        c.builds,
+                        c.overhead_s,
+                        100.0 * c.overhead_s / run_s.max(f64::MIN_POSITIVE),
+                        c.calibration_s
+                    );
+                }
+            }
             for q in &report.list_ratios {
                 let predicted = q.eq3_predicted.map_or(String::new(), |p| format!(", seed Eq. (3) predicts {p:.3}"));
                 println!(
                     "N_SG/N_MG ({} rule): {} / {} = {:.3} measured{predicted}",
                     q.rule, q.single_grid_pairs, q.multi_grid_pairs, q.measured
+                );
+            }
+            if let Some(p) = &report.litmus_prediction {
+                println!(
+                    "paper rule, generalized Appendix A from the initial state: per box ({} boxes) N_SG {:.4e}, N_MG \
+                     {:.4e}, ratio {:.3}; homogeneous N_SG {:.4e}, N_MG {:.4e}, ratio {:.3}",
+                    p.boxes,
+                    p.single_grid,
+                    p.multi_grid,
+                    p.single_grid / p.multi_grid.max(f64::MIN_POSITIVE),
+                    p.single_grid_homogeneous,
+                    p.multi_grid_homogeneous,
+                    p.single_grid_homogeneous / p.multi_grid_homogeneous.max(f64::MIN_POSITIVE)
                 );
             }
             if let Some(path) = json {

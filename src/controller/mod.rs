@@ -9,6 +9,7 @@
 //! decision at the first build.
 
 mod calibrate;
+pub mod litmus;
 mod log;
 mod sample;
 

@@ -47,6 +47,12 @@ pub fn paper_pairs_multi(sample: &PsdSample, b: &Binning) -> f64 {
     pair_sum(&classes, sample.volume, |rl, rm| sphere_volume(1.5 * (rl + rm)))
 }
 
+/// Pairs closer than one `cutoff` for every pair (a single grid whose R_max is the scene's,
+/// in a region that may hold only smaller particles).
+pub fn pairs_within(sample: &PsdSample, cutoff: f64) -> f64 {
+    pair_sum(&[(sample.count(), cutoff)], sample.volume, |c, _| sphere_volume(c))
+}
+
 /// N_SG / N_MG for any binning: Eq. (3) generalized (1 for an empty sample).
 pub fn generalized_ratio(sample: &PsdSample, b: &Binning) -> f64 {
     let multi = paper_pairs_multi(sample, b);
@@ -74,6 +80,13 @@ mod tests {
             assert!(close(paper_pairs_multi(&s, &b), multi_grid_pairs(large, small)), "lambda {lambda}");
             assert!(close(generalized_ratio(&s, &b), bidisperse_ratio(large, small)), "lambda {lambda}");
         }
+    }
+
+    #[test]
+    fn pairs_within_three_r_max_are_the_single_grid_estimate() {
+        let s = fixtures::bidisperse(4.0);
+        let r_max = s.max_radius().expect("particles");
+        assert!((pairs_within(&s, 3.0 * r_max) / paper_pairs_single(&s) - 1.0).abs() < 1e-12);
     }
 
     #[test]
