@@ -170,7 +170,7 @@ fn main() -> ExitCode {
                     let run_s = r.seconds_per_step * r.steps as f64;
                     println!(
                         "{}: {} boxes {:?}, {} decisions, {} regrids, per-box grids in {} of {} builds, overhead {:.4} s \
-                         ({:.2}% of the timed run, calibration {:.4} s)",
+                         ({:.2}% of the timed run; the first {} builds calibrate)",
                         r.neighbor,
                         c.boxes,
                         c.box_dims,
@@ -180,7 +180,7 @@ fn main() -> ExitCode {
                         c.builds,
                         c.overhead_s,
                         100.0 * c.overhead_s / run_s.max(f64::MIN_POSITIVE),
-                        c.calibration_s
+                        c.trial_builds
                     );
                 }
             }

@@ -48,7 +48,9 @@ pub struct ControllerConfig {
     pub box_size: Option<f64>,
     /// Log bins of the radius histogram each box is sampled into.
     pub histogram_bins: usize,
-    /// Time a few binnings on the scene at the first build to calibrate the cost model.
+    /// Calibrate the cost model on the running machine: when there are several boxes, the
+    /// first list builds of the run use a few trial binnings on per-box grids, and their
+    /// measured times are fitted (later per-box builds refine the fit).
     pub calibrate: bool,
     /// Keep per-box grids even where one global binning is predicted cheaper (for studies
     /// and tests of the per-box machinery).
@@ -91,10 +93,12 @@ pub struct ControllerReport {
     /// Builds on per-box grids (the rest used global grids).
     pub boxed_builds: u64,
     pub builds: u64,
-    /// Seconds spent sampling, choosing and calibrating (the controller's overhead).
+    /// Seconds spent sampling, choosing and regridding (the controller's overhead).
     pub overhead_s: f64,
-    pub calibration_s: f64,
-    /// Seconds in list builds (calibration builds excluded).
+    /// The first list builds, made with trial binnings to calibrate the cost model (real
+    /// builds of the run, not extra ones).
+    pub trial_builds: u64,
+    /// Seconds in list builds (trial builds included).
     pub build_s: f64,
     /// Types of each box's binning at the end.
     pub final_types: Vec<usize>,
@@ -124,6 +128,8 @@ pub struct Controlled {
     step: u64,
     decisions: Vec<Decision>,
     report: ControllerReport,
+    /// Binnings of the calibration builds still to come (in reverse order).
+    trials: Vec<Vec<f64>>,
 }
 
 impl Controlled {
@@ -141,6 +147,7 @@ impl Controlled {
             step: 0,
             decisions: Vec::new(),
             report,
+            trials: Vec::new(),
         })
     }
 
@@ -288,51 +295,45 @@ impl NeighborSearch for Controlled {
 
     fn build(&mut self, p: &Particles, domain: &Domain, skin: f64, list: &mut NeighborList) -> BuildStats {
         if self.grids.is_none() {
+            let t = Instant::now();
             let grids = self.setup(p, domain, skin);
-            self.grids = Some(grids);
-            if self.config.calibrate {
-                let t = Instant::now();
-                self.calibrate(p, domain, skin, list);
-                let s = t.elapsed().as_secs_f64();
-                self.report.calibration_s += s;
-                self.report.overhead_s += s;
+            // with one box there is no per-box choice for the trials to inform
+            if self.config.calibrate && grids.boxed.layout().n_boxes() > 1 {
+                let s = sample_boxes(p, grids.boxed.layout(), grids.range, self.config.histogram_bins, skin);
+                self.trials = calibrate::trial_binnings(&s.global);
+                self.trials.reverse();
             }
-        }
-        let due = self.builds == 0 || (self.config.every > 0 && self.builds % self.config.every == 0);
-        if due {
-            self.control(p, skin);
+            self.grids = Some(grids);
+            self.report.overhead_s += t.elapsed().as_secs_f64();
         }
         let t = Instant::now();
         let g = self.grids.as_mut().expect("set up");
-        let stats = match &g.uniform {
-            Some(e) if e.is_empty() => g.single.build(p, domain, skin, list),
-            Some(_) => g.multi.build(p, domain, skin, list),
-            None => {
-                let stats = g.boxed.build(p, domain, skin, &g.edges, list);
-                self.report.boxed_builds += 1;
-                observe(&mut self.observations, &g.boxed);
-                stats
+        let stats = if let Some(trial) = self.trials.pop() {
+            // a calibration build: a real build of the run, under a trial binning
+            let edges = vec![trial; g.boxed.layout().n_boxes()];
+            let stats = g.boxed.build(p, domain, skin, &edges, list);
+            observe(&mut self.observations, &g.boxed);
+            self.report.trial_builds += 1;
+            stats
+        } else {
+            let since = self.builds - self.report.trial_builds;
+            if since == 0 || (self.config.every > 0 && since % self.config.every == 0) {
+                self.control(p, skin);
+            }
+            let g = self.grids.as_mut().expect("set up");
+            match &g.uniform {
+                Some(e) if e.is_empty() => g.single.build(p, domain, skin, list),
+                Some(_) => g.multi.build(p, domain, skin, list),
+                None => {
+                    let stats = g.boxed.build(p, domain, skin, &g.edges, list);
+                    self.report.boxed_builds += 1;
+                    observe(&mut self.observations, &g.boxed);
+                    stats
+                }
             }
         };
         self.report.build_s += t.elapsed().as_secs_f64();
         self.builds += 1;
         stats
-    }
-}
-
-impl Controlled {
-    /// The start-up micro-benchmark: per-box builds of the scene under a few binnings, each
-    /// box's counts and time an observation, fitted into the cost model.
-    fn calibrate(&mut self, p: &Particles, domain: &Domain, skin: f64, list: &mut NeighborList) {
-        let g = self.grids.as_mut().expect("set up");
-        let s = sample_boxes(p, g.boxed.layout(), g.range, self.config.histogram_bins, skin);
-        for trial in calibrate::trial_binnings(&s.global) {
-            let edges = vec![trial; g.boxed.layout().n_boxes()];
-            g.boxed.build(p, domain, skin, &edges, list);
-            observe(&mut self.observations, &g.boxed);
-        }
-        if let Some(fit) = CostModel::fit(self.observations.make_contiguous(), &self.cost) {
-            self.cost = fit;
-        }
     }
 }

@@ -80,7 +80,8 @@ impl Default for CostModel {
 }
 
 /// A column is "varying" when it spreads by more than this relative to its size.
-const VARIES: f64 = 1e-9;
+/// Weight of the prior's row per coefficient against one observation's relative residual.
+pub const PRIOR_WEIGHT: f64 = 0.1;
 /// Smallest Cholesky pivot of the unit-column Gram matrix for the data to determine the model.
 const DETERMINED: f64 = 1e-10;
 
@@ -90,29 +91,34 @@ impl CostModel {
     }
 
     /// Non-negative least squares fit to (counts, measured seconds), in relative residuals so that
-    /// large and small boxes weigh alike. A column that never varies would only fit an intercept
-    /// (whatever fixed cost the timings hold), so it keeps `prior`'s coefficient. None when there
-    /// are fewer observations than varying columns or those columns are (nearly) dependent: keep
-    /// the previous model then.
+    /// large and small boxes weigh alike, regularized toward `prior`: one extra row per
+    /// coefficient asks it to stay at the prior with weight [`PRIOR_WEIGHT`]. Many varied
+    /// observations outweigh the prior; a few similar ones (every trial binning of a bidisperse
+    /// scene looks alike) move only what they determine, instead of handing all the time to one
+    /// count. None without a usable observation.
     pub fn fit(observations: &[(Counts, f64)], prior: &CostModel) -> Option<CostModel> {
         let rows: Vec<([f64; 6], f64)> = observations
             .iter()
             .map(|(c, t)| (c.columns(), *t))
-            .filter(|(x, t)| *t > 0.0 && t.is_finite() && x.iter().all(|v| v.is_finite()))
+            .filter(|(x, t)| *t > 0.0 && t.is_finite() && x.iter().all(|v| v.is_finite() && *v >= 0.0))
             .collect();
-        let varies = |j: usize| {
-            let (lo, hi) =
-                rows.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| (lo.min(r.0[j]), hi.max(r.0[j])));
-            hi - lo > VARIES * hi.abs().max(lo.abs())
-        };
-        let free: Vec<usize> = (0..6).filter(|&j| varies(j)).collect();
-        if free.is_empty() || rows.len() < free.len() {
+        if rows.is_empty() {
             return None;
         }
         let mut coefficients = prior.coefficients();
-        let held = |x: &[f64; 6]| (0..6).filter(|j| !free.contains(j)).map(|j| coefficients[j] * x[j]).sum::<f64>();
-        let design: Vec<Vec<f64>> = rows.iter().map(|(x, t)| free.iter().map(|&j| x[j] / t).collect()).collect();
-        let target: Vec<f64> = rows.iter().map(|(x, t)| (t - held(x)) / t).collect();
+        // columns the data never touches and the prior sets to zero stay out of the solve
+        let free: Vec<usize> =
+            (0..6).filter(|&j| coefficients[j] > 0.0 || rows.iter().any(|(x, _)| x[j] > 0.0)).collect();
+        let mut design: Vec<Vec<f64>> = rows.iter().map(|(x, t)| free.iter().map(|&j| x[j] / t).collect()).collect();
+        let mut target = vec![1.0; rows.len()];
+        for (k, &j) in free.iter().enumerate() {
+            if coefficients[j] > 0.0 {
+                let mut row = vec![0.0; free.len()];
+                row[k] = PRIOR_WEIGHT / coefficients[j];
+                design.push(row);
+                target.push(PRIOR_WEIGHT);
+            }
+        }
         let solution = nnls(&design, &target)?;
         for (&j, k) in free.iter().zip(solution) {
             coefficients[j] = k;
@@ -227,8 +233,11 @@ mod tests {
     }
 
     fn synthetic(k: usize) -> Counts {
-        // deterministic, non-proportional spreads of every column
-        let f = |a: f64, b: f64| 1.0 + ((k as f64) * a + b).sin().abs() * 3.0;
+        // deterministic, independent spreads of every column (a factor 0.2 to 5, from a hash)
+        let f = |a: f64, b: f64| {
+            let h = ((k as f64 * a + b) * 12.9898).sin() * 43758.5453;
+            0.2 * 25f64.powf(h - h.floor())
+        };
         Counts {
             candidate_tests: 1e7 * f(0.7, 0.1),
             list_entries: 2e6 * f(1.3, 0.5),
@@ -240,7 +249,7 @@ mod tests {
     }
 
     #[test]
-    fn fit_recovers_known_coefficients() {
+    fn fit_recovers_known_coefficients_from_many_varied_observations() {
         let truth = CostModel {
             per_test: 1.5e-9,
             per_entry: 4e-9,
@@ -249,43 +258,53 @@ mod tests {
             per_cell: 3e-9,
             per_grid: 2e-6,
         };
-        let obs: Vec<(Counts, f64)> = (0..24).map(|k| (synthetic(k), truth.predict(&synthetic(k)))).collect();
-        let fit = CostModel::fit(&obs, &CostModel::default()).expect("determined");
-        for (a, b) in fit.coefficients().iter().zip(truth.coefficients()) {
-            assert!((a / b - 1.0).abs() < 1e-6, "{fit:?}");
+        let obs: Vec<(Counts, f64)> = (0..400).map(|k| (synthetic(k), truth.predict(&synthetic(k)))).collect();
+        let fit = CostModel::fit(&obs, &CostModel::default()).expect("observations");
+        // the counts that carry the time are recovered; per_cell and per_grid carry under 1%
+        // of it here, so the prior's pull (worth a few observations) keeps them near it
+        for (a, b) in fit.coefficients().iter().zip(truth.coefficients()).take(4) {
+            assert!((a / b - 1.0).abs() < 0.05, "{fit:?}");
+        }
+        for (c, t) in &obs {
+            assert!((fit.predict(c) / t - 1.0).abs() < 0.02);
         }
     }
 
     #[test]
-    fn fit_holds_constant_columns_and_clips_negatives() {
+    fn fit_never_goes_negative() {
         let prior = CostModel::default();
         let truth = CostModel { per_cell: 0.0, ..prior };
-        // one grid throughout: per_grid cannot be fitted and stays at the prior
-        let obs: Vec<(Counts, f64)> = (0..24)
+        let obs: Vec<(Counts, f64)> = (0..400)
             .map(|k| {
-                let c = Counts { grids: 1.0, ..synthetic(k) };
+                let c = synthetic(k);
                 // a negative cell cost in the data: NNLS clips it to zero
                 (c, truth.predict(&c) - 1e-10 * c.grid_cells)
             })
             .collect();
-        let fit = CostModel::fit(&obs, &prior).expect("determined");
-        assert_eq!(fit.per_grid, prior.per_grid);
-        assert_eq!(fit.per_cell, 0.0);
+        let fit = CostModel::fit(&obs, &prior).expect("observations");
+        assert!(fit.per_cell >= 0.0 && fit.per_cell < prior.per_cell, "{fit:?}");
         assert!((fit.per_test / truth.per_test - 1.0).abs() < 0.05, "{fit:?}");
     }
 
     #[test]
-    fn fit_refuses_too_few_or_dependent_observations() {
+    fn few_similar_observations_move_only_what_they_determine() {
         let prior = CostModel::default();
-        let few: Vec<(Counts, f64)> = (0..3).map(|k| (synthetic(k), 1e-3)).collect();
-        assert_eq!(CostModel::fit(&few, &prior), None);
-        let dependent: Vec<(Counts, f64)> = (0..24)
+        // three near-identical builds that took twice what the prior predicts: the fit must
+        // scale its prediction up, not hand all the time to one count and zero the others
+        let obs: Vec<(Counts, f64)> = (0..3)
             .map(|k| {
-                let c = synthetic(k);
-                (Counts { list_entries: 0.2 * c.candidate_tests, ..c }, prior.predict(&c))
+                let c = Counts { grid_cells: 5e5 * (1.0 + 0.01 * k as f64), ..synthetic(0) };
+                (c, 2.0 * prior.predict(&c))
             })
             .collect();
-        assert_eq!(CostModel::fit(&dependent, &prior), None);
+        let fit = CostModel::fit(&obs, &prior).expect("observations");
+        for (c, t) in &obs {
+            let r = fit.predict(c) / t;
+            assert!((0.7..1.1).contains(&r), "predicts {r} of the measured time: {fit:?}");
+        }
+        for (a, b) in fit.coefficients().iter().zip(prior.coefficients()) {
+            assert!(*a > 0.3 * b && *a < 5.0 * b, "a coefficient ran off: {fit:?}");
+        }
         assert_eq!(CostModel::fit(&[], &prior), None);
     }
 }
