@@ -79,7 +79,9 @@ fn run(text: &str, neighbor: &str) -> (Vec<u64>, usize, String) {
     }
     if let Some(c) = sim.controller().filter(|_| neighbor == "dynamic") {
         let r = c.report();
-        assert_eq!((r.boxes, r.boxed_builds, r.controls), (27, r.builds, r.builds), "per-box grids at every build");
+        let decided = r.builds - r.trial_builds;
+        assert!(r.trial_builds > 0, "the cost model is calibrated by the first builds");
+        assert_eq!((r.boxes, r.boxed_builds, r.controls), (27, decided, decided), "per-box grids at every build");
         let types: std::collections::BTreeSet<usize> = r.final_types.iter().copied().collect();
         eprintln!("{neighbor}: {} builds, {} regrids, types per box at the end {types:?}", r.builds, r.regrids);
     }
