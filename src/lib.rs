@@ -16,6 +16,7 @@ pub mod io;
 pub mod material;
 pub mod neighbor;
 pub mod particles;
+pub mod prescribed;
 pub mod run;
 pub mod scene;
 pub mod sim;

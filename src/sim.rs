@@ -9,6 +9,7 @@ use crate::neighbor::{
     cell_order, first_missed_pair, BuildStats, NeighborList, NeighborSearch, RebuildPolicy, RebuildTracker,
 };
 use crate::particles::Particles;
+use crate::prescribed::Prescribed;
 use crate::timers::{Stage, StageTimers};
 use crate::wall::Wall;
 use glam::DVec3;
@@ -66,17 +67,23 @@ pub struct Simulation {
     kicked: bool,
     /// Storage index of each stable id (scratch of the list rebuild, kept to avoid allocating).
     index_of_id: Vec<u32>,
+    /// Wall particles whose state is a function of time (set at every drift).
+    prescribed: Prescribed,
+    /// Drifts made: the positions are those of time `drifts * dt`.
+    drifts: u64,
 }
 
 impl Simulation {
     pub fn new(
-        particles: Particles,
+        mut particles: Particles,
         domain: Domain,
         walls: Vec<Wall>,
         materials: MaterialTable,
         config: SimConfig,
         neighbor: Box<dyn NeighborSearch>,
+        prescribed: Prescribed,
     ) -> Self {
+        prescribed.set(&mut particles, &domain, 0.0);
         let contacts = ContactStage::new(config.law, particles.len(), walls.len());
         let reserve =
             if config.law.timing == ContactTiming::Resolved { NEAR_CONTACT_RESERVE * config.skin } else { 0.0 };
@@ -101,6 +108,8 @@ impl Simulation {
             max_speed,
             kicked: false,
             index_of_id: Vec::new(),
+            prescribed,
+            drifts: 0,
         }
     }
 
@@ -163,13 +172,19 @@ impl Simulation {
         self.config.integrator.pass(half, self.config.gravity, self.config.dt, resolved && !self.kicked)
     }
 
-    /// Records a pass: blow-ups and the displacement since the last list build.
+    /// Records a pass: blow-ups and the displacement since the last list build. A drift
+    /// also moves the prescribed wall particles to the new time, so that the next forces see
+    /// every position and wall velocity at the same time level.
     fn moved(&mut self, motion: Motion) {
         self.finite &= motion.finite;
         self.kicked = true;
         if let Some(step) = motion.max_step {
-            self.rebuild.moved_at_most(step);
-            self.max_speed = step / self.config.dt;
+            let dt = self.config.dt;
+            let (t0, t1) = (self.drifts as f64 * dt, (self.drifts + 1) as f64 * dt);
+            self.drifts += 1;
+            self.prescribed.set(&mut self.particles, &self.domain, t1);
+            self.rebuild.moved_at_most(step.max(self.prescribed.max_step(t0, t1)));
+            self.max_speed = (step / dt).max(self.prescribed.max_speed(t1));
         }
     }
 
@@ -239,6 +254,7 @@ impl Simulation {
         for (i, &id) in self.particles.id.iter().enumerate() {
             self.index_of_id[id as usize] = i as u32;
         }
+        self.prescribed.reindex(&self.index_of_id);
         self.contacts.import_history(&history, &self.list, &self.index_of_id);
         self.rebuild.built(&self.particles);
         self.counters.candidate_tests += stats.candidate_tests;

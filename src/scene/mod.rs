@@ -11,6 +11,7 @@ use crate::integrate::Integrator;
 use crate::material::{effective_mass, MaterialTable, PairMaterial};
 use crate::neighbor::{self, MultiGrid, NeighborList, NeighborSearch, RebuildPolicy, TypeMap};
 use crate::particles::{ParticleInit, Particles};
+use crate::prescribed::{Prescribed, Rotation};
 use crate::sim::{SimConfig, Simulation};
 use crate::wall::Wall;
 use glam::DVec3;
@@ -162,6 +163,7 @@ impl Scene {
         let domain = build_domain(&s.domain)?;
         let gravity = vec3(s.gravity, "gravity")?;
         let species = build_species(&s.species)?;
+        let rotations = build_motions(&s.species)?;
         let walls = build_walls(&s.walls, &species)?;
         let materials = build_materials(&s.contact, &species, &walls)?;
         let lammps = s.contact.model == ContactModelName::LammpsGranular;
@@ -202,6 +204,7 @@ impl Scene {
             ));
         }
         check_particles(&particles, &inits, &origins, &species, &domain, &walls, r.max_initial_overlap)?;
+        let prescribed = Prescribed::new(&rotations, &particles);
 
         // neighbor settings
         let method = ov.neighbor.clone().unwrap_or_else(|| s.neighbor.method.clone());
@@ -261,7 +264,7 @@ impl Scene {
                 format!("must be in (0, 1] (a fraction of the smaller radius), got {}", r.max_overlap),
             ));
         }
-        let speed = estimated_impact_speed(&particles, &domain, gravity);
+        let speed = estimated_impact_speed(&particles, &domain, gravity, prescribed.top_speed());
         let (pairs, tmin, limiting) = pair_reports(&particles, &species, &walls, &materials, speed);
         if !tmin.is_finite() {
             return Err(SceneError::new(
@@ -352,7 +355,7 @@ impl Scene {
             species: species.iter().map(|d| d.name.clone()).collect(),
         };
         let wall_list = walls.into_iter().map(|w| w.wall).collect();
-        let sim = Simulation::new(particles, domain, wall_list, materials, config, search);
+        let sim = Simulation::new(particles, domain, wall_list, materials, config, search, prescribed);
         Ok(Built { sim, plan, report })
     }
 }
@@ -434,6 +437,47 @@ fn build_species(list: &[SpeciesSpec]) -> Result<Vec<SpeciesDef>, SceneError> {
         }
         let radius = RadiusLaw::from_spec(s.radius, &s.distribution, &key)?;
         out.push(SpeciesDef { index: k as u16, name: s.name.clone(), radius, density: s.density, fixed: s.fixed });
+    }
+    Ok(out)
+}
+
+/// The prescribed motions of wall species, by species index.
+fn build_motions(list: &[SpeciesSpec]) -> Result<Vec<(u16, Rotation)>, SceneError> {
+    let mut out = Vec::new();
+    for (k, s) in list.iter().enumerate() {
+        let Some(MotionSpec::Rotate { axis, center, omega, start }) = &s.motion else { continue };
+        let key = format!("species[{k}].motion");
+        if !s.fixed {
+            return Err(SceneError::new(
+                &key,
+                format!(
+                    "species `{}` is not fixed: only wall particles (`fixed = true`) follow a prescribed \
+                     motion; free particles move by the forces on them",
+                    s.name
+                ),
+            ));
+        }
+        let axis = vec3(*axis, &format!("{key}.axis"))?;
+        if !(axis.length() > 0.0 && axis.length().is_finite()) {
+            return Err(SceneError::new(
+                format!("{key}.axis"),
+                "must not be the zero vector: give the direction of the rotation axis, e.g. [0, 1, 0]",
+            ));
+        }
+        let center = vec3(*center, &format!("{key}.center"))?;
+        if !omega.is_finite() {
+            return Err(SceneError::new(
+                format!("{key}.omega"),
+                format!("must be a finite angular speed (rad/s, right-handed about the axis), got {omega}"),
+            ));
+        }
+        if !(start.is_finite() && *start >= 0.0) {
+            return Err(SceneError::new(
+                format!("{key}.start"),
+                format!("must be a time ≥ 0 (s) at which the rotation starts, got {start}"),
+            ));
+        }
+        out.push((k as u16, Rotation { axis: axis.normalize(), center, omega: *omega, start: *start }));
     }
     Ok(out)
 }
@@ -1036,10 +1080,10 @@ fn check_particles(
     Ok(())
 }
 
-/// A conservative relative impact speed: twice the fastest particle plus free fall across
-/// the domain along gravity.
-fn estimated_impact_speed(p: &Particles, domain: &Domain, g: DVec3) -> f64 {
-    let vmax = p.vel.iter().map(|v| v.length()).fold(0.0, f64::max);
+/// A conservative relative impact speed: twice the fastest particle (or moving wall particle)
+/// plus free fall across the domain along gravity.
+fn estimated_impact_speed(p: &Particles, domain: &Domain, g: DVec3, wall_speed: f64) -> f64 {
+    let vmax = p.vel.iter().map(|v| v.length()).fold(wall_speed, f64::max);
     let fall = if g.length() > 0.0 { (domain.length() * g.normalize()).length() } else { 0.0 };
     2.0 * vmax + (2.0 * g.length() * fall).sqrt()
 }

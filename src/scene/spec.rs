@@ -132,9 +132,19 @@ pub struct SpeciesSpec {
     pub distribution: Option<DistributionSpec>,
     /// Material density (kg/m³).
     pub density: f64,
-    /// Wall particles: never moved, never collide with each other, do not set dt.
+    /// Wall particles: never moved by forces, never collide with each other, do not set dt.
     #[serde(default)]
     pub fixed: bool,
+    /// A prescribed motion of the wall particles (`fixed = true` only).
+    pub motion: Option<MotionSpec>,
+}
+
+/// A prescribed motion of wall particles (`kind = "rotate"`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum MotionSpec {
+    /// A rigid rotation at `omega` rad/s about `axis` (normalised on build) through `center`,
+    /// right-handed, at rest before `start` seconds.
+    Rotate { axis: [f64; 3], center: [f64; 3], omega: f64, start: f64 },
 }
 
 /// A radius distribution (`kind = "uniform" | "lognormal" | "discrete"`).
@@ -447,6 +457,24 @@ impl<'de> Deserialize<'de> for DistributionSpec {
                 DistributionSpec::Discrete { radii: f.radii, weights: f.weights }
             }
         })
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RotateFields {
+    axis: [f64; 3],
+    center: [f64; 3],
+    omega: f64,
+    #[serde(default)]
+    start: f64,
+}
+
+impl<'de> Deserialize<'de> for MotionSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (_, t) = tagged(d, "motion", &["rotate"])?;
+        let f: RotateFields = fields::<D, _>(t)?;
+        Ok(MotionSpec::Rotate { axis: f.axis, center: f.center, omega: f.omega, start: f.start })
     }
 }
 

@@ -1,0 +1,140 @@
+//! Prescribed motion of wall particles (a rotating drum's shell). Their state is a function of
+//! time alone, computed from their positions at the start of the motion, never integrated: no
+//! drift accumulates, and the state is the same whatever the step count or thread count.
+
+use crate::domain::Domain;
+use crate::particles::Particles;
+use glam::DVec3;
+
+/// A rigid rotation at `omega` rad/s about the unit `axis` through `center` (right-handed),
+/// at rest before `start` seconds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rotation {
+    pub axis: DVec3,
+    pub center: DVec3,
+    pub omega: f64,
+    pub start: f64,
+}
+
+impl Rotation {
+    /// Angle turned by time `t`.
+    pub fn angle(&self, t: f64) -> f64 {
+        self.omega * (t - self.start).max(0.0)
+    }
+
+    /// Where the point at `x0` at the start lies at time `t` (Rodrigues' formula).
+    pub fn position(&self, x0: DVec3, t: f64) -> DVec3 {
+        let (s, c) = self.angle(t).sin_cos();
+        let (a, r) = (self.axis, x0 - self.center);
+        self.center + r * c + a.cross(r) * s + a * (a.dot(r) * (1.0 - c))
+    }
+
+    /// Angular velocity at time `t` (zero before the start).
+    pub fn angular_velocity(&self, t: f64) -> DVec3 {
+        if t >= self.start {
+            self.omega * self.axis
+        } else {
+            DVec3::ZERO
+        }
+    }
+}
+
+/// The particles of one species moving by one rotation.
+#[derive(Clone, Debug)]
+struct Group {
+    rotation: Rotation,
+    /// Positions at the start of the motion (the initial ones), unwrapped.
+    reference: Vec<DVec3>,
+    /// Stable ids and current storage indices, in the order of `reference`.
+    ids: Vec<u32>,
+    index: Vec<u32>,
+    /// The largest distance of a member from the axis.
+    reach: f64,
+}
+
+/// Every prescribed-motion group of a simulation (none in most scenes).
+#[derive(Clone, Debug, Default)]
+pub struct Prescribed {
+    groups: Vec<Group>,
+}
+
+impl Prescribed {
+    /// Groups the particles of each listed species (wall particles) under its rotation, taking
+    /// their current positions as the positions at the start.
+    pub fn new(rotations: &[(u16, Rotation)], p: &Particles) -> Self {
+        let groups = rotations
+            .iter()
+            .map(|&(species, rotation)| {
+                let index: Vec<u32> = (0..p.len() as u32).filter(|&i| p.species[i as usize] == species).collect();
+                let reference: Vec<DVec3> = index.iter().map(|&i| p.pos[i as usize]).collect();
+                let reach = reference
+                    .iter()
+                    .map(|&x| {
+                        let r = x - rotation.center;
+                        (r - rotation.axis * rotation.axis.dot(r)).length()
+                    })
+                    .fold(0.0, f64::max);
+                Group { rotation, ids: index.iter().map(|&i| p.id[i as usize]).collect(), reference, index, reach }
+            })
+            .collect();
+        Self { groups }
+    }
+
+    /// Sets position (wrapped into the periodic box), velocity ω × (x − center) and angular
+    /// velocity of every member to their values at time `t`.
+    pub fn set(&self, p: &mut Particles, domain: &Domain, t: f64) {
+        for g in &self.groups {
+            let w = g.rotation.angular_velocity(t);
+            for (&i, &x0) in g.index.iter().zip(&g.reference) {
+                let x = g.rotation.position(x0, t);
+                let i = i as usize;
+                p.pos[i] = domain.wrap(x);
+                p.vel[i] = w.cross(x - g.rotation.center);
+                p.omega[i] = w;
+            }
+        }
+    }
+
+    /// Follows a reordering of the particles: `index_of_id[id]` is each stable id's new index.
+    pub fn reindex(&mut self, index_of_id: &[u32]) {
+        for g in &mut self.groups {
+            for (i, &id) in g.index.iter_mut().zip(&g.ids) {
+                *i = index_of_id[id as usize];
+            }
+        }
+    }
+
+    /// A bound on how far any member moves from time `t0` to `t1` (its arc, at most the
+    /// reach times the angle turned): the neighbor-list rebuild policy adds it to the
+    /// integrator's bound, so moving walls never outrun the skin.
+    pub fn max_step(&self, t0: f64, t1: f64) -> f64 {
+        self.groups.iter().map(|g| g.reach * (g.rotation.angle(t1) - g.rotation.angle(t0)).abs()).fold(0.0, f64::max)
+    }
+
+    /// The fastest member's speed at time `t`.
+    pub fn max_speed(&self, t: f64) -> f64 {
+        self.groups.iter().map(|g| g.reach * g.rotation.angular_velocity(t).length()).fold(0.0, f64::max)
+    }
+
+    /// The fastest member's speed once every motion has started.
+    pub fn top_speed(&self) -> f64 {
+        self.max_speed(f64::INFINITY)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quarter_turn_about_y_is_right_handed() {
+        let r = Rotation { axis: DVec3::Y, center: DVec3::new(1.0, 0.0, 1.0), omega: 2.0, start: 0.5 };
+        // at rest before the start
+        assert_eq!(r.position(DVec3::new(2.0, 3.0, 1.0), 0.25), DVec3::new(2.0, 3.0, 1.0));
+        // +x turns towards −z about +y after a quarter turn (ω t = π/2)
+        let x = r.position(DVec3::new(2.0, 3.0, 1.0), 0.5 + std::f64::consts::FRAC_PI_4);
+        assert!((x - DVec3::new(1.0, 3.0, 0.0)).length() < 1e-15, "{x}");
+        assert_eq!(r.angular_velocity(0.4), DVec3::ZERO);
+        assert_eq!(r.angular_velocity(0.5), DVec3::new(0.0, 2.0, 0.0));
+    }
+}
