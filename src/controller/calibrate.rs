@@ -6,16 +6,20 @@ use polydem_strategies::strategy::{Geometric, PerSpecies};
 use polydem_strategies::{BinningStrategy, CostModel, Counts, PsdSample};
 
 /// Binnings that vary the model's inputs without ever being slow: size levels of ratio 2
-/// and 4 and one type per species (a single grid over a wide distribution can cost a
-/// hundred normal builds, so it is never a trial).
+/// and √2 and one type per species. Coarser levels are no trial: a single grid over a
+/// distribution of size ratio 3.5 already costs three normal builds (and a hundred at 8).
 pub fn trial_binnings(global: &PsdSample) -> Vec<Vec<f64>> {
     let model = CostModel::default();
-    let mut trials: Vec<Vec<f64>> = vec![
+    let mut trials: Vec<Vec<f64>> = Vec::new();
+    for edges in [
         Geometric { ratio: 2.0, max_types: 8 }.choose(global, &model).edges,
-        Geometric { ratio: 4.0, max_types: 8 }.choose(global, &model).edges,
+        Geometric { ratio: std::f64::consts::SQRT_2, max_types: 8 }.choose(global, &model).edges,
         PerSpecies.choose(global, &model).edges,
-    ];
-    trials.dedup();
+    ] {
+        if !trials.contains(&edges) {
+            trials.push(edges);
+        }
+    }
     trials
 }
 

@@ -18,8 +18,8 @@ pub use sample::{sample_boxes, BoxSamples};
 
 use crate::domain::Domain;
 use crate::neighbor::{
-    BoxCounts, BoxLayout, BoxedMultiGrid, BuildStats, CutoffRule, MultiGrid, NeighborList, NeighborSearch, SingleGrid,
-    TypeMap,
+    BoxCounts, BoxLayout, BoxedMultiGrid, BuildStats, CellGrid, CutoffRule, MultiGrid, NeighborList, NeighborSearch,
+    SingleGrid, TypeMap,
 };
 use crate::particles::Particles;
 use polydem_strategies::{Binning, BinningStrategy, CostModel, Counts, PsdSample, StrategyParams};
@@ -48,9 +48,9 @@ pub struct ControllerConfig {
     pub box_size: Option<f64>,
     /// Log bins of the radius histogram each box is sampled into.
     pub histogram_bins: usize,
-    /// Calibrate the cost model on the running machine: when there are several boxes, the
-    /// first list builds of the run use a few trial binnings on per-box grids, and their
-    /// measured times are fitted (later per-box builds refine the fit).
+    /// Calibrate the cost model on the running machine: the first list builds of the run
+    /// use a few trial binnings on global grids; every build's counts and time are then
+    /// observations that refine the fit.
     pub calibrate: bool,
     /// Keep per-box grids even where one global binning is predicted cheaper (for studies
     /// and tests of the per-box machinery).
@@ -95,8 +95,8 @@ pub struct ControllerReport {
     pub builds: u64,
     /// Seconds spent sampling, choosing and regridding (the controller's overhead).
     pub overhead_s: f64,
-    /// The first list builds, made with trial binnings to calibrate the cost model (real
-    /// builds of the run, not extra ones).
+    /// The first list builds, made on global grids with trial binnings to calibrate the cost
+    /// model (real builds of the run, not extra ones).
     pub trial_builds: u64,
     /// Seconds in list builds (trial builds included).
     pub build_s: f64,
@@ -114,7 +114,34 @@ struct Grids {
     uniform: Option<Vec<f64>>,
     single: SingleGrid,
     multi: MultiGrid,
+    /// The counts of a global build that do not change between decisions (particles binned,
+    /// stencil visits, cells, grids: they follow from the radii and the binning).
+    uniform_counts: BoxCounts,
+    /// The whole domain's size distribution (radii never change).
+    global: PsdSample,
     range: (f64, f64),
+}
+
+impl Grids {
+    /// Searches the domain on global grids with `edges`.
+    fn set_uniform(&mut self, edges: Vec<f64>, domain: &Domain, skin: f64) {
+        if self.uniform.as_ref() != Some(&edges) {
+            self.multi = MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(edges.clone()));
+        }
+        let classes = self.global.classes(&Binning { edges: edges.clone() });
+        let mut c = BoxCounts { grids: classes.len() as u64, ..BoxCounts::default() };
+        for (m, class) in classes.iter().enumerate() {
+            let n = class.count as u64;
+            c.particles_binned += n;
+            c.stencil_visits += n * (classes.len() - m) as u64;
+            // the grid the global search builds for this class (or the single grid for one class)
+            let members = if classes.len() == 1 { self.global.count() as usize } else { n as usize };
+            c.grid_cells += CellGrid::new(domain, 2.0 * class.radius + skin, members).n_cells() as u64;
+        }
+        self.uniform_counts = c;
+        self.edges = vec![edges.clone(); self.edges.len()];
+        self.uniform = Some(edges);
+    }
 }
 
 /// A neighbor search whose binning a strategy chooses and the controller adapts.
@@ -173,18 +200,24 @@ impl Controlled {
         let edge = self.config.box_size.unwrap_or(DEFAULT_BOX_CUTOFFS * reach);
         let layout = BoxLayout::new(domain, edge, reach);
         let n = layout.n_boxes();
-        Grids {
+        let range = (p.min_radius(), p.max_radius());
+        let global = sample_boxes(p, &layout, range, self.config.histogram_bins, skin).global;
+        let mut g = Grids {
             boxed: BoxedMultiGrid::new(layout),
             edges: vec![Vec::new(); n],
-            uniform: Some(Vec::new()),
+            uniform: None,
             single: SingleGrid::new(CutoffRule::SizeAware),
             multi: MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(Vec::new())),
-            range: (p.min_radius(), p.max_radius()),
-        }
+            uniform_counts: BoxCounts::default(),
+            global,
+            range,
+        };
+        g.set_uniform(Vec::new(), domain, skin);
+        g
     }
 
     /// Samples every box, chooses binnings and decides between per-box and global grids.
-    fn control(&mut self, p: &Particles, skin: f64) {
+    fn control(&mut self, p: &Particles, domain: &Domain, skin: f64) {
         let t = Instant::now();
         let first = self.report.controls == 0;
         let g = self.grids.as_mut().expect("grids are set up before the first control");
@@ -252,11 +285,7 @@ impl Controlled {
             g.edges = proposed;
             g.uniform = None;
         } else {
-            if g.uniform.as_ref() != Some(&uniform) {
-                g.multi = MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(uniform.clone()));
-            }
-            g.edges = vec![uniform.clone(); proposed.len()];
-            g.uniform = Some(uniform);
+            g.set_uniform(uniform, domain, skin);
         }
         self.report.regrids += regrids;
         self.report.controls += 1;
@@ -264,9 +293,10 @@ impl Controlled {
     }
 }
 
-/// Keeps the boxes' measured counts and times of the last per-box build for the next refit.
-fn observe(observations: &mut VecDeque<(Counts, f64)>, boxed: &BoxedMultiGrid) {
-    for c in boxed.box_counts() {
+/// Keeps measured counts and times (of every box of a per-box build, or of a global build)
+/// for the next refit.
+fn observe<'a>(observations: &mut VecDeque<(Counts, f64)>, counts: impl Iterator<Item = &'a BoxCounts>) {
+    for c in counts {
         if c.seconds > 0.0 && c.particles_binned > 0 {
             observations.push_back((calibrate::counts(c), c.seconds));
         }
@@ -297,42 +327,43 @@ impl NeighborSearch for Controlled {
         if self.grids.is_none() {
             let t = Instant::now();
             let grids = self.setup(p, domain, skin);
-            // with one box there is no per-box choice for the trials to inform
-            if self.config.calibrate && grids.boxed.layout().n_boxes() > 1 {
-                let s = sample_boxes(p, grids.boxed.layout(), grids.range, self.config.histogram_bins, skin);
-                self.trials = calibrate::trial_binnings(&s.global);
+            if self.config.calibrate {
+                self.trials = calibrate::trial_binnings(&grids.global);
                 self.trials.reverse();
             }
             self.grids = Some(grids);
             self.report.overhead_s += t.elapsed().as_secs_f64();
         }
-        let t = Instant::now();
         let g = self.grids.as_mut().expect("set up");
-        let stats = if let Some(trial) = self.trials.pop() {
-            // a calibration build: a real build of the run, under a trial binning
-            let edges = vec![trial; g.boxed.layout().n_boxes()];
-            let stats = g.boxed.build(p, domain, skin, &edges, list);
-            observe(&mut self.observations, &g.boxed);
+        if let Some(trial) = self.trials.pop() {
+            // a calibration build: a real build of the run, on global grids with a trial binning
+            g.set_uniform(trial, domain, skin);
             self.report.trial_builds += 1;
-            stats
         } else {
             let since = self.builds - self.report.trial_builds;
             if since == 0 || (self.config.every > 0 && since % self.config.every == 0) {
-                self.control(p, skin);
+                self.control(p, domain, skin);
             }
-            let g = self.grids.as_mut().expect("set up");
-            match &g.uniform {
-                Some(e) if e.is_empty() => g.single.build(p, domain, skin, list),
-                Some(_) => g.multi.build(p, domain, skin, list),
-                None => {
-                    let stats = g.boxed.build(p, domain, skin, &g.edges, list);
-                    self.report.boxed_builds += 1;
-                    observe(&mut self.observations, &g.boxed);
-                    stats
-                }
+        }
+        let t = Instant::now();
+        let g = self.grids.as_mut().expect("set up");
+        let stats = match &g.uniform {
+            Some(e) if e.is_empty() => g.single.build(p, domain, skin, list),
+            Some(_) => g.multi.build(p, domain, skin, list),
+            None => {
+                let stats = g.boxed.build(p, domain, skin, &g.edges, list);
+                self.report.boxed_builds += 1;
+                observe(&mut self.observations, g.boxed.box_counts());
+                stats
             }
         };
-        self.report.build_s += t.elapsed().as_secs_f64();
+        let seconds = t.elapsed().as_secs_f64();
+        if g.uniform.is_some() {
+            let c =
+                BoxCounts { candidate_tests: stats.candidate_tests, pairs: stats.pairs, seconds, ..g.uniform_counts };
+            observe(&mut self.observations, std::iter::once(&c));
+        }
+        self.report.build_s += seconds;
         self.builds += 1;
         stats
     }
