@@ -11,6 +11,7 @@ pub mod contact;
 pub mod controller;
 pub mod domain;
 pub mod error;
+pub mod guard;
 pub mod hash;
 pub mod integrate;
 pub mod io;

@@ -116,6 +116,11 @@ impl Prescribed {
         self.groups.iter().map(|g| g.reach * g.rotation.angular_velocity(t).length()).fold(0.0, f64::max)
     }
 
+    /// Whether no wall particle moves.
+    pub fn is_empty(&self) -> bool {
+        self.groups.is_empty()
+    }
+
     /// The fastest member's speed once every motion has started.
     pub fn top_speed(&self) -> f64 {
         self.max_speed(f64::INFINITY)

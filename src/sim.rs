@@ -3,6 +3,7 @@
 use crate::contact::{ContactLaw, ContactStage, ContactStats, ContactTiming, ForceWindow};
 use crate::domain::Domain;
 use crate::error::RunError;
+use crate::guard::{self, Enclosure, Guard};
 use crate::integrate::{self, Half, Integrator, Motion};
 use crate::material::MaterialTable;
 use crate::neighbor::{
@@ -34,6 +35,8 @@ pub struct SimConfig {
     pub max_overlap_ratio: f64,
     /// Check the list against brute force at every step (debug; O(N²)).
     pub verify_neighbors: bool,
+    /// Species names by index (for the guard's diagnoses).
+    pub species: Vec<String>,
 }
 
 /// Counters accumulated over the run.
@@ -59,8 +62,8 @@ pub struct Simulation {
     rebuild: RebuildTracker,
     contacts: ContactStage,
     forces_current: bool,
-    /// False once any position or velocity became NaN or infinite.
-    finite: bool,
+    /// The stability guard: what it has seen of the run.
+    guard: Guard,
     /// The fastest particle's speed at the last drift.
     max_speed: f64,
     /// Whether any kick has happened (the stored velocities are then half-step ones).
@@ -89,6 +92,7 @@ impl Simulation {
             if config.law.timing == ContactTiming::Resolved { NEAR_CONTACT_RESERVE * config.skin } else { 0.0 };
         let rebuild = RebuildTracker::new(config.rebuild, config.skin, reserve);
         let max_speed = particles.vel.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let guard = Guard::new(&config, &particles, &domain, !prescribed.is_empty());
         Self {
             particles,
             domain,
@@ -104,7 +108,7 @@ impl Simulation {
             rebuild,
             contacts,
             forces_current: false,
-            finite: true,
+            guard,
             max_speed,
             kicked: false,
             index_of_id: Vec::new(),
@@ -142,26 +146,15 @@ impl Simulation {
                 self.integrate(Half::BeforeForces);
             }
             self.forces(Some(if verlet && !last { Half::Between } else { Half::AfterForces }))?;
-            self.check_finite()?;
             self.steps += 1;
             self.time = self.steps as f64 * self.config.dt;
             self.rebuild.stepped();
         }
-        Ok(())
-    }
-
-    fn check_finite(&self) -> Result<(), RunError> {
-        if self.finite {
-            return Ok(());
+        let enclosure = Enclosure::new(&self.domain, &self.walls);
+        match Guard::escaped(&self.particles, &enclosure) {
+            None => Ok(()),
+            Some(trip) => Err(RunError::Unstable { step: self.steps, diagnosis: guard::diagnose(&trip, self) }),
         }
-        let i = self.particles.pos.iter().zip(&self.particles.vel).position(|(x, v)| !x.is_finite() || !v.is_finite());
-        Err(RunError::Unstable {
-            step: self.steps,
-            diagnosis: format!(
-                "{} has a non-finite position or velocity; lower the time step (raise run.dt_ratio)",
-                i.map_or("a particle".to_string(), |i| format!("particle {}", self.particles.id[i]))
-            ),
-        })
     }
 
     /// The integration pass at `half` on its own (timed as the integrate stage).
@@ -177,11 +170,11 @@ impl Simulation {
         self.config.integrator.pass(half, self.config.gravity, self.config.dt, resolved && !self.kicked)
     }
 
-    /// Records a pass: blow-ups and the displacement since the last list build. A drift
-    /// also moves the prescribed wall particles to the new time, so that the next forces see
-    /// every position and wall velocity at the same time level.
+    /// Records a pass: blow-ups and the displacement since the last list build. A drift also
+    /// moves the prescribed wall particles to the new time, so that the next forces see every
+    /// position and wall velocity at the same time level.
     fn moved(&mut self, motion: Motion) {
-        self.finite &= motion.finite;
+        self.guard.moved(motion.finite);
         self.kicked = true;
         if let Some(step) = motion.max_step {
             let dt = self.config.dt;
@@ -223,7 +216,10 @@ impl Simulation {
         // a pass without drift (Verlet's closing half kick) leaves the positions alone, so
         // these forces serve the next step's opening half kick; a drift makes them stale
         self.forces_current = kick.is_none_or(|k| k.drift.is_none());
-        self.guard(&stats)
+        match self.guard.judge(self.steps, &stats) {
+            None => Ok(()),
+            Some(trip) => Err(RunError::Unstable { step: self.steps, diagnosis: guard::diagnose(&trip, self) }),
+        }
     }
 
     /// The window a force sample acts over (see [`ContactTiming`]) and the near-contact margin: a
@@ -241,7 +237,7 @@ impl Simulation {
 
     /// Sorts particles into cell order (locality), rebuilds the list, carries pair history.
     fn rebuild_list(&mut self) {
-        if !self.finite {
+        if !self.guard.finite() {
             return; // the guard reports the blow-up with a diagnosis
         }
         let t = std::time::Instant::now();
@@ -298,28 +294,6 @@ impl Simulation {
         Err(RunError::Unstable { step: self.steps, diagnosis })
     }
 
-    /// Stops a run that is going wrong, naming the step and the particles.
-    fn guard(&self, s: &ContactStats) -> Result<(), RunError> {
-        let bad_overlap = s.max_overlap_ratio > self.config.max_overlap_ratio || s.max_overlap_ratio.is_nan();
-        if bad_overlap {
-            let who = if s.max_overlap_ids.1 == u32::MAX {
-                format!("particle {} and a wall", s.max_overlap_ids.0)
-            } else {
-                format!("particles {} and {}", s.max_overlap_ids.0, s.max_overlap_ids.1)
-            };
-            return Err(RunError::Unstable {
-                step: self.steps,
-                diagnosis: format!(
-                    "overlap of {who} is {:.3} of the smaller radius, above run.max_overlap = {}: the contact is \
-                     too soft for these impact speeds (peak overlap ≈ v sqrt(m_eff/kn)), so raise kn; if the overlap \
-                     grew over several steps instead, the time step {:.3e} s is too large: raise run.dt_ratio",
-                    s.max_overlap_ratio, self.config.max_overlap_ratio, self.config.dt
-                ),
-            });
-        }
-        Ok(())
-    }
-
     pub fn list(&self) -> &NeighborList {
         &self.list
     }
@@ -343,6 +317,13 @@ impl Simulation {
 
     pub fn rebuilds(&self) -> u64 {
         self.rebuild.rebuilds
+    }
+
+    /// The total energy the stability guard measured at the last force evaluation (kinetic +
+    /// rotational + elastic, + potential above the domain's lowest point under gravity), where
+    /// it watches the energy (no moving walls, no gravity along a periodic axis).
+    pub fn energy(&self) -> Option<f64> {
+        self.guard.energy()
     }
 
     pub fn state_hash(&self) -> String {

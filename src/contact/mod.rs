@@ -11,8 +11,9 @@ mod law;
 pub use law::{Kinematics, PairForce, Tangential, TorqueArms};
 
 use crate::domain::Domain;
+use crate::guard::Enclosure;
 use crate::integrate::{kick_one, Kick, Motion, MotionSums};
-use crate::material::{effective_mass, MaterialTable};
+use crate::material::{effective_mass, MaterialTable, PairMaterial};
 use crate::neighbor::NeighborList;
 use crate::particles::Particles;
 use crate::wall::Wall;
@@ -146,6 +147,57 @@ pub struct ContactStats {
     /// (`id_b == u32::MAX` for a wall).
     pub max_overlap_ratio: f64,
     pub max_overlap_ids: (u32, u32),
+    /// Energy stored in the contact springs at the sample positions: ½ kn δ² per touching
+    /// pair and wall contact, plus ½ kt |ξ|² with a tangential spring.
+    pub elastic_energy: f64,
+    /// The power of the new forces over the mobile particles for the energy guard
+    /// (`guard::EnergyWatch`): Σ v·F + ω·T at the stored velocities (those at the start of the
+    /// step's kicks), and the same at the velocities a whole step dt of kicks by these forces
+    /// leads to.
+    pub power: (f64, f64),
+    /// How far the worst particle centre lies past a closed boundary (a wall, or the domain's
+    /// bounds on a walled axis no wall covers), less its radius: positive once it went through
+    /// ([`Enclosure::excess`]).
+    pub excess: f64,
+}
+
+/// What the gather of one chunk of particles saw (the sums added in chunk order, so that they
+/// do not depend on the thread count).
+#[derive(Clone, Copy, Debug)]
+struct GatherSums {
+    wall_contacts: usize,
+    /// The worst wall overlap: (ratio, storage index), index u32::MAX when none.
+    worst_wall: (f64, u32),
+    wall_elastic: f64,
+    power: (f64, f64),
+    excess: f64,
+    motion: MotionSums,
+}
+
+impl Default for GatherSums {
+    fn default() -> Self {
+        Self {
+            wall_contacts: 0,
+            worst_wall: (0.0, u32::MAX),
+            wall_elastic: 0.0,
+            power: (0.0, 0.0),
+            excess: f64::NEG_INFINITY,
+            motion: MotionSums::default(),
+        }
+    }
+}
+
+impl GatherSums {
+    fn merge(self, o: GatherSums) -> GatherSums {
+        GatherSums {
+            wall_contacts: self.wall_contacts + o.wall_contacts,
+            worst_wall: if o.worst_wall.0 > self.worst_wall.0 { o.worst_wall } else { self.worst_wall },
+            wall_elastic: self.wall_elastic + o.wall_elastic,
+            power: (self.power.0 + o.power.0, self.power.1 + o.power.1),
+            excess: self.excess.max(o.excess),
+            motion: self.motion.merge(o.motion),
+        }
+    }
 }
 
 const SIDE_B: u32 = 1 << 31;
@@ -171,6 +223,10 @@ pub struct ContactStage {
     /// Particle–wall tangential history, [particle * n_walls + wall], in storage order.
     wall_history: Vec<DVec3>,
     n_walls: usize,
+    /// Per-chunk results of the pair pass and the gather, summed in chunk order afterwards
+    /// (a parallel reduction's tree depends on the thread count, and so would its sums).
+    pair_chunks: Vec<PairSums>,
+    gather_chunks: Vec<GatherSums>,
     pub stats: ContactStats,
 }
 
@@ -191,6 +247,8 @@ impl ContactStage {
             cursor: Vec::new(),
             wall_history: if law.needs_history() { vec![DVec3::ZERO; n_particles * n_walls] } else { Vec::new() },
             n_walls,
+            pair_chunks: Vec::new(),
+            gather_chunks: Vec::new(),
             stats: ContactStats::default(),
         }
     }
@@ -285,26 +343,35 @@ impl ContactStage {
         for (hits, &count) in self.chunk_hits.iter().zip(&self.chunk_counts) {
             self.contacts.extend_from_slice(&hits[..count]);
         }
-        let worst_pair = self.pair_forces(p, domain, materials, dt, window);
+        let pairs = self.pair_forces(p, domain, materials, dt, window);
         self.build_incidence(p);
-        let (wall_contacts, worst_wall, sums) = self.gather(p, domain, materials, walls, dt, window, margin, kick);
-        let worst = if worst_wall.1 == u32::MAX {
-            worst_pair
+        // the domain faces that no wall covers are checked for escapes in a version of the
+        // gather of their own: most scenes have none, and their loop costs even when empty
+        let g = if Enclosure::new(domain, walls).open_faces().is_empty() {
+            self.gather::<false>(p, domain, materials, walls, dt, window, margin, kick)
         } else {
-            worst_pair.max(Worst { ratio: worst_wall.0, ids: (p.id[worst_wall.1 as usize], u32::MAX) })
+            self.gather::<true>(p, domain, materials, walls, dt, window, margin, kick)
+        };
+        let worst = if g.worst_wall.1 == u32::MAX {
+            pairs.worst
+        } else {
+            pairs.worst.max(Worst { ratio: g.worst_wall.0, ids: (p.id[g.worst_wall.1 as usize], u32::MAX) })
         };
         self.stats = ContactStats {
             contacts: self.contacts.len(),
-            wall_contacts,
+            wall_contacts: g.wall_contacts,
             max_overlap_ratio: worst.ratio,
             max_overlap_ids: worst.ids,
+            elastic_energy: pairs.elastic + g.wall_elastic,
+            power: g.power,
+            excess: g.excess,
         };
-        (self.stats, kick.map(|k| sums.motion(k)))
+        (self.stats, kick.map(|k| g.motion.motion(k)))
     }
 
     /// Evaluates the law for every contact, in parallel into the per-contact array; drops the
     /// near-contacts that turn out not to touch within the step. Returns the largest overlap
-    /// relative to the smaller radius among the candidates.
+    /// relative to the smaller radius among the candidates and the energy in the springs.
     fn pair_forces(
         &mut self,
         p: &Particles,
@@ -312,7 +379,7 @@ impl ContactStage {
         materials: &MaterialTable,
         dt: f64,
         window: &ForceWindow,
-    ) -> Worst {
+    ) -> PairSums {
         let nc = self.contacts.len();
         let law = self.law;
         let with_history = law.needs_history();
@@ -321,8 +388,7 @@ impl ContactStage {
         self.active.resize(nc, true);
         let contacts = &self.contacts;
         let (prev_e, prev_h) = (&self.prev_entries, &self.prev_history);
-        let worst = self
-            .forces
+        self.forces
             .par_chunks_mut(CHUNK)
             .zip(self.history.par_chunks_mut(CHUNK))
             .zip(self.active.par_chunks_mut(CHUNK))
@@ -331,13 +397,14 @@ impl ContactStage {
                 // contacts and the previous histories are both sorted by entry: one search
                 // per chunk, then a merge
                 let k0 = ci * CHUNK;
-                let mut worst = Worst::default();
+                let mut sums = PairSums::default();
                 let mut idx = if with_history { prev_e.partition_point(|&e| e < contacts[k0].entry) } else { 0 };
                 for (o, ((f, h), on)) in fs.iter_mut().zip(hs.iter_mut()).zip(act.iter_mut()).enumerate() {
                     let c = contacts[k0 + o];
                     let (a, b) = (c.a as usize, c.b as usize);
                     let mut kin = pair_kinematics(p, domain, a, b);
-                    worst.see(kin.delta / kin.radius_a.min(kin.radius_b), (p.id[a], p.id[b]));
+                    let overlap = kin.delta;
+                    sums.worst.see(overlap / kin.radius_a.min(kin.radius_b), (p.id[a], p.id[b]));
                     if law.timing == ContactTiming::Resolved {
                         let (va, vb) = (window.centred(p, a, p.force[a]), window.centred(p, b, p.force[b]));
                         kin.normal_rate = (va - vb).dot(kin.n);
@@ -354,14 +421,18 @@ impl ContactStage {
                         }
                     }
                     *f = if *on {
-                        law.pair_force(materials.pair(p.species[a], p.species[b]), &kin, h, dt)
+                        let mat = materials.pair(p.species[a], p.species[b]);
+                        let f = law.pair_force(mat, &kin, h, dt);
+                        sums.elastic += spring_energy(mat, overlap, *h, with_history);
+                        f
                     } else {
                         PairForce::default()
                     };
                 }
-                worst
+                sums
             })
-            .reduce(Worst::default, Worst::max);
+            .collect_into_vec(&mut self.pair_chunks);
+        let sums = self.pair_chunks.iter().fold(PairSums::default(), |a, &b| a.merge(b));
         if self.active.iter().any(|&on| !on) {
             let mut keep = 0;
             for k in 0..nc {
@@ -383,7 +454,7 @@ impl ContactStage {
             self.prev_history.clear();
             self.prev_history.extend_from_slice(&self.history);
         }
-        worst
+        sums
     }
 
     /// Per-particle incidence (CSR) of the contacts: (partner stable id, contact | side).
@@ -405,10 +476,11 @@ impl ContactStage {
     }
 
     /// Sums each particle's contacts sorted by partner id, then its walls in wall order, then
-    /// applies the fused integration pass to it. Returns the wall-contact count, the worst
-    /// wall overlap (ratio, storage index) and the pass's motion sums.
+    /// applies the fused integration pass to it. Returns the wall contacts' count, worst overlap,
+    /// and spring energy, how far a particle got through a closed boundary, the forces' power,
+    /// and the pass's motion sums.
     #[allow(clippy::too_many_arguments)]
-    fn gather(
+    fn gather<const OPEN_FACES: bool>(
         &mut self,
         p: &mut Particles,
         domain: &Domain,
@@ -418,7 +490,7 @@ impl ContactStage {
         window: &ForceWindow,
         margin: f64,
         kick: Option<&Kick>,
-    ) -> (usize, (f64, u32), MotionSums) {
+    ) -> GatherSums {
         let n = p.len();
         let n_chunks = n.div_ceil(CHUNK);
         let nw = walls.len();
@@ -439,6 +511,7 @@ impl ContactStage {
             (0..n_chunks).map(|_| <&mut [DVec3]>::default()).collect()
         };
         let forces = &self.forces;
+        let enclosure = Enclosure::new(domain, walls);
         let (radius, inv_mass, inv_inertia, species) = (&p.radius, &p.inv_mass, &p.inv_inertia, &p.species);
         p.force
             .par_chunks_mut(CHUNK)
@@ -451,9 +524,7 @@ impl ContactStage {
             .map(|(c, ((((fs, ts), ((vs, ws), xs)), inc), wh))| {
                 let base = c * CHUNK;
                 let inc_base = offsets[base] as usize;
-                let mut wall_contacts = 0usize;
-                let mut worst = (0.0f64, u32::MAX);
-                let mut sums = MotionSums::default();
+                let mut g = GatherSums::default();
                 for o in 0..fs.len() {
                     let i = base + o;
                     let seg = &mut inc[offsets[i] as usize - inc_base..offsets[i + 1] as usize - inc_base];
@@ -473,9 +544,20 @@ impl ContactStage {
                         }
                     }
                     let last_f = fs[o];
+                    let mut pushed = !seg.is_empty();
+                    if OPEN_FACES {
+                        for face in enclosure.open_faces() {
+                            let past = -face.distance(xs[o]) - radius[i];
+                            g.excess = if past > g.excess { past } else { g.excess };
+                        }
+                    }
                     for (w, wall) in walls.iter().enumerate() {
                         let s = wall.distance(xs[o]);
                         let delta = radius[i] - s;
+                        // through the wall: past it by more than the radius (plain compares;
+                        // NaNs are the finiteness check's)
+                        let past = -s - radius[i];
+                        g.excess = if past > g.excess { past } else { g.excess };
                         let mut kin = Kinematics {
                             n: -wall.normal,
                             delta,
@@ -497,14 +579,17 @@ impl ContactStage {
                             (kin.fraction, kin.delta) = crossing(delta, kin.normal_rate, window);
                         }
                         if near && kin.fraction > 0.0 {
-                            wall_contacts += 1;
+                            g.wall_contacts += 1;
+                            pushed = true;
                             let ratio = delta / radius[i];
-                            if ratio > worst.0 {
-                                worst = (ratio, i as u32);
+                            if ratio > g.worst_wall.0 {
+                                g.worst_wall = (ratio, i as u32);
                             }
                             let mut scratch = DVec3::ZERO;
                             let xi = if wh.is_empty() { &mut scratch } else { &mut wh[o * nw + w] };
-                            let pf = law.pair_force(materials.wall(w, species[i]), &kin, xi, dt);
+                            let mat = materials.wall(w, species[i]);
+                            let pf = law.pair_force(mat, &kin, xi, dt);
+                            g.wall_elastic += spring_energy(mat, delta, *xi, !wh.is_empty());
                             f += pf.force;
                             t += pf.torque_a;
                         } else if !wh.is_empty() {
@@ -513,27 +598,58 @@ impl ContactStage {
                     }
                     fs[o] = f;
                     ts[o] = t;
+                    // a particle without a contact force has no power (most of a gas's)
+                    if pushed {
+                        let p = powers(vs[o], ws[o], f, t, inv_mass[i], inv_inertia[i], window.gravity, dt);
+                        g.power = (g.power.0 + p.0, g.power.1 + p.1);
+                    }
                     if let Some(k) = kick {
-                        kick_one(
-                            k,
-                            domain,
-                            &mut vs[o],
-                            &mut ws[o],
-                            &mut xs[o],
-                            f,
-                            t,
-                            inv_mass[i],
-                            inv_inertia[i],
-                            &mut sums,
-                        );
+                        let (v, w) = (&mut vs[o], &mut ws[o]);
+                        kick_one(k, domain, v, w, &mut xs[o], f, t, inv_mass[i], inv_inertia[i], &mut g.motion);
                     }
                 }
-                (wall_contacts, worst, sums)
+                g
             })
-            .reduce(
-                || (0, (0.0, u32::MAX), MotionSums::default()),
-                |x, y| (x.0 + y.0, if y.1 .0 > x.1 .0 { y.1 } else { x.1 }, x.2.merge(y.2)),
-            )
+            .collect_into_vec(&mut self.gather_chunks);
+        self.gather_chunks.iter().fold(GatherSums::default(), |acc, &c| acc.merge(c))
+    }
+}
+
+/// What the pair pass over one chunk of contacts saw.
+#[derive(Clone, Copy, Debug, Default)]
+struct PairSums {
+    worst: Worst,
+    elastic: f64,
+}
+
+impl PairSums {
+    fn merge(self, o: PairSums) -> PairSums {
+        PairSums { worst: self.worst.max(o.worst), elastic: self.elastic + o.elastic }
+    }
+}
+
+/// The power of force `f` and torque `t` on a particle at velocities (v, w), and at the
+/// velocities a kick of `h` by them (and gravity `g`) leads to: (v + h (f/m + g))·f + (w + h t/I)·t.
+/// Out of line, so that the gather branches around it for the particles without a contact force.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn powers(v: DVec3, w: DVec3, f: DVec3, t: DVec3, inv_m: f64, inv_i: f64, g: DVec3, h: f64) -> (f64, f64) {
+    if inv_m == 0.0 {
+        return (0.0, 0.0); // a wall particle: never kicked
+    }
+    let now = v.dot(f) + w.dot(t);
+    (now, now + h * (f.length_squared() * inv_m + t.length_squared() * inv_i + g.dot(f)))
+}
+
+/// Energy in the springs of a contact at overlap `delta` (none when apart) with tangential
+/// history `xi` (counted with a tangential spring only).
+#[inline(always)]
+fn spring_energy(mat: &PairMaterial, delta: f64, xi: DVec3, tangential_spring: bool) -> f64 {
+    let normal = if delta > 0.0 { 0.5 * mat.kn * delta * delta } else { 0.0 };
+    if tangential_spring {
+        normal + 0.5 * mat.kt * xi.length_squared()
+    } else {
+        normal
     }
 }
 

@@ -351,6 +351,7 @@ impl Scene {
             rebuild,
             max_overlap_ratio: r.max_overlap,
             verify_neighbors: s.neighbor.verify || ov.verify_neighbors,
+            species: species.iter().map(|d| d.name.clone()).collect(),
         };
         let plan = RunPlan {
             name: self.name.clone(),
