@@ -192,6 +192,10 @@ impl Guard {
 
     /// Judges the state after the force evaluation at step `step` from its contact statistics.
     pub fn judge(&mut self, step: u64, s: &ContactStats) -> Option<Trip> {
+        // a particle through a wall also overlaps it by twice its radius: name the wall
+        if s.excess > 0.0 {
+            return Some(Trip::Escape);
+        }
         let (ratio, ids) = (s.max_overlap_ratio, s.max_overlap_ids);
         if ratio > self.max_overlap_ratio {
             return Some(Trip::Overlap { ratio, ids });
@@ -199,9 +203,6 @@ impl Guard {
         // a NaN overlap comes from a NaN position
         if !self.finite || ratio.is_nan() {
             return Some(Trip::NonFinite);
-        }
-        if s.excess > 0.0 {
-            return Some(Trip::Escape);
         }
         let w = self.energy.as_mut()?;
         let (now_power, after) = s.power;
@@ -313,12 +314,14 @@ fn overlap(sim: &Simulation, ratio: f64, ids: (u32, u32)) -> String {
 
 fn non_finite(sim: &Simulation) -> String {
     let p = &sim.particles;
-    let bad = (0..p.len()).find(|&i| !(p.pos[i].is_finite() && p.vel[i].is_finite() && p.omega[i].is_finite()));
+    // the state or its squared speeds (the pass checks Σ|v|²)
+    let finite = |i: usize| p.pos[i].is_finite() && p.vel[i].length_squared().is_finite() && p.omega[i].is_finite();
+    let bad = (0..p.len()).find(|&i| !finite(i));
     let who = bad.map_or("a particle".to_string(), |i| {
         format!("particle {} ({}, position {}, velocity {})", p.id[i], species(sim, i), vec(p.pos[i]), vec(p.vel[i]))
     });
     format!(
-        "{who} has a non-finite position or velocity: forces or speeds overflowed; check the initial velocities \
+        "{who} has a non-finite position or speed: forces or speeds overflowed; check the initial velocities \
          and lower the time step {:.4e} s (raise run.dt_ratio)",
         sim.config.dt
     )
@@ -419,7 +422,7 @@ fn energy(sim: &Simulation, now: f64, initial: f64, lowest: f64, lowest_step: u6
         format!("particles {} and {}", stats.max_overlap_ids.0, stats.max_overlap_ids.1)
     };
     let overlap = if stats.max_overlap_ids.0 == u32::MAX {
-        "no contacts".to_string()
+        "no overlaps".to_string()
     } else {
         format!("largest overlap {:.3} of the smaller radius, {overlap}", stats.max_overlap_ratio)
     };
