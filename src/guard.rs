@@ -37,59 +37,37 @@ const TARGET_SHARE: f64 = 0.2;
 
 /// Where particle centres may be: inside every wall, and within the domain's bounds on its
 /// walled (non-periodic) axes. A bound that a wall covers (a wall along the face, at or inside
-/// it) needs no check of its own: the wall's is stricter; the others are open faces.
+/// it) needs no check of its own, the wall's is stricter; the others are open faces.
 #[derive(Clone, Copy, Debug)]
 pub struct Enclosure<'a> {
     walls: &'a [Wall],
-    /// The open faces as planes (normal into the domain), the first `n_faces` of them.
-    faces: [Plane; 6],
-    n_faces: usize,
-}
-
-/// A plane through `point` with unit `normal`.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Plane {
-    point: DVec3,
-    normal: DVec3,
-}
-
-impl Plane {
-    /// Signed distance of `x` from the plane (positive on the normal's side).
-    #[inline(always)]
-    pub fn distance(&self, x: DVec3) -> f64 {
-        (x - self.point).dot(self.normal)
-    }
+    /// The open faces' bounds, ∓∞ where there is none.
+    lo: DVec3,
+    hi: DVec3,
 }
 
 impl<'a> Enclosure<'a> {
     pub fn new(domain: &Domain, walls: &'a [Wall]) -> Self {
-        let mut faces = [Plane::default(); 6];
-        let mut n_faces = 0;
-        for a in (0..3).filter(|&a| !domain.periodic[a]) {
-            for (side, bound) in [(1.0, domain.lo[a]), (-1.0, domain.hi[a])] {
-                let normal = side * DVec3::AXES[a];
-                let covered = walls.iter().any(|w| w.normal == normal && side * (w.point[a] - bound) >= 0.0);
-                if !covered {
-                    faces[n_faces] = Plane { point: normal.abs() * bound, normal };
-                    n_faces += 1;
-                }
+        let open = |a: usize, side: f64, bound: f64| {
+            let normal = side * DVec3::AXES[a];
+            let covered = walls.iter().any(|w| w.normal == normal && side * (w.point[a] - bound) >= 0.0);
+            if domain.periodic[a] || covered {
+                -side * f64::INFINITY
+            } else {
+                bound
             }
-        }
-        Self { walls, faces, n_faces }
-    }
-
-    /// The domain faces no wall covers.
-    #[inline(always)]
-    pub fn open_faces(&self) -> &[Plane] {
-        &self.faces[..self.n_faces]
+        };
+        let lo = DVec3::from([0, 1, 2].map(|a| open(a, 1.0, domain.lo[a])));
+        let hi = DVec3::from([0, 1, 2].map(|a| open(a, -1.0, domain.hi[a])));
+        Self { walls, lo, hi }
     }
 
     /// How far a centre at `x` lies past the farthest closed boundary, less the radius `r`:
-    /// positive once the particle went through (the contact stage measures the same in its
-    /// pass over the walls).
+    /// positive once the particle went through (the contact stage measures the walls' part in
+    /// its pass over the walls).
     pub fn excess(&self, x: DVec3, r: f64) -> f64 {
-        let faces = self.open_faces().iter().map(|f| f.distance(x));
-        self.walls.iter().map(|w| w.distance(x)).chain(faces).map(|s| -s - r).fold(f64::NEG_INFINITY, f64::max)
+        let faces = (self.lo - x).max(x - self.hi).max_element() - r;
+        self.walls.iter().map(|w| -w.distance(x) - r).fold(faces, f64::max)
     }
 }
 
@@ -113,27 +91,22 @@ pub enum Trip {
     },
 }
 
-/// The total energy's history, where no source can raise it.
-///
-/// Both integrators are leapfrogs, and their conserved energy at force sample n is
-/// Σ ½ m v_{n−½}·v_{n+½} − m g·x_n + ½ I ω_{n−½}·ω_{n+½} plus the springs', whose motion part
-/// changes from sample n−1 to n by exactly ½ dt Σ v_{n−½}·(F_n + F_{n−1}) + ω_{n−½}·(T_n +
-/// T_{n−1}): gravity's work cancels against the potential energy, and a particle without a
-/// contact force keeps its energy. v_{n−½} being v_{n−3/2} + dt (F_{n−1}/m + g), the second
-/// half is the previous forces' power at the velocities a step of kicks by them led to, so the
-/// gather measures both halves for each particle in contact before it kicks
-/// ([`ContactStats::power`]): a few flops per particle in contact, a branch for the others.
-/// (The first step kicks half a step from the initial velocities; that shifts the reference by
-/// ¼ dt² Σ |F₀|²/m, negligible.) The spring energy at the sample positions comes from the pair
-/// pass and the walls'.
+/// How often the total energy is measured: every this many steps. A sample costs the fused
+/// pass a few dozen flops per particle (the kinetic energy at the force sample and the springs'
+/// energy), so measuring it at every step would slow a dilute gas by several percent; an
+/// instability grows geometrically and is still caught within these steps, while the checks
+/// of overlaps, finiteness and escapes run at every step.
+pub const ENERGY_EVERY: u64 = 16;
+
+/// The total energy's history, where no source can raise it. Both integrators are leapfrogs;
+/// the energy at force sample n is kinetic + rotational (from the velocities around t_n,
+/// [`crate::integrate::KineticAt`]) + potential at x_n + the springs' at x_n, the leapfrog's
+/// conserved energy: exactly constant over steps spent in linear contact.
 #[derive(Clone, Copy, Debug)]
 struct EnergyWatch {
-    /// Kinetic + rotational + potential energy (above the domain's lowest point) at the last
-    /// sample: the initial state's, then advanced by the forces' work.
-    motion: f64,
-    half_dt: f64,
-    /// The power of the last forces at the velocities a step of kicks by them leads to.
-    after: Option<f64>,
+    /// Σ m g·x_low over the mobile particles, x_low the domain's lowest point: the passes sum
+    /// −m g·x, so this makes the potential energy the height above that point.
+    base: f64,
     initial: Option<f64>,
     lowest: (f64, u64),
     last: Option<f64>,
@@ -155,32 +128,29 @@ impl Guard {
     /// the slip does not dissipate). Gravity with fixed walls does no net work, so the energy
     /// then includes the potential energy.
     pub fn new(config: &SimConfig, p: &Particles, domain: &Domain, moving_walls: bool) -> Self {
-        let gravity = config.gravity;
-        let periodic_fall = (0..3).any(|a| domain.periodic[a] && gravity[a] != 0.0);
+        let g = config.gravity;
+        let periodic_fall = (0..3).any(|a| domain.periodic[a] && g[a] != 0.0);
         let swapped = config.law.arms == TorqueArms::MfixExaSwapped;
         let energy = (!moving_walls && !periodic_fall && !swapped).then(|| {
-            // height above the corner where −g·x is lowest (periodic axes carry no gravity)
-            let low = DVec3::from([0, 1, 2].map(|a| if gravity[a] > 0.0 { domain.hi[a] } else { domain.lo[a] }));
-            let height = |i: usize| p.mass[i] * gravity.dot(low - p.pos[i]);
-            let potential: f64 = p.id_order().into_iter().filter(|&i| p.inv_mass[i] > 0.0).map(height).sum();
-            EnergyWatch {
-                motion: p.kinetic_energy() + p.rotational_energy() + potential,
-                half_dt: 0.5 * config.dt,
-                after: None,
-                initial: None,
-                lowest: (0.0, 0),
-                last: None,
-            }
+            // the corner where −g·x is lowest (periodic axes carry no gravity)
+            let low = DVec3::from([0, 1, 2].map(|a| if g[a] > 0.0 { domain.hi[a] } else { domain.lo[a] }));
+            let mobile_mass: f64 = p.id_order().into_iter().filter(|&i| p.inv_mass[i] > 0.0).map(|i| p.mass[i]).sum();
+            EnergyWatch { base: mobile_mass * g.dot(low), initial: None, lowest: (0.0, 0), last: None }
         });
         Self { max_overlap_ratio: config.max_overlap_ratio, energy, finite: true }
+    }
+
+    /// Whether the force evaluation at `step` is to measure the energy.
+    pub fn samples_energy(&self, step: u64) -> bool {
+        self.energy.is_some() && step % ENERGY_EVERY == 0
     }
 
     pub fn finite(&self) -> bool {
         self.finite
     }
 
-    /// The total energy at the last force evaluation (kinetic + rotational + elastic, +
-    /// potential above the domain's lowest point under gravity), when watched.
+    /// The total energy at its last measurement (kinetic + rotational + elastic, + potential
+    /// above the domain's lowest point under gravity), when watched.
     pub fn energy(&self) -> Option<f64> {
         self.energy.and_then(|w| w.last)
     }
@@ -190,8 +160,9 @@ impl Guard {
         self.finite &= finite;
     }
 
-    /// Judges the state after the force evaluation at step `step` from its contact statistics.
-    pub fn judge(&mut self, step: u64, s: &ContactStats) -> Option<Trip> {
+    /// Judges the state after the force evaluation at step `step`: its contact statistics and,
+    /// where the fused pass measured it, the kinetic and potential energy `motion`.
+    pub fn judge(&mut self, step: u64, s: &ContactStats, motion: Option<f64>) -> Option<Trip> {
         // a particle through a wall also overlaps it by twice its radius: name the wall
         if s.excess > 0.0 {
             return Some(Trip::Escape);
@@ -204,18 +175,13 @@ impl Guard {
         if !self.finite || ratio.is_nan() {
             return Some(Trip::NonFinite);
         }
-        let w = self.energy.as_mut()?;
-        let (now_power, after) = s.power;
-        let before = std::mem::replace(&mut w.after, Some(after));
+        let (w, motion, elastic) = (self.energy.as_mut()?, motion?, s.elastic_energy?);
+        let now = motion + elastic + w.base;
+        w.last = Some(now);
         let Some(initial) = w.initial else {
-            // the first force evaluation is at the initial state
-            let now = w.motion + s.elastic_energy;
-            (w.initial, w.lowest, w.last) = (Some(now), (now, step), Some(now));
+            (w.initial, w.lowest) = (Some(now), (now, step));
             return None;
         };
-        w.motion += w.half_dt * (now_power + before?);
-        let now = w.motion + s.elastic_energy;
-        w.last = Some(now);
         if now > w.lowest.0 + ENERGY_TOLERANCE * initial {
             return Some(Trip::Energy { now, initial, lowest: w.lowest.0, lowest_step: w.lowest.1 });
         }
@@ -225,8 +191,7 @@ impl Guard {
         None
     }
 
-    /// After the last step of an `advance`: whether a particle went through a closed boundary
-    /// in its drift (the passes see each position at the next force evaluation).
+    /// Whether a mobile particle went through a closed boundary (O(N)).
     pub fn escaped(p: &Particles, enclosure: &Enclosure) -> Option<Trip> {
         let out = (0..p.len()).any(|i| p.inv_mass[i] > 0.0 && enclosure.excess(p.pos[i], p.radius[i]) > 0.0);
         out.then_some(Trip::Escape)
@@ -367,77 +332,33 @@ fn escape(sim: &Simulation) -> String {
     )
 }
 
-/// The time-step limits of one contact's springs and dashpots: (what, largest safe dt).
-fn contact_limits(mat: &PairMaterial, m_eff: f64, tangential_spring: bool) -> [(&'static str, f64); 3] {
-    // tangential motion of spheres moves 3.5 times as easily as normal motion (1/m + r²/I)
-    let eta_n = mat.eta_n(m_eff);
-    let tangential =
-        if tangential_spring { std::f64::consts::PI * (m_eff / (3.5 * mat.kt)).sqrt() / 10.0 } else { f64::INFINITY };
-    [
-        ("normal spring (tcoll/10)", mat.collision_time(m_eff) / 10.0),
-        ("tangential spring (its tcoll/10)", tangential),
-        // an explicit dashpot is stable for eta dt / m_eff < 2: keep half of that
-        ("normal dashpot (eta_n dt / m_eff ≤ 1)", m_eff / eta_n.max(f64::MIN_POSITIVE)),
-    ]
-}
-
 fn energy(sim: &Simulation, now: f64, initial: f64, lowest: f64, lowest_step: u64) -> String {
     let p = &sim.particles;
     let dt = sim.config.dt;
     let fastest =
         (0..p.len()).max_by(|&x, &y| p.vel[x].length_squared().total_cmp(&p.vel[y].length_squared())).unwrap_or(0);
     let stats = sim.contact_stats();
-    // the tightest time-step limit over the current contacts
-    let spring = sim.config.law.needs_history();
-    let order = p.id_order();
-    let mut tightest = ("halving the step", 0.5 * dt, String::new());
-    for (a, b) in sim.contact_pairs() {
-        let (i, j) = (order[a as usize], order[b as usize]);
-        let m_eff = effective_mass(p.inv_mass[i], p.inv_mass[j]);
-        for (what, limit) in contact_limits(sim.materials.pair(p.species[i], p.species[j]), m_eff, spring) {
-            if limit < tightest.1 {
-                tightest = (what, limit, format!("particles {a} and {b} ({}–{})", species(sim, i), species(sim, j)));
-            }
+    let overlap = match stats.max_overlap_ids {
+        (u32::MAX, _) => "no overlaps".to_string(),
+        (a, u32::MAX) => {
+            format!("largest overlap {:.3} of the radius, particle {a} and a wall", stats.max_overlap_ratio)
         }
-    }
-    for (w, wall) in sim.walls.iter().enumerate() {
-        for i in (0..p.len()).filter(|&i| p.inv_mass[i] > 0.0 && wall.distance(p.pos[i]) < p.radius[i]) {
-            for (what, limit) in contact_limits(sim.materials.wall(w, p.species[i]), p.mass[i], spring) {
-                if limit < tightest.1 {
-                    let who =
-                        format!("particle {} and wall `{}` ({}–{})", p.id[i], wall.name, species(sim, i), wall.name);
-                    tightest = (what, limit, who);
-                }
-            }
+        (a, b) => {
+            format!("largest overlap {:.3} of the smaller radius, particles {a} and {b}", stats.max_overlap_ratio)
         }
-    }
-    let cause = if tightest.2.is_empty() {
-        String::new()
-    } else {
-        format!(" The contact of {} is limited by its {}: dt ≤ {:.4e} s.", tightest.2, tightest.0, tightest.1)
-    };
-    let overlap = if stats.max_overlap_ids.1 == u32::MAX {
-        format!("particle {} and a wall", stats.max_overlap_ids.0)
-    } else {
-        format!("particles {} and {}", stats.max_overlap_ids.0, stats.max_overlap_ids.1)
-    };
-    let overlap = if stats.max_overlap_ids.0 == u32::MAX {
-        "no overlaps".to_string()
-    } else {
-        format!("largest overlap {:.3} of the smaller radius, {overlap}", stats.max_overlap_ratio)
     };
     format!(
         "total energy (kinetic + rotational + elastic{}) is {now:.6e} J, {:.2}% of the initial {initial:.6e} J \
          above its lowest value {lowest:.6e} J at step {lowest_step} (tolerance {}%), and nothing in this scene \
-         supplies energy: the integration is unstable. Fastest particle {} ({}) at {:.4e} m/s; {overlap}.{cause} \
-         Lower the time step {dt:.4e} s to at most {:.4e} s (raise run.dt_ratio by a factor {:.3})",
+         supplies energy: the integration is not accurate enough, or unstable. Fastest particle {} ({}) at {:.4e} \
+         m/s; {overlap}. The leapfrog's energy error falls as dt²: lower the time step {dt:.4e} s to at most {:.4e} s \
+         (double run.dt_ratio) for a fourth of it",
         if sim.config.gravity != DVec3::ZERO { " + potential above the domain's lowest point" } else { "" },
         100.0 * (now - lowest) / initial,
         100.0 * ENERGY_TOLERANCE,
         p.id[fastest],
         species(sim, fastest),
         p.vel[fastest].length(),
-        tightest.1,
-        dt / tightest.1
+        0.5 * dt
     )
 }

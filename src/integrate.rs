@@ -7,6 +7,8 @@
 //! The drift also reports the fastest particle's speed (it touches the velocities anyway):
 //! summed over steps it bounds how far any particle moved since the last neighbor build, so
 //! the rebuild check needs a pass of its own only when that bound reaches half the skin.
+//! For the energy guard ([`crate::guard`]) the fused pass can also measure the kinetic energy
+//! at the force sample ([`Kick::sample`]).
 
 use crate::contact::{block_len, CHUNK};
 use crate::domain::Domain;
@@ -42,6 +44,50 @@ pub struct Kick {
     pub kicks: u32,
     pub drift: Option<f64>,
     pub gravity: DVec3,
+    /// Where the kicks lie relative to the force sample they apply, when the pass is to
+    /// measure the energy at the sample time (none for a pass without a force sample).
+    pub sample: Option<KineticAt>,
+}
+
+/// Where a pass's kicks lie relative to its force sample at t_n: what the velocities before
+/// (v₋) and after (v₊) them say about the kinetic energy at t_n.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KineticAt {
+    /// The kicks start at t_n (the first half kick from the initial state): ½ m v₋².
+    Start,
+    /// The kicks end at t_n (velocity Verlet's closing half kick): ½ m v₊².
+    End,
+    /// The kicks span the step centred on t_n (leapfrog): ½ m v₋·v₊. With the springs' energy
+    /// at x_n this is the leapfrog's conserved energy, exactly constant over steps spent in
+    /// linear contact (v₋·v₊ is the squared mid-point velocity less (h a)²/4).
+    Across,
+}
+
+impl KineticAt {
+    /// The mechanical energy of a mobile particle at the sample, kinetic + rotational − m g·x,
+    /// from its state before a pass that kicks it by `h` in all (its forces `f`, `t`).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn energy(
+        self,
+        v: DVec3,
+        w: DVec3,
+        x: DVec3,
+        f: DVec3,
+        t: DVec3,
+        inv_m: f64,
+        inv_i: f64,
+        g: DVec3,
+        h: f64,
+    ) -> f64 {
+        let (v1, w1) = (v + h * (f * inv_m + g), w + h * (t * inv_i));
+        let ((va, vb), (wa, wb)) = match self {
+            KineticAt::Start => ((v, v), (w, w)),
+            KineticAt::End => ((v1, v1), (w1, w1)),
+            KineticAt::Across => ((v, v1), (w, w1)),
+        };
+        (0.5 * va.dot(vb) - g.dot(x)) / inv_m + 0.5 * wa.dot(wb) / inv_i
+    }
 }
 
 /// What an integration pass saw.
@@ -51,23 +97,32 @@ pub struct Motion {
     pub finite: bool,
     /// The largest distance any particle moved in this pass (max |v| h), when it moved them.
     pub max_step: Option<f64>,
+    /// With [`Kick::sample`]: Σ [`KineticAt::energy`] over the mobile particles, summed in
+    /// chunk order (independent of the thread count).
+    pub energy: Option<f64>,
 }
 
 /// Running totals of a pass: Σ|v|² (finite iff every new velocity is — then so is every new
-/// position —) and the largest |v|².
+/// position —), the largest |v|² and the sampled energy.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct MotionSums {
     pub v2_sum: f64,
     pub v2_max: f64,
+    pub energy: f64,
 }
 
 impl MotionSums {
+    /// Combines the sums of two consecutive runs of particles (`self` first).
     pub fn merge(self, o: MotionSums) -> MotionSums {
-        MotionSums { v2_sum: self.v2_sum + o.v2_sum, v2_max: self.v2_max.max(o.v2_max) }
+        MotionSums { v2_sum: self.v2_sum + o.v2_sum, v2_max: self.v2_max.max(o.v2_max), energy: self.energy + o.energy }
     }
 
     pub fn motion(self, kick: &Kick) -> Motion {
-        Motion { finite: self.v2_sum.is_finite(), max_step: kick.drift.map(|h| self.v2_max.sqrt() * h) }
+        Motion {
+            finite: self.v2_sum.is_finite(),
+            max_step: kick.drift.map(|h| self.v2_max.sqrt() * h),
+            energy: kick.sample.map(|_| self.energy),
+        }
     }
 }
 
@@ -78,19 +133,26 @@ impl Integrator {
     /// becomes the half-step velocity of a leapfrog started from (x0, v0) and positions follow
     /// the trajectory to second order (MFIX-Exa kicks a whole step: it starts dt/2 late).
     pub fn pass(&self, half: Half, gravity: DVec3, dt: f64, leapfrog_start: bool) -> Option<Kick> {
-        let kick = |h: f64, kicks: u32, drift: Option<f64>| Some(Kick { h, kicks, drift, gravity });
+        let kick = |h: f64, kicks: u32, drift: Option<f64>, sample: Option<KineticAt>| {
+            Some(Kick { h, kicks, drift, gravity, sample })
+        };
+        use KineticAt::{Across, End, Start};
         match (self, half) {
             (Integrator::SymplecticEuler, Half::BeforeForces) => None,
-            (Integrator::SymplecticEuler, _) => kick(if leapfrog_start { 0.5 * dt } else { dt }, 1, Some(dt)),
-            (Integrator::VelocityVerlet, Half::BeforeForces) => kick(0.5 * dt, 1, Some(dt)),
-            (Integrator::VelocityVerlet, Half::AfterForces) => kick(0.5 * dt, 1, None),
-            (Integrator::VelocityVerlet, Half::Between) => kick(0.5 * dt, 2, Some(dt)),
+            (Integrator::SymplecticEuler, _) if leapfrog_start => kick(0.5 * dt, 1, Some(dt), Some(Start)),
+            (Integrator::SymplecticEuler, _) => kick(dt, 1, Some(dt), Some(Across)),
+            // on its own, with the forces sampled (and measured) by the pass before
+            (Integrator::VelocityVerlet, Half::BeforeForces) => kick(0.5 * dt, 1, Some(dt), None),
+            (Integrator::VelocityVerlet, Half::AfterForces) => kick(0.5 * dt, 1, None, Some(End)),
+            (Integrator::VelocityVerlet, Half::Between) => kick(0.5 * dt, 2, Some(dt), Some(Across)),
         }
     }
 }
 
-/// The pass `kick` over every particle, on its own (not fused into the contact stage).
+/// The pass `kick` over every particle, on its own (not fused into the contact stage): without
+/// a force sample of its own it measures no energy.
 pub fn apply(p: &mut Particles, domain: &Domain, kick: &Kick) -> Motion {
+    debug_assert!(kick.sample.is_none(), "a pass on its own has no force sample");
     let (force, torque, inv_m, inv_i) = (&p.force, &p.torque, &p.inv_mass, &p.inv_inertia);
     let block = block_len(inv_m.len().div_ceil(CHUNK));
     p.vel

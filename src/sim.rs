@@ -150,8 +150,16 @@ impl Simulation {
             self.time = self.steps as f64 * self.config.dt;
             self.rebuild.stepped();
         }
-        let enclosure = Enclosure::new(&self.domain, &self.walls);
-        match Guard::escaped(&self.particles, &enclosure) {
+        // the last drift's positions meet no force evaluation in this call
+        self.check_escapes()
+    }
+
+    /// Whether a particle went through a wall or an open domain face: the contact stage checks
+    /// the walls at every step, the faces (no physics depends on them) are checked here, at
+    /// every list build and at the end of an `advance` (a particle moves at most half the skin
+    /// between builds).
+    fn check_escapes(&self) -> Result<(), RunError> {
+        match Guard::escaped(&self.particles, &Enclosure::new(&self.domain, &self.walls)) {
             None => Ok(()),
             Some(trip) => Err(RunError::Unstable { step: self.steps, diagnosis: guard::diagnose(&trip, self) }),
         }
@@ -165,9 +173,15 @@ impl Simulation {
         self.moved(motion);
     }
 
+    /// The integrator's pass at `half`, measuring the energy when the guard asks for it.
     fn pass(&self, half: Half) -> Option<integrate::Kick> {
         let resolved = self.config.law.timing == ContactTiming::Resolved;
-        self.config.integrator.pass(half, self.config.gravity, self.config.dt, resolved && !self.kicked)
+        let mut kick =
+            self.config.integrator.pass(half, self.config.gravity, self.config.dt, resolved && !self.kicked)?;
+        if !self.guard.samples_energy(self.steps) {
+            kick.sample = None;
+        }
+        Some(kick)
     }
 
     /// Records a pass: blow-ups and the displacement since the last list build. A drift also
@@ -192,6 +206,7 @@ impl Simulation {
         let due = self.timers.time(Stage::Neighbor, || self.rebuild.due(&self.particles, &self.domain));
         if due {
             self.rebuild_list();
+            self.check_escapes()?;
         }
         if self.config.verify_neighbors {
             self.verify_list(due)?;
@@ -216,7 +231,7 @@ impl Simulation {
         // a pass without drift (Verlet's closing half kick) leaves the positions alone, so
         // these forces serve the next step's opening half kick; a drift makes them stale
         self.forces_current = kick.is_none_or(|k| k.drift.is_none());
-        match self.guard.judge(self.steps, &stats) {
+        match self.guard.judge(self.steps, &stats, motion.and_then(|m| m.energy)) {
             None => Ok(()),
             Some(trip) => Err(RunError::Unstable { step: self.steps, diagnosis: guard::diagnose(&trip, self) }),
         }

@@ -11,7 +11,6 @@ mod law;
 pub use law::{Kinematics, PairForce, Tangential, TorqueArms};
 
 use crate::domain::Domain;
-use crate::guard::Enclosure;
 use crate::integrate::{kick_one, Kick, Motion, MotionSums};
 use crate::material::{effective_mass, MaterialTable, PairMaterial};
 use crate::neighbor::NeighborList;
@@ -147,17 +146,12 @@ pub struct ContactStats {
     /// (`id_b == u32::MAX` for a wall).
     pub max_overlap_ratio: f64,
     pub max_overlap_ids: (u32, u32),
-    /// Energy stored in the contact springs at the sample positions: ½ kn δ² per touching
-    /// pair and wall contact, plus ½ kt |ξ|² with a tangential spring.
-    pub elastic_energy: f64,
-    /// The power of the new forces over the mobile particles for the energy guard
-    /// (`guard::EnergyWatch`): Σ v·F + ω·T at the stored velocities (those at the start of the
-    /// step's kicks), and the same at the velocities a whole step dt of kicks by these forces
-    /// leads to.
-    pub power: (f64, f64),
-    /// How far the worst particle centre lies past a closed boundary (a wall, or the domain's
-    /// bounds on a walled axis no wall covers), less its radius: positive once it went through
-    /// ([`Enclosure::excess`]).
+    /// With a pass that samples the energy ([`Kick::sample`]): the energy stored in the
+    /// contact springs at the sample positions, ½ kn δ² per touching pair and wall contact,
+    /// plus ½ kt |ξ|² with a tangential spring.
+    pub elastic_energy: Option<f64>,
+    /// How far the worst particle centre lies behind a wall, less its radius: positive once it
+    /// went through (the walls' part of [`crate::guard::Enclosure::excess`]).
     pub excess: f64,
 }
 
@@ -169,7 +163,6 @@ struct GatherSums {
     /// The worst wall overlap: (ratio, storage index), index u32::MAX when none.
     worst_wall: (f64, u32),
     wall_elastic: f64,
-    power: (f64, f64),
     excess: f64,
     motion: MotionSums,
 }
@@ -180,7 +173,6 @@ impl Default for GatherSums {
             wall_contacts: 0,
             worst_wall: (0.0, u32::MAX),
             wall_elastic: 0.0,
-            power: (0.0, 0.0),
             excess: f64::NEG_INFINITY,
             motion: MotionSums::default(),
         }
@@ -193,7 +185,6 @@ impl GatherSums {
             wall_contacts: self.wall_contacts + o.wall_contacts,
             worst_wall: if o.worst_wall.0 > self.worst_wall.0 { o.worst_wall } else { self.worst_wall },
             wall_elastic: self.wall_elastic + o.wall_elastic,
-            power: (self.power.0 + o.power.0, self.power.1 + o.power.1),
             excess: self.excess.max(o.excess),
             motion: self.motion.merge(o.motion),
         }
@@ -343,14 +334,15 @@ impl ContactStage {
         for (hits, &count) in self.chunk_hits.iter().zip(&self.chunk_counts) {
             self.contacts.extend_from_slice(&hits[..count]);
         }
-        let pairs = self.pair_forces(p, domain, materials, dt, window);
+        let sample = kick.is_some_and(|k| k.sample.is_some());
+        let pairs = self.pair_forces(p, domain, materials, dt, window, sample);
         self.build_incidence(p);
-        // the domain faces that no wall covers are checked for escapes in a version of the
-        // gather of their own: most scenes have none, and their loop costs even when empty
-        let g = if Enclosure::new(domain, walls).open_faces().is_empty() {
-            self.gather::<false>(p, domain, materials, walls, dt, window, margin, kick)
-        } else {
+        // a version of the gather of its own for the steps that sample the energy, so that the
+        // others pay no branch per particle for it
+        let g = if sample {
             self.gather::<true>(p, domain, materials, walls, dt, window, margin, kick)
+        } else {
+            self.gather::<false>(p, domain, materials, walls, dt, window, margin, kick)
         };
         let worst = if g.worst_wall.1 == u32::MAX {
             pairs.worst
@@ -362,8 +354,7 @@ impl ContactStage {
             wall_contacts: g.wall_contacts,
             max_overlap_ratio: worst.ratio,
             max_overlap_ids: worst.ids,
-            elastic_energy: pairs.elastic + g.wall_elastic,
-            power: g.power,
+            elastic_energy: sample.then_some(pairs.elastic + g.wall_elastic),
             excess: g.excess,
         };
         (self.stats, kick.map(|k| g.motion.motion(k)))
@@ -371,7 +362,9 @@ impl ContactStage {
 
     /// Evaluates the law for every contact, in parallel into the per-contact array; drops the
     /// near-contacts that turn out not to touch within the step. Returns the largest overlap
-    /// relative to the smaller radius among the candidates and the energy in the springs.
+    /// relative to the smaller radius among the candidates and, with `sample`, the energy in
+    /// the springs.
+    #[allow(clippy::too_many_arguments)]
     fn pair_forces(
         &mut self,
         p: &Particles,
@@ -379,6 +372,7 @@ impl ContactStage {
         materials: &MaterialTable,
         dt: f64,
         window: &ForceWindow,
+        sample: bool,
     ) -> PairSums {
         let nc = self.contacts.len();
         let law = self.law;
@@ -423,7 +417,9 @@ impl ContactStage {
                     *f = if *on {
                         let mat = materials.pair(p.species[a], p.species[b]);
                         let f = law.pair_force(mat, &kin, h, dt);
-                        sums.elastic += spring_energy(mat, overlap, *h, with_history);
+                        if sample {
+                            sums.elastic += spring_energy(mat, overlap, *h, with_history);
+                        }
                         f
                     } else {
                         PairForce::default()
@@ -477,10 +473,10 @@ impl ContactStage {
 
     /// Sums each particle's contacts sorted by partner id, then its walls in wall order, then
     /// applies the fused integration pass to it. Returns the wall contacts' count, worst overlap,
-    /// and spring energy, how far a particle got through a closed boundary, the forces' power,
-    /// and the pass's motion sums.
+    /// and (with a sampling pass) spring energy, how far a particle got through a closed
+    /// boundary, and the pass's motion sums.
     #[allow(clippy::too_many_arguments)]
-    fn gather<const OPEN_FACES: bool>(
+    fn gather<const SAMPLE: bool>(
         &mut self,
         p: &mut Particles,
         domain: &Domain,
@@ -511,7 +507,6 @@ impl ContactStage {
             (0..n_chunks).map(|_| <&mut [DVec3]>::default()).collect()
         };
         let forces = &self.forces;
-        let enclosure = Enclosure::new(domain, walls);
         let (radius, inv_mass, inv_inertia, species) = (&p.radius, &p.inv_mass, &p.inv_inertia, &p.species);
         p.force
             .par_chunks_mut(CHUNK)
@@ -544,13 +539,6 @@ impl ContactStage {
                         }
                     }
                     let last_f = fs[o];
-                    let mut pushed = !seg.is_empty();
-                    if OPEN_FACES {
-                        for face in enclosure.open_faces() {
-                            let past = -face.distance(xs[o]) - radius[i];
-                            g.excess = if past > g.excess { past } else { g.excess };
-                        }
-                    }
                     for (w, wall) in walls.iter().enumerate() {
                         let s = wall.distance(xs[o]);
                         let delta = radius[i] - s;
@@ -580,7 +568,6 @@ impl ContactStage {
                         }
                         if near && kin.fraction > 0.0 {
                             g.wall_contacts += 1;
-                            pushed = true;
                             let ratio = delta / radius[i];
                             if ratio > g.worst_wall.0 {
                                 g.worst_wall = (ratio, i as u32);
@@ -589,7 +576,9 @@ impl ContactStage {
                             let xi = if wh.is_empty() { &mut scratch } else { &mut wh[o * nw + w] };
                             let mat = materials.wall(w, species[i]);
                             let pf = law.pair_force(mat, &kin, xi, dt);
-                            g.wall_elastic += spring_energy(mat, delta, *xi, !wh.is_empty());
+                            if SAMPLE {
+                                g.wall_elastic += spring_energy(mat, delta, *xi, !wh.is_empty());
+                            }
                             f += pf.force;
                             t += pf.torque_a;
                         } else if !wh.is_empty() {
@@ -598,12 +587,15 @@ impl ContactStage {
                     }
                     fs[o] = f;
                     ts[o] = t;
-                    // a particle without a contact force has no power (most of a gas's)
-                    if pushed {
-                        let p = powers(vs[o], ws[o], f, t, inv_mass[i], inv_inertia[i], window.gravity, dt);
-                        g.power = (g.power.0 + p.0, g.power.1 + p.1);
-                    }
                     if let Some(k) = kick {
+                        if let (true, Some(at)) = (SAMPLE, k.sample) {
+                            let (inv_m, h) = (inv_mass[i], k.h * k.kicks as f64);
+                            // (wall particles have no motion energy)
+                            if inv_m > 0.0 {
+                                g.motion.energy +=
+                                    at.energy(vs[o], ws[o], xs[o], f, t, inv_m, inv_inertia[i], k.gravity, h);
+                            }
+                        }
                         let (v, w) = (&mut vs[o], &mut ws[o]);
                         kick_one(k, domain, v, w, &mut xs[o], f, t, inv_mass[i], inv_inertia[i], &mut g.motion);
                     }
@@ -626,19 +618,6 @@ impl PairSums {
     fn merge(self, o: PairSums) -> PairSums {
         PairSums { worst: self.worst.max(o.worst), elastic: self.elastic + o.elastic }
     }
-}
-
-/// The power of force `f` and torque `t` on a particle at velocities (v, w), and at the
-/// velocities a kick of `h` by them (and gravity `g`) leads to: (v + h (f/m + g))·f + (w + h t/I)·t.
-/// Out of line, so that the gather branches around it for the particles without a contact force.
-#[allow(clippy::too_many_arguments)]
-#[inline(never)]
-fn powers(v: DVec3, w: DVec3, f: DVec3, t: DVec3, inv_m: f64, inv_i: f64, g: DVec3, h: f64) -> (f64, f64) {
-    if inv_m == 0.0 {
-        return (0.0, 0.0); // a wall particle: never kicked
-    }
-    let now = v.dot(f) + w.dot(t);
-    (now, now + h * (f.length_squared() * inv_m + t.length_squared() * inv_i + g.dot(f)))
 }
 
 /// Energy in the springs of a contact at overlap `delta` (none when apart) with tangential

@@ -86,15 +86,14 @@ fn collisions_at_a_tenth_of_tcoll_keep_their_restitution() {
 #[test]
 fn an_elastic_gas_at_a_tenth_of_tcoll_gains_energy_until_the_guard_stops_it() {
     let _t = Timer::start("elastic gas at tcoll/10");
-    let mut t = scene_table("elastic-gas-64");
-    set(&mut t, "run.dt_ratio", 10.0);
-    let mut built = build(&t, "elastic-gas-tcoll-10");
+    // guard-energy is elastic-gas-64 at tcoll/10
+    let mut built = build(&scene_table("guard-energy"), "guard-energy");
     let sim = &mut built.sim;
     let e0 = sim.particles.kinetic_energy();
     let err = (0..200).find_map(|_| sim.advance(1000).err()).expect("the energy guard stops the gas");
     let diagnosis = err.to_string();
     eprintln!("elastic gas at tcoll/10: {diagnosis}");
-    for needle in ["total energy", "(tolerance 2%)", "nothing in this scene supplies energy", "Lower the time step"] {
+    for needle in ["total energy", "(tolerance 2%)", "nothing in this scene supplies energy", "lower the time step"] {
         assert!(diagnosis.contains(needle), "no `{needle}` in: {diagnosis}");
     }
     let direct = sim.particles.kinetic_energy() + sim.particles.rotational_energy() + spring_energy(sim, 500.0);

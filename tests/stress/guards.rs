@@ -35,15 +35,15 @@ fn an_overlap_beyond_the_limit_stops_the_run_with_a_stiffness_and_a_time_step() 
 }
 
 #[test]
-fn energy_growth_without_a_source_stops_the_run_naming_the_unstable_contact() {
+fn energy_growth_without_a_source_stops_the_run_with_a_time_step() {
     stopped(
         "guard-energy.toml",
         &[
-            "total energy",
+            "total energy (kinetic + rotational + elastic)",
+            "(tolerance 2%)",
             "nothing in this scene supplies energy",
-            "particles 0 and 1 (glass–glass)",
-            "normal dashpot",
-            "Lower the time step",
+            "Fastest particle",
+            "to at most 5.6832e-6 s",
         ],
     );
 }
@@ -70,4 +70,26 @@ fn a_particle_through_a_wall_stops_the_run_with_the_wall_and_a_stiffness() {
         "guard-escape-wall.toml",
         &["particle 0 (glass)", "went through wall `plate`", "behind it", "Raise kn of glass–plate (the wall's kn)"],
     );
+}
+
+/// The guard's energy is part of the run's output (it decides a stop): like the state, it may
+/// not depend on the thread count or the neighbor strategy.
+#[test]
+fn the_energy_the_guard_measures_is_the_same_whatever_the_threads_and_the_search() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/scenes/threads-gas.toml");
+    let run = |threads: usize, neighbor: &str| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let scene = polydem::scene::Scene::from_file(&path).unwrap();
+            let ov = polydem::scene::Overrides { neighbor: Some(neighbor.into()), ..Default::default() };
+            let mut built = scene.build(&ov).unwrap();
+            built.sim.advance(200).unwrap();
+            assert!(built.sim.particles.len() > 4 * 1024, "too few chunks to split");
+            (built.sim.energy().unwrap().to_bits(), built.sim.state_hash())
+        })
+    };
+    let reference = run(1, "single-grid");
+    for (threads, neighbor) in [(2, "single-grid"), (1, "brute-force"), (2, "multi-grid")] {
+        assert_eq!(run(threads, neighbor), reference, "{threads} threads, {neighbor}");
+    }
 }
