@@ -1,16 +1,16 @@
-//! The stability guard: stops a run in the step it goes wrong, with a diagnosis that names the
-//! step, the particles and what to change (the CLI exits 1, the summary records it).
+//! The stability guard: stops a run that goes wrong, with a diagnosis that names the step, the
+//! particles and what to change (the CLI exits 1, the summary records it). Four things give a
+//! run away; each is measured inside a pass the step makes anyway (the contact stage's pair
+//! pass and its gather with the fused integration pass), so that the checks cost O(1) per step
+//! and only a failing run pays for its diagnosis:
 //!
-//! Four things give a run away, each measured inside a pass the step makes anyway (the
-//! contact stage's pair pass and its gather with the fused integration pass), so that the
-//! checks themselves are O(1) per step; only a failing run pays for its diagnosis:
-//!
-//! - an overlap beyond `run.max_overlap` of the smaller radius: the contact is too soft for
-//!   the impact speed (peak overlap ≈ v sqrt(m_eff/kn)) or the step too large;
-//! - a non-finite position or velocity;
-//! - a particle centre past a closed boundary (a wall, or the domain's bounds on an axis that
-//!   is not periodic) by more than its radius: it went through;
-//! - growth of the total energy where nothing supplies any (see [`ENERGY_TOLERANCE`]).
+//! - an overlap beyond `run.max_overlap` of the smaller radius (every step): the contact is too
+//!   soft for the impact speed, peak overlap ≈ v sqrt(m_eff/kn);
+//! - a non-finite position or speed (every step);
+//! - a particle centre through a wall, or past an open domain face (a bound on an axis that is
+//!   not periodic and that no wall covers), by more than its radius: walls at every step, open
+//!   faces at every list build and at the end of each `advance`;
+//! - growth of the total energy where nothing supplies any (every [`ENERGY_EVERY`] steps).
 
 use crate::contact::{ContactStats, TorqueArms};
 use crate::domain::Domain;
@@ -21,14 +21,14 @@ use crate::wall::Wall;
 use glam::DVec3;
 
 /// How far the total energy may rise above the lowest value it had, as a share of its initial
-/// value, before the run is stopped. Without a source, the energy of a dissipative system
-/// only falls; what the measurement itself may add is the integrator's energy error, which is
-/// exactly zero for the leapfrog's shadow energy over steps spent fully in linear contact
-/// and small where contacts start and end: an elastic gas at dt = tcoll/10 drifts by about
-/// 1e-3 over thousands of collisions, a settling bed and a dense packing stay below 1e-4
-/// (tests/stress). Two percent leaves an order of magnitude of margin and still stops an
-/// instability, which grows geometrically, within a few steps of its start. No absolute floor
-/// is needed: an initial energy of exactly zero is a state in which nothing ever moves.
+/// value, before the run is stopped. Without a source the energy of a dissipative system only
+/// falls; what can raise it is the integrator's energy error. At the default dt = tcoll/50 an
+/// elastic gas keeps its energy to 3e-4 over a million steps and dense packings to round-off
+/// (tests/stress); at tcoll/20 the same gas gains 1% in 4e5 steps, at tcoll/10 2% in 2e4: an
+/// energy 2% off from nowhere is an error larger than DEM's usual accuracy targets (a restitution
+/// to 1%), so it stops the run, and an instability, which grows geometrically, passes it within
+/// a few samples. No absolute floor is needed: an initial energy of exactly zero is a state in
+/// which nothing ever moves.
 pub const ENERGY_TOLERANCE: f64 = 0.02;
 
 /// The suggested stiffness keeps the peak overlap at the measured speed to this share of
@@ -295,10 +295,10 @@ fn non_finite(sim: &Simulation) -> String {
 fn escape(sim: &Simulation) -> String {
     let p = &sim.particles;
     let enclosure = Enclosure::new(&sim.domain, &sim.walls);
-    let i = (0..p.len())
-        .filter(|&i| p.inv_mass[i] > 0.0)
-        .max_by(|&x, &y| enclosure.excess(p.pos[x], p.radius[x]).total_cmp(&enclosure.excess(p.pos[y], p.radius[y])))
-        .expect("an escape has a mobile particle");
+    let excess = |i: usize| enclosure.excess(p.pos[i], p.radius[i]);
+    let Some(i) = (0..p.len()).filter(|&i| p.inv_mass[i] > 0.0).max_by(|&x, &y| excess(x).total_cmp(&excess(y))) else {
+        return "a particle went through a closed boundary".into();
+    };
     let (x, v, r) = (p.pos[i], p.vel[i], p.radius[i]);
     let who =
         format!("particle {} ({}) at {} moving at {:.4e} m/s {}", p.id[i], species(sim, i), vec(x), v.length(), vec(v));

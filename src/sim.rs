@@ -3,7 +3,7 @@
 use crate::contact::{ContactLaw, ContactStage, ContactStats, ContactTiming, ForceWindow};
 use crate::domain::Domain;
 use crate::error::RunError;
-use crate::guard::{self, Enclosure, Guard};
+use crate::guard::{self, Enclosure, Guard, Trip};
 use crate::integrate::{self, Half, Integrator, Motion};
 use crate::material::MaterialTable;
 use crate::neighbor::{
@@ -159,7 +159,12 @@ impl Simulation {
     /// every list build and at the end of an `advance` (a particle moves at most half the skin
     /// between builds).
     fn check_escapes(&self) -> Result<(), RunError> {
-        match Guard::escaped(&self.particles, &Enclosure::new(&self.domain, &self.walls)) {
+        self.stop_on(Guard::escaped(&self.particles, &Enclosure::new(&self.domain, &self.walls)))
+    }
+
+    /// The run error for what the guard found, with its diagnosis.
+    fn stop_on(&self, trip: Option<Trip>) -> Result<(), RunError> {
+        match trip {
             None => Ok(()),
             Some(trip) => Err(RunError::Unstable { step: self.steps, diagnosis: guard::diagnose(&trip, self) }),
         }
@@ -231,10 +236,8 @@ impl Simulation {
         // a pass without drift (Verlet's closing half kick) leaves the positions alone, so
         // these forces serve the next step's opening half kick; a drift makes them stale
         self.forces_current = kick.is_none_or(|k| k.drift.is_none());
-        match self.guard.judge(self.steps, &stats, motion.and_then(|m| m.energy)) {
-            None => Ok(()),
-            Some(trip) => Err(RunError::Unstable { step: self.steps, diagnosis: guard::diagnose(&trip, self) }),
-        }
+        let trip = self.guard.judge(self.steps, &stats, motion.and_then(|m| m.energy));
+        self.stop_on(trip)
     }
 
     /// The window a force sample acts over (see [`ContactTiming`]) and the near-contact margin: a
@@ -334,9 +337,10 @@ impl Simulation {
         self.rebuild.rebuilds
     }
 
-    /// The total energy the stability guard measured at the last force evaluation (kinetic +
-    /// rotational + elastic, + potential above the domain's lowest point under gravity), where
-    /// it watches the energy (no moving walls, no gravity along a periodic axis).
+    /// The total energy at the stability guard's last measurement (kinetic + rotational +
+    /// elastic, + potential above the domain's lowest point under gravity; every
+    /// `guard::ENERGY_EVERY` steps), where it watches the energy (no moving walls, no gravity
+    /// along a periodic axis, no swapped torque arms).
     pub fn energy(&self) -> Option<f64> {
         self.guard.energy()
     }

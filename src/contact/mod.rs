@@ -542,9 +542,9 @@ impl ContactStage {
                     for (w, wall) in walls.iter().enumerate() {
                         let s = wall.distance(xs[o]);
                         let delta = radius[i] - s;
-                        // through the wall: past it by more than the radius (plain compares;
-                        // NaNs are the finiteness check's)
-                        let past = -s - radius[i];
+                        // through the wall: past it by more than the radius (wall particles may
+                        // be anywhere; plain compares: NaNs are the finiteness check's)
+                        let past = -s - if inv_mass[i] > 0.0 { radius[i] } else { f64::INFINITY };
                         g.excess = if past > g.excess { past } else { g.excess };
                         let mut kin = Kinematics {
                             n: -wall.normal,
