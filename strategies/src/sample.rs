@@ -14,6 +14,8 @@ pub struct RadiusBin {
     pub lo: f64,
     pub hi: f64,
     pub count: f64,
+    /// Smallest and largest radius seen (min is infinite for an empty bin).
+    pub min_radius: f64,
     pub max_radius: f64,
     pub radius_sum: f64,
     /// Sum of the particle volumes (4/3 pi r³).
@@ -63,8 +65,9 @@ impl PsdSample {
             k if k == n => hi,
             k => lo * (hi / lo).powf(k as f64 / n as f64),
         };
-        let mut bins: Vec<RadiusBin> =
-            (0..n).map(|k| RadiusBin { lo: edge(k), hi: edge(k + 1), ..Default::default() }).collect();
+        let mut bins: Vec<RadiusBin> = (0..n)
+            .map(|k| RadiusBin { lo: edge(k), hi: edge(k + 1), min_radius: f64::INFINITY, ..Default::default() })
+            .collect();
         let per_log = n as f64 / (hi / lo).ln();
         for r in radii {
             let k = if !log_spaced || r <= lo {
@@ -85,6 +88,7 @@ impl PsdSample {
             };
             let bin = &mut bins[k];
             bin.count += 1.0;
+            bin.min_radius = bin.min_radius.min(r);
             bin.max_radius = bin.max_radius.max(r);
             bin.radius_sum += r;
             bin.volume += sphere_volume(r);
@@ -100,10 +104,9 @@ impl PsdSample {
         self.occupied().map(|b| b.count).sum()
     }
 
-    /// A lower bound from the histogram (it keeps no per-bin minimum): the first occupied bin's
-    /// `lo`, or its largest radius when radii were clamped below `lo`.
+    /// The smallest radius sampled.
     pub fn min_radius(&self) -> Option<f64> {
-        self.occupied().next().map(|b| b.lo.min(b.max_radius))
+        self.occupied().next().map(|b| b.min_radius)
     }
 
     pub fn max_radius(&self) -> Option<f64> {
@@ -137,13 +140,19 @@ impl PsdSample {
         let mut edges: Vec<f64> = edges.into_iter().filter(|e| e.is_finite()).collect();
         edges.sort_by(f64::total_cmp);
         edges.dedup();
-        let keys: Vec<f64> = self.occupied().map(|b| b.max_radius).collect();
+        let occupied: Vec<&RadiusBin> = self.occupied().collect();
+        let keys: Vec<f64> = occupied.iter().map(|b| b.max_radius).collect();
         let mut kept = Vec::new();
         let mut below = 0; // occupied bins already in a kept type
         for e in edges {
             let upto = keys.partition_point(|&r| r < e);
-            if upto > below {
-                kept.push(e);
+            if upto > below && upto < keys.len() {
+                // the model gives a bin whole to the type of its largest radius: the edge goes to
+                // the floor of the first bin above it, a boundary every box's histogram shares,
+                // so that every radius a box bins (its halo's too, which its sample does not
+                // hold) lands on the side the model gave its bin; an edge inside a bin's radii
+                // would make the lower type's grid as coarse as the upper one's
+                kept.push(occupied[upto].lo);
                 below = upto;
             }
         }
@@ -186,6 +195,20 @@ impl Binning {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn every_radius_gets_the_type_the_model_gives_its_bin() {
+        // two species and a spread one, so that edges fall inside occupied bins
+        let radii: Vec<f64> = (0..400).map(|k| if k % 4 == 0 { 1.0 } else { 4.0 + 4.0 * (k as f64 / 400.0) }).collect();
+        let s = PsdSample::from_radii(radii.iter().copied(), 1.0, 8.0, 32, 1.0, 0.1, vec![]);
+        for raw in [vec![4.02], vec![2.0, 5.5], vec![4.4, 4.5, 6.1], vec![7.9]] {
+            let b = s.binning(raw.clone());
+            for &r in &radii {
+                let bin = s.bins.iter().find(|x| x.count > 0.0 && r >= x.min_radius && r <= x.max_radius).unwrap();
+                assert_eq!(b.type_of(r), b.type_of(bin.max_radius), "edges {raw:?} -> {:?}, radius {r}", b.edges);
+            }
+        }
+    }
+
     use super::*;
 
     #[test]
@@ -197,8 +220,8 @@ mod tests {
         assert_eq!(s.bins[3].max_radius, 20.0);
         let close = |a: &[f64], b: &[f64]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
         assert!(close(&s.bins.iter().map(|b| b.lo).collect::<Vec<_>>(), &[1.0, 2.0, 4.0, 8.0]));
-        // a lower bound: the clamped 0.5 is not seen, the first bin's lo is
-        assert_eq!(s.min_radius(), Some(1.0));
+        // exact: the clamped 0.5 is the smallest radius seen
+        assert_eq!(s.min_radius(), Some(0.5));
         assert_eq!(s.max_radius(), Some(20.0));
         assert!(close(&s.candidate_edges(), &[2.0, 4.0, 8.0]));
         let one = PsdSample::from_radii([3.0, 3.0], 3.0, 3.0, 32, 1.0, 0.0, vec![]);

@@ -42,9 +42,15 @@ mod tests {
     fn one_to_ten_by_two() {
         let radii = [1.0, 1.5, 3.0, 5.0, 9.0, 10.0];
         let s = PsdSample::from_radii(radii, 1.0, 10.0, 32, 1.0, 0.1, vec![]);
-        let geometric = |max_types| Geometric { ratio: 2.0, max_types }.choose(&s, &CostModel::default()).edges;
-        assert_eq!(geometric(4), [2.0, 4.0, 8.0]);
-        assert_eq!(geometric(2), [2.0]);
-        assert_eq!(geometric(9), [2.0, 4.0, 8.0]);
+        let geometric = |max_types| Geometric { ratio: 2.0, max_types }.choose(&s, &CostModel::default());
+        // levels [1, 2), [2, 4), [4, 8), [8, 10]: the edges sit on the histogram's bin floors
+        // (where every radius of a bin lands on the side the model gives the whole bin)
+        let types = |b: Binning| radii.map(|r| b.type_of(r));
+        assert_eq!(types(geometric(4)), [0, 0, 1, 2, 3, 3]);
+        assert_eq!(types(geometric(2)), [0, 0, 1, 1, 1, 1]);
+        assert_eq!(types(geometric(9)), [0, 0, 1, 2, 3, 3]);
+        for e in geometric(4).edges {
+            assert!(s.bins.iter().any(|b| b.lo == e), "{e} is no bin floor");
+        }
     }
 }

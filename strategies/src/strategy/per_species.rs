@@ -38,7 +38,10 @@ mod tests {
     #[test]
     fn bidisperse_gets_one_edge_at_the_large_species() {
         let s = fixtures::bidisperse(4.0);
-        assert_eq!(PerSpecies.choose(&s, &CostModel::default()).edges, [R_LARGE]);
+        let b = PerSpecies.choose(&s, &CostModel::default());
+        // on the floor of the large species' histogram bin: every large radius above it
+        assert_eq!(b.edges.len(), 1);
+        assert_eq!([b.type_of(R_LARGE / 4.0), b.type_of(R_LARGE)], [0, 1]);
     }
 
     #[test]
@@ -47,7 +50,9 @@ mod tests {
         // [1, 2] swallows the nested [1.2, 1.4] and [2, 3] touches it at 2: one type up to 3
         let species = vec![(1.2, 1.4), (2.0, 1.0), (2.0, 3.0), (6.0, 9.0)];
         let s = PsdSample::from_radii(radii, 1.0, 9.0, 16, 1.0, 0.1, species);
-        assert_eq!(PerSpecies.choose(&s, &CostModel::default()).edges, [6.0]);
+        let b = PerSpecies.choose(&s, &CostModel::default());
+        assert_eq!(b.edges.len(), 1);
+        assert_eq!(radii.map(|r| b.type_of(r)), [0, 0, 0, 0, 0, 1, 1]);
         // [2.5, 9] reaches into [2, 3], which touches [1, 2]: one type
         let s = PsdSample { species: vec![(2.5, 9.0), (1.0, 2.0), (2.0, 3.0)], ..s };
         assert_eq!(PerSpecies.choose(&s, &CostModel::default()).edges, Vec::<f64>::new());
