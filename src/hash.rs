@@ -11,12 +11,7 @@ pub fn state_hash(p: &Particles) -> u64 {
     let mut order: Vec<usize> = (0..p.len()).collect();
     order.sort_unstable_by_key(|&i| p.id[i]);
     let mut h = FNV_OFFSET;
-    let mut feed = |bits: u64| {
-        for b in bits.to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(FNV_PRIME);
-        }
-    };
+    let mut feed = |bits: u64| h = fnv1a_extend(h, &bits.to_le_bytes());
     for i in order {
         feed(p.id[i] as u64);
         for v in [p.pos[i], p.vel[i], p.omega[i]] {
@@ -24,6 +19,20 @@ pub fn state_hash(p: &Particles) -> u64 {
             feed(v.y.to_bits());
             feed(v.z.to_bits());
         }
+    }
+    h
+}
+
+/// FNV-1a of `bytes` (the checkpoint's checksum and scene fingerprint): any one changed byte
+/// changes it.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    fnv1a_extend(FNV_OFFSET, bytes)
+}
+
+fn fnv1a_extend(mut h: u64, bytes: &[u8]) -> u64 {
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(FNV_PRIME);
     }
     h
 }

@@ -7,6 +7,7 @@
 
 pub mod bench;
 pub mod bucket;
+pub mod checkpoint;
 pub mod contact;
 pub mod controller;
 pub mod domain;

@@ -58,15 +58,35 @@ pub struct Prescribed {
     groups: Vec<Group>,
 }
 
+/// What a group needs to resume after a restart: its motion and its members' positions at
+/// the start, by stable id (their storage indices are the restarted run's business).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GroupState {
+    pub rotation: Rotation,
+    pub ids: Vec<u32>,
+    pub reference: Vec<DVec3>,
+}
+
 impl Prescribed {
     /// Groups the particles of each listed species (wall particles) under its rotation, taking
     /// their current positions as the positions at the start.
     pub fn new(rotations: &[(u16, Rotation)], p: &Particles) -> Self {
-        let groups = rotations
+        let states = rotations
             .iter()
             .map(|&(species, rotation)| {
-                let index: Vec<u32> = (0..p.len() as u32).filter(|&i| p.species[i as usize] == species).collect();
-                let reference: Vec<DVec3> = index.iter().map(|&i| p.pos[i as usize]).collect();
+                let members = (0..p.len()).filter(|&i| p.species[i] == species);
+                let (ids, reference) = members.map(|i| (p.id[i], p.pos[i])).unzip();
+                GroupState { rotation, ids, reference }
+            })
+            .collect();
+        Self::from_state(states, &p.id_order())
+    }
+
+    /// The groups from their states; `index_of_id[id]` is each stable id's storage index.
+    pub fn from_state(states: Vec<GroupState>, index_of_id: &[usize]) -> Self {
+        let groups = states
+            .into_iter()
+            .map(|GroupState { rotation, ids, reference }| {
                 let reach = reference
                     .iter()
                     .map(|&x| {
@@ -74,10 +94,17 @@ impl Prescribed {
                         (r - rotation.axis * rotation.axis.dot(r)).length()
                     })
                     .fold(0.0, f64::max);
-                Group { rotation, ids: index.iter().map(|&i| p.id[i as usize]).collect(), reference, index, reach }
+                let index = ids.iter().map(|&id| index_of_id[id as usize] as u32).collect();
+                Group { rotation, reference, ids, index, reach }
             })
             .collect();
         Self { groups }
+    }
+
+    /// Every group's state, for a checkpoint.
+    pub fn state(&self) -> Vec<GroupState> {
+        let state = |g: &Group| GroupState { rotation: g.rotation, ids: g.ids.clone(), reference: g.reference.clone() };
+        self.groups.iter().map(state).collect()
     }
 
     /// Sets position (wrapped into the periodic box), velocity ω × (x − center) and angular

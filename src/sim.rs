@@ -14,6 +14,10 @@ use crate::timers::{Stage, StageTimers};
 use crate::wall::Wall;
 use glam::DVec3;
 
+mod snapshot;
+
+pub use snapshot::SimState;
+
 /// Share of the skin kept for near contacts (pairs that may start touching within a step)
 /// when crossings are resolved: the list is rebuilt once a particle moved (skin − reserve)/2.
 const NEAR_CONTACT_RESERVE: f64 = 0.25;
@@ -245,7 +249,7 @@ impl Simulation {
             return; // the guard reports the blow-up with a diagnosis
         }
         let t = std::time::Instant::now();
-        let history = self.contacts.export_history(&self.particles);
+        let history = self.contacts.export_history(&self.particles, &self.list);
         // Particles drift by at most skin/2 between builds, so cell order stays good for a
         // few builds: re-sort only every REORDER_EVERY builds (it changes no results).
         if self.rebuild.rebuilds % REORDER_EVERY == 0 {

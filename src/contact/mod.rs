@@ -135,6 +135,14 @@ pub struct HistoryKey {
     pub xi: DVec3,
 }
 
+/// Tangential history of a particle on a wall, keyed by the particle's stable id.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallHistoryKey {
+    pub id: u32,
+    pub wall: u32,
+    pub xi: DVec3,
+}
+
 /// What one evaluation of the stage saw.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactStats {
@@ -207,19 +215,32 @@ impl ContactStage {
         v
     }
 
-    /// Before the neighbor list is rebuilt: the live pair histories keyed by stable ids.
-    pub fn export_history(&self, p: &Particles) -> Vec<HistoryKey> {
-        if !self.law.needs_history() {
-            return Vec::new();
+    /// The live pair histories keyed by stable ids (before the neighbor list is rebuilt, and
+    /// for a checkpoint). `list` is the list the histories' entries belong to: the one of the
+    /// last evaluation, or the one they were last imported into.
+    pub fn export_history(&self, p: &Particles, list: &NeighborList) -> Vec<HistoryKey> {
+        let key = |(&e, &xi): (&u32, &DVec3)| {
+            let e = e as usize;
+            let (a, b) = (list.owners[e] as usize, list.neighbors[e] as usize);
+            HistoryKey { id_a: p.id[a], id_b: p.id[b], xi }
+        };
+        self.prev_entries.iter().zip(&self.prev_history).filter(|(_, xi)| **xi != DVec3::ZERO).map(key).collect()
+    }
+
+    /// The particle–wall tangential histories keyed by stable id and wall (for a checkpoint).
+    pub fn export_wall_history(&self, p: &Particles) -> Vec<WallHistoryKey> {
+        let nw = self.n_walls;
+        let live = self.wall_history.iter().enumerate().filter(|(_, xi)| **xi != DVec3::ZERO);
+        live.map(|(k, &xi)| WallHistoryKey { id: p.id[k / nw], wall: (k % nw) as u32, xi }).collect()
+    }
+
+    /// Sets the particle–wall histories from their keys (every other one is zero).
+    pub fn import_wall_history(&mut self, keys: &[WallHistoryKey], p: &Particles) {
+        self.wall_history.iter_mut().for_each(|xi| *xi = DVec3::ZERO);
+        let index_of_id = p.id_order();
+        for k in keys {
+            self.wall_history[index_of_id[k.id as usize] * self.n_walls + k.wall as usize] = k.xi;
         }
-        // the histories belong to the last evaluation's contacts, in the same order
-        debug_assert_eq!(self.prev_history.len(), self.contacts.len());
-        self.contacts
-            .iter()
-            .zip(&self.prev_history)
-            .filter(|(_, xi)| **xi != DVec3::ZERO)
-            .map(|(c, &xi)| HistoryKey { id_a: p.id[c.a as usize], id_b: p.id[c.b as usize], xi })
-            .collect()
     }
 
     /// After the rebuild: attach the exported histories to the new list's entries.

@@ -12,9 +12,11 @@ mod calibrate;
 pub mod litmus;
 mod log;
 mod sample;
+mod snapshot;
 
-pub use log::{write_decisions, Decision};
+pub use log::{write_decisions, Decision, Scope};
 pub use sample::{sample_boxes, BoxSamples};
+pub use snapshot::ControllerSnapshot;
 
 use crate::domain::Domain;
 use crate::neighbor::{
@@ -321,6 +323,19 @@ impl NeighborSearch for Controlled {
 
     fn controlled(&self) -> Option<&Controlled> {
         Some(self)
+    }
+
+    fn snapshot(&self) -> Option<Vec<u8>> {
+        let mut w = crate::checkpoint::codec::Writer::default();
+        w.put(&Controlled::snapshot(self));
+        Some(w.into_inner())
+    }
+
+    fn restore(&mut self, state: &[u8], p: &Particles, domain: &Domain, skin: f64) -> Result<(), String> {
+        let mut r = crate::checkpoint::codec::Reader::new(state);
+        let s = r.get()?;
+        r.finish()?;
+        Controlled::restore(self, s, p, domain, skin)
     }
 
     fn build(&mut self, p: &Particles, domain: &Domain, skin: f64, list: &mut NeighborList) -> BuildStats {

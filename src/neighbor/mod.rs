@@ -58,6 +58,16 @@ pub trait NeighborSearch: Send {
     fn controlled(&self) -> Option<&crate::controller::Controlled> {
         None
     }
+    /// The search's own state, encoded, to resume it after a restart (a controller's
+    /// binnings and cost model: speed, never results); `None` for a search without any.
+    fn snapshot(&self) -> Option<Vec<u8>> {
+        None
+    }
+    /// Resumes from the bytes of [`Self::snapshot`] of a search of the same name, with the
+    /// restored particles; the error says why they do not fit.
+    fn restore(&mut self, _state: &[u8], _p: &Particles, _domain: &Domain, _skin: f64) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// Whether the pair may interact at all (two fixed particles never do).

@@ -1,0 +1,91 @@
+//! The payload layout: every stored type as its fields in order. Changing anything here
+//! changes the format: bump [`super::codec::VERSION`].
+
+use super::codec::{codec_struct, Codec, Reader, Writer};
+use super::Checkpoint;
+use crate::contact::{ContactStats, HistoryKey, WallHistoryKey};
+use crate::controller::{ControllerReport, ControllerSnapshot, Decision, Scope};
+use crate::neighbor::BuildStats;
+use crate::particles::Particles;
+use crate::prescribed::{GroupState, Rotation};
+use crate::sim::SimState;
+use polydem_strategies::{CostModel, Counts};
+
+codec_struct!(Checkpoint { fingerprint, scene, wall_seconds, state });
+codec_struct!(SimState {
+    steps,
+    time,
+    drifts,
+    kicked,
+    forces_current,
+    max_speed,
+    particles,
+    pair_history,
+    wall_history,
+    prescribed,
+    contact_stats,
+    rebuilds,
+    displacement_checks,
+    candidate_tests,
+    last_build,
+    stage_seconds,
+    search,
+});
+codec_struct!(Particles { pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, species, flags, id });
+codec_struct!(HistoryKey { id_a, id_b, xi });
+codec_struct!(WallHistoryKey { id, wall, xi });
+codec_struct!(GroupState { rotation, ids, reference });
+codec_struct!(Rotation { axis, center, omega, start });
+codec_struct!(ContactStats { contacts, wall_contacts, max_overlap_ratio, max_overlap_ids });
+codec_struct!(BuildStats { candidate_tests, pairs });
+
+codec_struct!(ControllerSnapshot { grids, cost, observations, builds, step, decisions, report, trials });
+codec_struct!(CostModel { per_test, per_entry, per_particle, per_stencil, per_cell, per_grid });
+codec_struct!(Counts { candidate_tests, list_entries, particles_binned, stencil_visits, grid_cells, grids });
+codec_struct!(Decision {
+    step,
+    build,
+    scope,
+    particles,
+    halo,
+    edges,
+    predicted_before_s,
+    predicted_after_s,
+    regrid,
+    measured_s,
+});
+codec_struct!(ControllerReport {
+    strategy,
+    boxes,
+    box_dims,
+    controls,
+    regrids,
+    boxed_builds,
+    builds,
+    overhead_s,
+    trial_builds,
+    build_s,
+    final_types,
+    cost_model,
+});
+
+impl Codec for Scope {
+    fn put(&self, w: &mut Writer) {
+        let (tag, b) = match *self {
+            Scope::Box(b) => (0u8, b),
+            Scope::Global => (1, 0),
+            Scope::PerBox => (2, 0),
+        };
+        w.put(&tag).put(&b);
+    }
+
+    fn get(r: &mut Reader) -> Result<Self, String> {
+        let (tag, b): (u8, usize) = (r.get()?, r.get()?);
+        match tag {
+            0 => Ok(Scope::Box(b)),
+            1 => Ok(Scope::Global),
+            2 => Ok(Scope::PerBox),
+            t => Err(format!("malformed: decision scope {t}")),
+        }
+    }
+}

@@ -1,0 +1,81 @@
+//! The controller's state across a checkpoint: per-box binnings, the cost model and its
+//! observations, build counts, pending trial builds and the decision log, so that a restarted
+//! run goes on deciding where it stopped. None of it changes results, only speed.
+
+use super::{Controlled, ControllerReport, Decision};
+use crate::domain::Domain;
+use crate::particles::Particles;
+use polydem_strategies::{CostModel, Counts};
+
+/// Each box's binning and the global binning in use (none: per-box grids).
+pub type Binnings = (Vec<Vec<f64>>, Option<Vec<f64>>);
+
+/// Everything [`Controlled`] learned during a run.
+#[derive(Clone, Debug)]
+pub struct ControllerSnapshot {
+    /// The binnings, once the first build has set the grids up.
+    pub grids: Option<Binnings>,
+    pub cost: CostModel,
+    pub observations: Vec<(Counts, f64)>,
+    pub builds: u64,
+    pub step: u64,
+    pub decisions: Vec<Decision>,
+    pub report: ControllerReport,
+    /// Calibration binnings still to come (in reverse order).
+    pub trials: Vec<Vec<f64>>,
+}
+
+impl Controlled {
+    pub fn snapshot(&self) -> ControllerSnapshot {
+        ControllerSnapshot {
+            grids: self.grids.as_ref().map(|g| (g.edges.clone(), g.uniform.clone())),
+            cost: self.cost,
+            observations: self.observations.iter().copied().collect(),
+            builds: self.builds,
+            step: self.step,
+            decisions: self.decisions.clone(),
+            report: self.report.clone(),
+            trials: self.trials.clone(),
+        }
+    }
+
+    /// Resumes from `s` with the particles at the restart (the grids are set up from them,
+    /// as at a first build). Fails when the box layout differs from the snapshot's (a changed
+    /// `neighbor.skin` or `neighbor.controller.box_size`).
+    pub fn restore(&mut self, s: ControllerSnapshot, p: &Particles, domain: &Domain, skin: f64) -> Result<(), String> {
+        let valid = |e: &Vec<f64>| e.iter().all(|x| x.is_finite()) && e.windows(2).all(|w| w[0] < w[1]);
+        self.grids = match s.grids {
+            None => None,
+            Some((edges, uniform)) => {
+                let mut g = self.setup(p, domain, skin);
+                if edges.len() != g.edges.len() {
+                    return Err(format!(
+                        "its neighbor controller had {} boxes, this run has {}: restart with the neighbor.skin and \
+                         neighbor.controller.box_size of the run that wrote it",
+                        edges.len(),
+                        g.edges.len()
+                    ));
+                }
+                if !(edges.iter().all(valid) && uniform.iter().all(valid) && s.trials.iter().all(valid)) {
+                    return Err("malformed: its neighbor controller's binnings are not ascending radii".into());
+                }
+                match uniform {
+                    Some(e) => g.set_uniform(e, domain, skin),
+                    None => {
+                        g.edges = edges;
+                        g.uniform = None;
+                    }
+                }
+                Some(g)
+            }
+        };
+        self.cost = s.cost;
+        self.observations = s.observations.into();
+        self.builds = s.builds;
+        self.step = s.step;
+        self.decisions = s.decisions;
+        self.report = s.report;
+        self.trials = s.trials;
+        Ok(())
+    }
+}

@@ -1,0 +1,162 @@
+//! A simulation's state between two steps as plain data, and its restore: everything the next
+//! step needs, so that a run continued from a checkpoint ends in the same bits as one that
+//! never stopped. The neighbor list is not part of it: the restore builds one, and a list
+//! build changes no results (docs/ARCHITECTURE.md, invariant 1).
+
+use super::{RunCounters, Simulation};
+use crate::checkpoint::codec::Writer;
+use crate::contact::{ContactStats, HistoryKey, WallHistoryKey};
+use crate::neighbor::BuildStats;
+use crate::particles::Particles;
+use crate::prescribed::{GroupState, Prescribed};
+use crate::timers::{Stage, StageTimers};
+use std::time::Duration;
+
+/// The state of a [`Simulation`] after a full step.
+#[derive(Clone, Debug)]
+pub struct SimState {
+    pub steps: u64,
+    pub time: f64,
+    pub drifts: u64,
+    /// The integrator's phase: whether velocities are half-step ones, and whether the forces
+    /// in `particles` are those of the current positions (velocity Verlet's next opening half
+    /// kick uses them instead of evaluating them again).
+    pub kicked: bool,
+    pub forces_current: bool,
+    pub max_speed: f64,
+    /// Every particle field in stable-id order, forces and torques included (the resolved
+    /// contact timing centres velocities with the last force).
+    pub particles: Particles,
+    pub pair_history: Vec<HistoryKey>,
+    pub wall_history: Vec<WallHistoryKey>,
+    pub prescribed: Vec<GroupState>,
+    pub contact_stats: ContactStats,
+    pub rebuilds: u64,
+    pub displacement_checks: u64,
+    pub candidate_tests: u64,
+    pub last_build: BuildStats,
+    /// Seconds per stage, in the order of [`Stage::ALL`].
+    pub stage_seconds: [f64; 4],
+    /// The neighbor search's own state (a controller's binnings), with the search's name.
+    pub search: Option<(String, Vec<u8>)>,
+}
+
+/// A copy of `p` in stable-id order.
+fn by_id(p: &Particles) -> Particles {
+    let order: Vec<u32> = p.id_order().into_iter().map(|i| i as u32).collect();
+    let mut q = p.clone();
+    q.permute(&order);
+    q
+}
+
+impl Simulation {
+    /// The state now, for a checkpoint.
+    pub fn snapshot(&self) -> SimState {
+        SimState {
+            steps: self.steps,
+            time: self.time,
+            drifts: self.drifts,
+            kicked: self.kicked,
+            forces_current: self.forces_current,
+            max_speed: self.max_speed,
+            particles: by_id(&self.particles),
+            pair_history: self.contacts.export_history(&self.particles, &self.list),
+            wall_history: self.contacts.export_wall_history(&self.particles),
+            prescribed: self.prescribed.state(),
+            contact_stats: self.contacts.stats,
+            rebuilds: self.rebuild.rebuilds,
+            displacement_checks: self.rebuild.displacement_checks,
+            candidate_tests: self.counters.candidate_tests,
+            last_build: self.counters.last_build,
+            stage_seconds: Stage::ALL.map(|s| self.timers.seconds(s)),
+            search: self.neighbor.snapshot().map(|b| (self.neighbor.name().to_string(), b)),
+        }
+    }
+
+    /// Continues from `s`, a state of this scene's simulation (the caller checks the
+    /// [`Self::fingerprint`]); the error says what does not fit. The neighbor search's own
+    /// state is taken when it was saved by a search of the same name.
+    pub fn restore(&mut self, s: SimState) -> Result<(), String> {
+        let n = self.particles.len();
+        let q = &s.particles;
+        if q.len() != n {
+            return Err(format!("it holds {} particles, this scene {n}", q.len()));
+        }
+        if q.id.iter().enumerate().any(|(k, &id)| id as usize != k) {
+            return Err(format!("its particle ids are not this scene's 0..{n}"));
+        }
+        let lengths = [
+            q.vel.len(),
+            q.omega.len(),
+            q.force.len(),
+            q.torque.len(),
+            q.radius.len(),
+            q.mass.len(),
+            q.inv_mass.len(),
+            q.inv_inertia.len(),
+            q.species.len(),
+            q.flags.len(),
+        ];
+        let finite = q.pos.iter().chain(&q.vel).chain(&q.omega).all(|v| v.is_finite());
+        fn below(n: usize, mut ids: impl Iterator<Item = u32>) -> bool {
+            ids.all(|id| (id as usize) < n)
+        }
+        let valid = lengths.iter().all(|&l| l == n)
+            && finite
+            && below(n, s.pair_history.iter().flat_map(|k| [k.id_a, k.id_b]))
+            && below(n, s.wall_history.iter().map(|k| k.id))
+            && below(n, s.prescribed.iter().flat_map(|g| g.ids.iter().copied()))
+            && s.prescribed.iter().all(|g| g.ids.len() == g.reference.len())
+            && (s.wall_history.is_empty() || self.contacts.law.needs_history())
+            && s.wall_history.iter().all(|k| (k.wall as usize) < self.walls.len());
+        if !valid {
+            return Err("malformed: its particle arrays or histories do not fit this scene".into());
+        }
+        if let Some((name, bytes)) = &s.search {
+            if name == self.neighbor.name() {
+                self.neighbor.restore(bytes, q, &self.domain, self.config.skin)?;
+            }
+        }
+        self.particles = s.particles;
+        self.steps = s.steps;
+        self.time = s.time;
+        self.drifts = s.drifts;
+        self.kicked = s.kicked;
+        self.forces_current = s.forces_current;
+        self.max_speed = s.max_speed;
+        self.finite = true;
+        let identity: Vec<usize> = (0..n).collect();
+        self.prescribed = Prescribed::from_state(s.prescribed, &identity);
+        self.contacts.import_wall_history(&s.wall_history, &self.particles);
+        self.contacts.stats = s.contact_stats;
+        self.counters = RunCounters { candidate_tests: s.candidate_tests, last_build: s.last_build };
+        self.timers = StageTimers::default();
+        for (stage, seconds) in Stage::ALL.into_iter().zip(s.stage_seconds) {
+            self.timers.add(stage, Duration::try_from_secs_f64(seconds).unwrap_or_default());
+        }
+        self.rebuild.rebuilds = s.rebuilds;
+        self.rebuild.displacement_checks = s.displacement_checks;
+        self.rebuild_list();
+        self.contacts.import_history(&s.pair_history, &self.list, &self.index_of_id);
+        Ok(())
+    }
+
+    /// A hash of the scene as built (time step, gravity, integrator, contact law, domain,
+    /// walls, materials, prescribed motions and every particle's initial state), telling
+    /// whether a checkpoint belongs to it. Neighbor and output settings are left out: they
+    /// change no results. Meaningful before the first step only.
+    pub fn fingerprint(&self) -> u64 {
+        let setup = format!(
+            "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+            self.config.integrator,
+            self.config.law,
+            self.domain,
+            self.walls,
+            self.materials,
+            self.prescribed.state()
+        );
+        let mut w = Writer::default();
+        w.put(&setup).put(&self.config.dt).put(&self.config.gravity).put(&by_id(&self.particles));
+        crate::hash::fnv1a(&w.into_inner())
+    }
+}
