@@ -19,6 +19,7 @@ pub mod material;
 pub mod neighbor;
 pub mod particles;
 pub mod prescribed;
+pub mod progress;
 pub mod run;
 pub mod scene;
 pub mod sim;

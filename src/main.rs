@@ -40,6 +40,14 @@ enum Command {
         /// Also write the final state as DIR/state.csv (a `kind = "csv"` init reads it back).
         #[arg(long)]
         write_state: bool,
+        /// Write DIR/checkpoint.bin every N steps and at the end (overrides
+        /// output.checkpoint_interval; 0: none).
+        #[arg(long, value_name = "N")]
+        checkpoint_every: Option<u64>,
+        /// Continue the run of this scene from a checkpoint it wrote, appending to its outputs
+        /// (DIR defaults to the checkpoint's folder).
+        #[arg(long, value_name = "CHECKPOINT")]
+        restart: Option<PathBuf>,
     },
     /// Run a scene with each of several neighbor strategies from the same initial state
     /// (interleaved repetitions) and report time per step and list statistics.
@@ -75,7 +83,18 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scene, steps, out, threads, neighbor, binning, verify_neighbors, write_state } => {
+        Command::Run {
+            scene,
+            steps,
+            out,
+            threads,
+            neighbor,
+            binning,
+            verify_neighbors,
+            write_state,
+            checkpoint_every,
+            restart,
+        } => {
             let pool = match worker_pool(threads) {
                 Ok(p) => p,
                 Err(code) => return code,
@@ -87,7 +106,24 @@ fn main() -> ExitCode {
                 Err(e) => return bad_input(&e),
             };
             built.plan.state |= write_state;
-            let out = out.unwrap_or_else(|| Path::new("out").join(&built.plan.name));
+            if let Some(n) = checkpoint_every {
+                built.plan.checkpoint_interval = n;
+            }
+            let resumed = match &restart {
+                None => None,
+                Some(path) => match pool.install(|| polydem::checkpoint::resume(path, &mut built)) {
+                    Ok(r) => Some(r),
+                    Err(e) => return bad_input(&e),
+                },
+            };
+            let default_out = match &restart {
+                Some(path) => path.parent().map(Path::to_path_buf).unwrap_or_default(),
+                None => Path::new("out").join(&built.plan.name),
+            };
+            let out = out.unwrap_or(default_out);
+            if let (Some(r), Some(path)) = (resumed, &restart) {
+                eprintln!("polydem: restarting at step {} from {}", r.step, path.display());
+            }
             eprintln!(
                 "polydem: {} particles, dt = {:.4e} s, {} steps, neighbor {} (rebuilt {}); output in {}",
                 built.report.particles,
@@ -100,7 +136,7 @@ fn main() -> ExitCode {
             for w in overlap_warnings(&built.report) {
                 eprintln!("{w}");
             }
-            match pool.install(|| polydem::run::run(built, &out)) {
+            match pool.install(|| polydem::run::run(built, &out, resumed)) {
                 Ok(s) => {
                     let per = s.wall_seconds / (s.steps.max(1) as f64 * s.particles.max(1) as f64);
                     println!(

@@ -1,60 +1,96 @@
-//! The run driver: steps a built scene to its end, writing outputs at their interval (and the
-//! final state when asked).
+//! The run driver: steps a built scene to its end, writing outputs at their interval,
+//! checkpoints at theirs (and the final state when asked); a restarted run appends to the
+//! outputs of the run it continues.
 
+use crate::checkpoint::{self, Checkpoint, Resumed};
 use crate::error::RunError;
 use crate::io::series::SeriesWriter;
 use crate::io::summary::Summary;
 use crate::io::vtk;
+use crate::progress::Progress;
 use crate::scene::{Built, RunPlan};
 use crate::sim::Simulation;
 use crate::timers::Stage;
 use std::path::Path;
 use std::time::Instant;
 
-/// Runs `built` and writes `out/summary.json`, `out/series.csv`, `out/vtk/*.vtk` and, with
-/// `output.state`, `out/state.csv`; with a binning controller, `out/decisions.csv`.
-/// On a failing run the summary records the diagnosis and the error is returned.
-pub fn run(built: Built, out: &Path) -> Result<Summary, RunError> {
+/// Runs `built` and writes `out/summary.json`, `out/series.csv`, `out/vtk/*.vtk`, every
+/// `output.checkpoint_interval` steps `out/checkpoint.bin` and, with `output.state`,
+/// `out/state.csv`; with a binning controller, `out/decisions.csv`. `resumed`: `built` was
+/// restored from a checkpoint ([`checkpoint::resume`]), whose run's series and VTK files go
+/// on from its step. On a failing run the summary records the diagnosis and the error is
+/// returned.
+pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary, RunError> {
     let Built { mut sim, plan, .. } = built;
-    std::fs::create_dir_all(out).map_err(|e| RunError::io(out.display().to_string(), e))?;
+    std::fs::create_dir_all(out).map_err(io_error(out))?;
     let vtk_dir = out.join("vtk");
     if plan.vtk {
-        std::fs::create_dir_all(&vtk_dir).map_err(|e| RunError::io(vtk_dir.display().to_string(), e))?;
+        std::fs::create_dir_all(&vtk_dir).map_err(io_error(&vtk_dir))?;
     }
     let series_path = out.join("series.csv");
-    let mut series = if plan.csv {
-        Some(SeriesWriter::create(&series_path).map_err(|e| RunError::io(series_path.display().to_string(), e))?)
-    } else {
-        None
+    let checkpoint_path = out.join(checkpoint::FILE_NAME);
+    let mut series = match (plan.csv, resumed) {
+        (false, _) => None,
+        (true, None) => Some(SeriesWriter::create(&series_path).map_err(io_error(&series_path))?),
+        (true, Some(r)) => Some(SeriesWriter::resume(&series_path, r.step).map_err(io_error(&series_path))?),
     };
+    match resumed {
+        Some(r) => remove_vtk_after(&vtk_dir, &plan.name, r.step).map_err(io_error(&vtk_dir))?,
+        // a checkpoint left by an earlier run in this folder does not belong to this one
+        None => match std::fs::remove_file(&checkpoint_path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io_error(&checkpoint_path)(e)),
+            _ => {}
+        },
+    }
+    let fingerprint =
+        (plan.checkpoint_interval > 0).then(|| resumed.map_or_else(|| sim.fingerprint(), |r| r.fingerprint));
+    let wall_before = resumed.map_or(0.0, |r| r.wall_seconds);
     let start = Instant::now();
     let mut write_output = |sim: &mut Simulation| -> Result<(), RunError> {
         let t = Instant::now();
         if plan.vtk {
-            let path = vtk_dir.join(format!("{}_{:09}.vtk", plan.name, sim.steps));
-            vtk::write_particles(&path, &sim.particles, sim.steps, sim.time)
-                .map_err(|e| RunError::io(path.display().to_string(), e))?;
+            let path = vtk_dir.join(vtk_name(&plan.name, sim.steps));
+            vtk::write_particles(&path, &sim.particles, sim.steps, sim.time).map_err(io_error(&path))?;
         }
         if let Some(s) = series.as_mut() {
-            s.row(sim).map_err(|e| RunError::io(series_path.display().to_string(), e))?;
+            s.row(sim).map_err(io_error(&series_path))?;
         }
         sim.timers.add(Stage::Output, t.elapsed());
         Ok(())
     };
+    let write_checkpoint = |sim: &mut Simulation, fingerprint: u64| -> Result<(), RunError> {
+        let t = Instant::now();
+        let wall_seconds = wall_before + start.elapsed().as_secs_f64();
+        let c = Checkpoint { fingerprint, scene: plan.name.clone(), wall_seconds, state: sim.snapshot() };
+        c.write(&checkpoint_path).map_err(io_error(&checkpoint_path))?;
+        sim.timers.add(Stage::Output, t.elapsed());
+        Ok(())
+    };
+    let progress = Progress::new(sim.steps, plan.steps, sim.particles.len());
     let mut result = Ok(());
     while sim.steps < plan.steps {
-        // advance in one go up to the next output (the state is a full step's there)
-        let next = if plan.output_interval > 0 {
-            (sim.steps / plan.output_interval + 1) * plan.output_interval
-        } else {
-            plan.steps
-        };
-        if let Err(e) = sim.advance(next.min(plan.steps) - sim.steps) {
+        // advance in one go up to the next output, checkpoint or progress update (the state
+        // is a full step's there, and the bits do not depend on where a run is split)
+        let mut next = plan.steps.min(next_multiple(sim.steps, plan.output_interval));
+        next = next.min(next_multiple(sim.steps, plan.checkpoint_interval));
+        if let Some(n) = progress.chunk(sim.steps) {
+            next = next.min(sim.steps + n);
+        }
+        if let Err(e) = sim.advance(next - sim.steps) {
             result = Err(e);
             break;
         }
-        write_output(&mut sim)?;
+        progress.update(sim.steps, sim.time);
+        let end = sim.steps == plan.steps;
+        if end || is_multiple(sim.steps, plan.output_interval) {
+            write_output(&mut sim)?;
+        }
+        // after the outputs, so that a restart keeps the series row of its own step
+        if let Some(f) = fingerprint.filter(|_| end || is_multiple(sim.steps, plan.checkpoint_interval)) {
+            write_checkpoint(&mut sim, f)?;
+        }
     }
+    drop(progress);
     if plan.steps == 0 {
         write_output(&mut sim)?;
     }
@@ -77,11 +113,47 @@ pub fn run(built: Built, out: &Path) -> Result<Summary, RunError> {
         };
         write(&path).map_err(|e| RunError::io(path.display().to_string(), e))?;
     }
-    let summary = summarize(&sim, &plan, start.elapsed().as_secs_f64(), result.as_ref().err().map(|e| e.to_string()));
+    let wall_seconds = wall_before + start.elapsed().as_secs_f64();
+    let summary = summarize(&sim, &plan, wall_seconds, result.as_ref().err().map(|e| e.to_string()));
     let path = out.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).expect("summary serializes");
     std::fs::write(&path, json + "\n").map_err(|e| RunError::io(path.display().to_string(), e))?;
     result.map(|_| summary)
+}
+
+/// The error of an i/o operation on `path`.
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |e| RunError::io(path.display().to_string(), e)
+}
+
+/// The first multiple of `every` after `step` (never, for 0).
+fn next_multiple(step: u64, every: u64) -> u64 {
+    step.checked_div(every).map_or(u64::MAX, |q| (q + 1) * every)
+}
+
+fn is_multiple(step: u64, every: u64) -> bool {
+    every > 0 && step.is_multiple_of(every)
+}
+
+/// The VTK file of `step` (ParaView groups the numbered files into a time series).
+fn vtk_name(scene: &str, step: u64) -> String {
+    format!("{scene}_{step:09}.vtk")
+}
+
+/// Removes the VTK files of steps after `step` (written by a run that was killed later),
+/// so that a restarted run's folder holds one run.
+fn remove_vtk_after(dir: &Path, scene: &str, step: u64) -> std::io::Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
+    let prefix = format!("{scene}_");
+    for entry in entries {
+        let entry = entry?;
+        let name = entry.file_name();
+        let file_step = name.to_str().and_then(|n| n.strip_prefix(&prefix)?.strip_suffix(".vtk")?.parse::<u64>().ok());
+        if file_step.is_some_and(|s| s > step) {
+            std::fs::remove_file(entry.path())?;
+        }
+    }
+    Ok(())
 }
 
 /// The run summary at the current state.

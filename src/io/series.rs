@@ -20,6 +20,30 @@ impl SeriesWriter {
         Ok(Self { out })
     }
 
+    /// Goes on with the series of a restarted run: keeps the header and the complete rows up
+    /// to `step` (later ones, and a row cut short by a kill, are dropped), then appends.
+    pub fn resume(path: &Path, step: u64) -> std::io::Result<Self> {
+        let text = match std::fs::read(path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Self::create(path),
+            r => r?,
+        };
+        let mut keep = 0;
+        for (k, line) in text.split_inclusive(|&b| b == b'\n').enumerate() {
+            let row_step = || std::str::from_utf8(line).ok()?.split(',').next()?.parse::<u64>().ok();
+            if !line.ends_with(b"\n") || (k > 0 && row_step().is_none_or(|s| s > step)) {
+                break;
+            }
+            keep += line.len();
+        }
+        if keep == 0 {
+            return Self::create(path);
+        }
+        let f = std::fs::OpenOptions::new().write(true).open(path)?;
+        f.set_len(keep as u64)?;
+        let f = std::fs::OpenOptions::new().append(true).open(path)?;
+        Ok(Self { out: BufWriter::new(f) })
+    }
+
     pub fn row(&mut self, sim: &Simulation) -> std::io::Result<()> {
         let c = sim.contact_stats();
         write!(

@@ -54,6 +54,8 @@ pub struct RunPlan {
     pub csv: bool,
     /// Write the final state as `state.csv` (a `kind = "csv"` init reads it back).
     pub state: bool,
+    /// Steps between checkpoints; 0 = none.
+    pub checkpoint_interval: u64,
     /// Species names by index (for the state file).
     pub species: Vec<String>,
     /// Write the binning controller's decisions (`decisions.csv`).
@@ -359,6 +361,7 @@ impl Scene {
             vtk: s.output.vtk,
             csv: s.output.csv,
             state: s.output.state,
+            checkpoint_interval: s.output.checkpoint_interval,
             decisions: s.neighbor.controller.log.unwrap_or(true),
             species: species.iter().map(|d| d.name.clone()).collect(),
         };

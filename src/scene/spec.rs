@@ -394,11 +394,14 @@ pub struct OutputSpec {
     /// Write the final state as `state.csv`, readable by a `kind = "csv"` init.
     #[serde(default)]
     pub state: bool,
+    /// Steps between checkpoints (`checkpoint.bin`, for `--restart`); 0 = none.
+    #[serde(default)]
+    pub checkpoint_interval: u64,
 }
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { interval: 0, vtk: true, csv: true, state: false }
+        Self { interval: 0, vtk: true, csv: true, state: false, checkpoint_interval: 0 }
     }
 }
 
