@@ -1,0 +1,307 @@
+//! Checkpoint/restart through the command line: a run killed with SIGKILL at pseudo-random
+//! moments, and restarted each time from its last checkpoint, ends with the state_hash, the
+//! series rows and the VTK files of the run that never stopped: both integrators, pair and
+//! wall tangential histories, the dynamic controller, a rotating drum. Truncated, corrupted
+//! and foreign checkpoints are refused with exit code 2 and a message naming `--restart`.
+//! In process: `advance` gives the same bits however a run is split into chunks (the run
+//! driver splits at outputs, checkpoints and progress updates), and a state that went through
+//! the checkpoint's bytes continues to the same bits.
+
+use polydem::checkpoint::Checkpoint;
+use polydem::scene::{Overrides, Scene};
+use polydem::sim::Simulation;
+use serde_json::Value;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStderr, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// Kills per case: at least this many, and then the run is let finish.
+const KILLS: u32 = 6;
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(name)
+}
+
+fn polydem(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_polydem"));
+    c.args(args);
+    c
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn summary(out: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).unwrap()
+}
+
+/// A scene, the flags of its runs and the steps between checkpoints.
+struct Case {
+    scene: PathBuf,
+    flags: Vec<&'static str>,
+    every: u64,
+}
+
+impl Case {
+    fn args<'a>(&'a self, out: &'a str, every: &'a str) -> Vec<&'a str> {
+        let mut a = vec!["run", self.scene.to_str().unwrap(), "--out", out, "--checkpoint-every", every];
+        a.extend(&self.flags);
+        a
+    }
+}
+
+/// Starts a run; returns it and its stderr up to the banner it prints once the scene is
+/// built, when stepping begins. The reader must live as long as the run (a closed pipe
+/// would fail the run's next message).
+fn start(args: &[&str]) -> (Child, BufReader<ChildStderr>, String) {
+    let mut child = polydem(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let mut head = String::new();
+    while !head.contains("output in") {
+        if stderr.read_line(&mut head).unwrap() == 0 {
+            break;
+        }
+    }
+    (child, stderr, head)
+}
+
+/// The uninterrupted run: its output folder's summary and how long its steps took.
+fn uninterrupted(case: &Case, out: &Path) -> (Value, Duration) {
+    let every = case.every.to_string();
+    let (mut child, _stderr, head) = start(&case.args(out.to_str().unwrap(), &every));
+    let t = Instant::now();
+    assert!(child.wait().unwrap().success(), "stderr: {head}");
+    (summary(out), t.elapsed())
+}
+
+/// splitmix64: the pseudo-random kill moments, the same at every test run.
+fn next(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    (z ^ (z >> 31)) as f64 / u64::MAX as f64
+}
+
+/// Runs the case into `out`, killing it with SIGKILL `KILLS` times, each a pseudo-random
+/// share of the uninterrupted run's stepping time after the run began stepping, and
+/// restarting it from its last checkpoint (from scratch while there is none); then lets it
+/// finish. Also returns the steps the runs restarted at.
+fn killed_and_restarted(case: &Case, out: &Path, stepping: Duration, seed: u64) -> (Output, Vec<u64>) {
+    let (mut state, mut kills, mut restarts) = (seed, 0, Vec::new());
+    let ckpt = out.join("checkpoint.bin");
+    let every = case.every.to_string();
+    loop {
+        let mut args = case.args(out.to_str().unwrap(), &every);
+        let ckpt_arg = ckpt.to_str().unwrap().to_string();
+        if ckpt.exists() {
+            args.extend(["--restart", &ckpt_arg]);
+        }
+        if kills == KILLS {
+            return (polydem(&args).output().unwrap(), restarts);
+        }
+        let (mut child, _stderr, head) = start(&args);
+        restarts.extend(restarted_at(&head));
+        std::thread::sleep(stepping.mul_f64(0.03 + 0.17 * next(&mut state)));
+        match child.try_wait().unwrap() {
+            // finished before the kill: start the series of kills again from scratch
+            Some(status) => {
+                assert!(status.success(), "a run of {} failed: {head}", case.scene.display());
+                std::fs::remove_dir_all(out).unwrap();
+            }
+            None => {
+                child.kill().unwrap();
+                child.wait().unwrap();
+                kills += 1;
+            }
+        }
+    }
+}
+
+/// The step a run's stderr says it restarted at.
+fn restarted_at(stderr: &str) -> Option<u64> {
+    let at = stderr.split("restarting at step ").nth(1)?;
+    at.split_whitespace().next()?.parse().ok()
+}
+
+/// The columns of series.csv that do not depend on list builds or timing.
+fn series(out: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    let keep = |row: &str| {
+        let c: Vec<&str> = row.split(',').collect();
+        [c[0], c[1], c[2], c[3], c[4], c[5], c[8]].join(",")
+    };
+    text.lines().map(keep).collect()
+}
+
+fn vtk_files(out: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(out.join("vtk"))
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap())
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+/// The killed and restarted run matches the uninterrupted one; returns both summaries.
+fn check(case: &Case, seed: u64) -> (Value, Value) {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("uninterrupted"), tmp.path().join("killed"));
+    let (reference, stepping) = uninterrupted(case, &a);
+    let (res, mut restarts) = killed_and_restarted(case, &b, stepping, seed);
+    assert!(res.status.success(), "stderr: {}", text(&res.stderr));
+    let last = restarted_at(&text(&res.stderr));
+    assert!(last.is_some(), "the last run restarted: {}", text(&res.stderr));
+    restarts.extend(last);
+    // the kills hit the run at different stages, not all before its first checkpoint
+    let mut distinct = restarts.clone();
+    distinct.dedup();
+    assert!(distinct.len() >= 3, "restarted at steps {restarts:?}");
+    let restarted = summary(&b);
+    for key in ["state_hash", "steps", "sim_time", "kinetic_energy", "rotational_energy", "contacts", "wall_contacts"] {
+        assert_eq!(restarted[key], reference[key], "{key} after {KILLS} kills of {}", case.scene.display());
+    }
+    assert!(reference["contacts"].as_u64().unwrap() > 0, "no contacts: {reference}");
+    assert_eq!(series(&b), series(&a), "series.csv");
+    let (va, vb) = (vtk_files(&a), vtk_files(&b));
+    assert_eq!(vb.iter().map(|f| &f.0).collect::<Vec<_>>(), va.iter().map(|f| &f.0).collect::<Vec<_>>());
+    assert!(va == vb, "VTK files differ");
+    eprintln!(
+        "{} {:?}: {KILLS} kills, restarted at steps {restarts:?}, state_hash {} ({} rebuilds uninterrupted, {} \
+         restarted)",
+        case.scene.file_name().unwrap().to_string_lossy(),
+        case.flags,
+        reference["state_hash"],
+        reference["rebuilds"],
+        restarted["rebuilds"]
+    );
+    (reference, restarted)
+}
+
+fn walled_box() -> PathBuf {
+    fixture("tests/fixtures/restart/walled-box.toml")
+}
+
+#[test]
+fn symplectic_euler_with_wall_and_pair_history() {
+    let case = Case { scene: walled_box(), flags: vec!["--threads", "1"], every: 50 };
+    check(&case, 1);
+}
+
+#[test]
+fn velocity_verlet_with_wall_and_pair_history() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("walled-box-verlet.toml");
+    let text = std::fs::read_to_string(walled_box()).unwrap();
+    let verlet = text.replace("integrator = \"symplectic-euler\"", "integrator = \"velocity-verlet\"");
+    assert_ne!(text, verlet);
+    std::fs::write(&scene, verlet).unwrap();
+    check(&Case { scene, flags: vec!["--threads", "1"], every: 70 }, 2);
+}
+
+#[test]
+fn dynamic_controller_resumes_its_binnings() {
+    let case = Case { scene: walled_box(), flags: vec!["--threads", "1", "--neighbor", "dynamic"], every: 60 };
+    let (reference, restarted) = check(&case, 3);
+    let (r, s) = (&reference["controller"], &restarted["controller"]);
+    assert_eq!(r["boxes"], 54, "{r}");
+    // calibration is not done again, and counts go on from the checkpoint (the restarts'
+    // own list builds come on top)
+    assert_eq!(s["trial_builds"], r["trial_builds"]);
+    assert!(s["builds"].as_u64() >= r["builds"].as_u64(), "{s}\n{r}");
+    assert!(s["controls"].as_u64() >= r["controls"].as_u64(), "{s}\n{r}");
+}
+
+#[test]
+fn rotating_drum() {
+    let scene = fixture("experiments/rotating-drum/rotating-drum-small.toml");
+    check(&Case { scene, flags: vec!["--threads", "1"], every: 100 }, 4);
+}
+
+#[test]
+fn damaged_and_foreign_checkpoints_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    // the scene key instead of the flag
+    let scene = dir.join("walled-box.toml");
+    let toml = std::fs::read_to_string(walled_box()).unwrap();
+    std::fs::write(&scene, toml.replace("interval = 500", "interval = 500\ncheckpoint_interval = 100")).unwrap();
+    let (scene, out) = (scene.to_str().unwrap(), dir.join("a"));
+    let res = polydem(&["run", scene, "--steps", "250", "--out", out.to_str().unwrap()]).output().unwrap();
+    assert!(res.status.success(), "stderr: {}", text(&res.stderr));
+    let good = std::fs::read(out.join("checkpoint.bin")).unwrap();
+
+    let refused = |scene: &str, bytes: &[u8], extra: &[&str], why: &str| {
+        let path = dir.join("bad.bin");
+        std::fs::write(&path, bytes).unwrap();
+        let fresh = dir.join("fresh");
+        let mut args = vec!["run", scene, "--restart", path.to_str().unwrap(), "--out", fresh.to_str().unwrap()];
+        args.extend(extra);
+        let res = polydem(&args).output().unwrap();
+        let err = text(&res.stderr);
+        assert_eq!(res.status.code(), Some(2), "{why}: stderr {err}");
+        assert!(err.contains("--restart") && err.contains(why), "{why}: stderr {err}");
+        assert!(!fresh.exists(), "{why}: nothing is written");
+    };
+    refused(scene, &good[..good.len() / 2], &[], "truncated");
+    refused(scene, &good[..20], &[], "truncated");
+    let mut flipped = good.clone();
+    flipped[good.len() / 3] ^= 1;
+    refused(scene, &flipped, &[], "corrupted");
+    refused(scene, b"step,time\n1,2\n", &[], "not a polydem checkpoint");
+    refused(scene, &good, &["--steps", "100"], "past this run's end at step 100");
+    let other = fixture("tests/fixtures/scenes/tiny-box.toml");
+    refused(other.to_str().unwrap(), &good, &[], "belongs to another scene");
+    let stiffer = dir.join("stiffer.toml");
+    std::fs::write(&stiffer, toml.replace("kn = 2000.0", "kn = 2500.0")).unwrap();
+    refused(stiffer.to_str().unwrap(), &good, &[], "belongs to another scene");
+
+    // the good one restarts, appending to the run's own folder by default
+    let ckpt = out.join("checkpoint.bin");
+    let res = polydem(&["run", scene, "--steps", "300", "--restart", ckpt.to_str().unwrap()]).output().unwrap();
+    assert!(res.status.success(), "stderr: {}", text(&res.stderr));
+    assert_eq!(summary(&out)["steps"], 300);
+    let rows: Vec<String> = series(&out).into_iter().map(|r| r.split(',').next().unwrap().to_string()).collect();
+    assert_eq!(rows, ["step", "250", "300"], "series.csv rows");
+}
+
+fn build(scene: &Path, integrator: &str, neighbor: &str) -> Simulation {
+    let text = std::fs::read_to_string(scene).unwrap();
+    let text = text.replace("integrator = \"symplectic-euler\"", &format!("integrator = \"{integrator}\""));
+    let ov = Overrides { neighbor: Some(neighbor.into()), ..Default::default() };
+    Scene::parse(&text, scene.parent().unwrap().into(), "restart").unwrap().build(&ov).unwrap().sim
+}
+
+#[test]
+fn chunked_and_restored_runs_match_one_advance() {
+    let steps = 600;
+    for integrator in ["symplectic-euler", "velocity-verlet"] {
+        for neighbor in ["single-grid", "dynamic"] {
+            let mut whole = build(&walled_box(), integrator, neighbor);
+            whole.advance(steps).unwrap();
+            // irregular chunks, and a trip through the checkpoint's bytes into a fresh build
+            let mut sim = build(&walled_box(), integrator, neighbor);
+            let fingerprint = sim.fingerprint();
+            for n in [1, 2, 3, 50, 7, 137] {
+                sim.advance(n).unwrap();
+            }
+            let c = Checkpoint { fingerprint, scene: "restart".into(), wall_seconds: 0.0, state: sim.snapshot() };
+            let mut restored = build(&walled_box(), integrator, neighbor);
+            assert_eq!(restored.fingerprint(), fingerprint);
+            restored.restore(Checkpoint::decode(&c.encode()).unwrap().state).unwrap();
+            for sim in [&mut sim, &mut restored] {
+                for n in [1, 99, 4, 296] {
+                    sim.advance(n).unwrap();
+                }
+                assert_eq!(sim.steps, steps);
+                assert_eq!(sim.state_hash(), whole.state_hash(), "{integrator}, {neighbor}");
+                assert_eq!(sim.contact_pairs(), whole.contact_pairs(), "{integrator}, {neighbor}");
+            }
+        }
+    }
+}
