@@ -7,6 +7,7 @@
 
 pub mod bench;
 pub mod bucket;
+pub mod checkpoint;
 pub mod contact;
 pub mod controller;
 pub mod domain;
@@ -18,6 +19,7 @@ pub mod material;
 pub mod neighbor;
 pub mod particles;
 pub mod prescribed;
+pub mod progress;
 pub mod run;
 pub mod scene;
 pub mod sim;
