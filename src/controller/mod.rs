@@ -112,6 +112,9 @@ struct Grids {
     edges: Vec<Vec<f64>>,
     /// The binning of the global grids when they are in use.
     uniform: Option<Vec<f64>>,
+    /// The binning last chosen for the domain as a whole, in use or not (the particle types
+    /// of the output).
+    global_edges: Vec<f64>,
     single: SingleGrid,
     multi: MultiGrid,
     /// The counts of a global build that do not change between decisions (particles binned,
@@ -140,6 +143,7 @@ impl Grids {
         }
         self.uniform_counts = c;
         self.edges = vec![edges.clone(); self.edges.len()];
+        self.global_edges = edges.clone();
         self.uniform = Some(edges);
     }
 }
@@ -183,6 +187,12 @@ impl Controlled {
         &self.decisions
     }
 
+    /// The radius edges of the domain-wide binning last chosen (the global grids' when they
+    /// are in use); `None` before the first build.
+    pub fn global_binning(&self) -> Option<&[f64]> {
+        self.grids.as_ref().map(|g| g.global_edges.as_slice())
+    }
+
     pub fn report(&self) -> ControllerReport {
         let mut r = self.report.clone();
         r.builds = self.builds;
@@ -206,6 +216,7 @@ impl Controlled {
             boxed: BoxedMultiGrid::new(layout),
             edges: vec![Vec::new(); n],
             uniform: None,
+            global_edges: Vec::new(),
             single: SingleGrid::new(CutoffRule::SizeAware),
             multi: MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(Vec::new())),
             uniform_counts: BoxCounts::default(),
@@ -284,6 +295,7 @@ impl Controlled {
         if use_boxes {
             g.edges = proposed;
             g.uniform = None;
+            g.global_edges = uniform;
         } else {
             g.set_uniform(uniform, domain, skin);
         }
