@@ -52,6 +52,8 @@ pub struct RunPlan {
     pub output_interval: u64,
     pub vtk: bool,
     pub csv: bool,
+    /// Write HDF5 snapshots and `particles.xmf` (only in a build with the feature `hdf5`).
+    pub hdf5: bool,
     /// Write the final state as `state.csv` (a `kind = "csv"` init reads it back).
     pub state: bool,
     /// Species names by index (for the state file).
@@ -165,6 +167,7 @@ impl Scene {
     /// Validates everything and builds the simulation. Nothing is written anywhere.
     pub fn build(&self, ov: &Overrides) -> Result<Built, SceneError> {
         let s = &self.spec;
+        check_output(&s.output)?;
         let domain = build_domain(&s.domain)?;
         let gravity = vec3(s.gravity, "gravity")?;
         let species = build_species(&s.species)?;
@@ -358,6 +361,7 @@ impl Scene {
             output_interval: s.output.interval,
             vtk: s.output.vtk,
             csv: s.output.csv,
+            hdf5: s.output.hdf5,
             state: s.output.state,
             decisions: s.neighbor.controller.log.unwrap_or(true),
             species: species.iter().map(|d| d.name.clone()).collect(),
@@ -366,6 +370,20 @@ impl Scene {
         let sim = Simulation::new(particles, domain, wall_list, materials, config, search, prescribed);
         Ok(Built { sim, plan, report })
     }
+}
+
+/// HDF5 output needs a system library, so it is an optional cargo feature: a build without
+/// it refuses the key rather than silently writing less.
+fn check_output(o: &OutputSpec) -> Result<(), SceneError> {
+    if o.hdf5 && !cfg!(feature = "hdf5") {
+        return Err(SceneError::new(
+            "output.hdf5",
+            "this polydem was built without HDF5 output: rebuild it with the cargo feature `hdf5` \
+             (`cargo build --release --features hdf5`, needs the system package libhdf5-dev), or set \
+             output.hdf5 = false (VTK output needs nothing)",
+        ));
+    }
+    Ok(())
 }
 
 /// serde's type names in plain words.

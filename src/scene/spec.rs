@@ -394,11 +394,14 @@ pub struct OutputSpec {
     /// Write the final state as `state.csv`, readable by a `kind = "csv"` init.
     #[serde(default)]
     pub state: bool,
+    /// Also write HDF5 snapshots and their XDMF time series (needs the cargo feature `hdf5`).
+    #[serde(default)]
+    pub hdf5: bool,
 }
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { interval: 0, vtk: true, csv: true, state: false }
+        Self { interval: 0, vtk: true, csv: true, state: false, hdf5: false }
     }
 }
 
