@@ -12,7 +12,8 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Runs `built` and writes `out/summary.json`, `out/series.csv`, `out/vtk/*.vtk` and, with
-/// `output.state`, `out/state.csv`; with a binning controller, `out/decisions.csv`.
+/// `output.state`, `out/state.csv`; with `output.hdf5`, `out/hdf5/*.h5` and
+/// `out/particles.xmf`; with a binning controller, `out/decisions.csv`.
 /// On a failing run the summary records the diagnosis and the error is returned.
 pub fn run(built: Built, out: &Path) -> Result<Summary, RunError> {
     let Built { mut sim, plan, .. } = built;
@@ -27,6 +28,8 @@ pub fn run(built: Built, out: &Path) -> Result<Summary, RunError> {
     } else {
         None
     };
+    #[cfg(feature = "hdf5")]
+    let mut hdf5 = if plan.hdf5 { Some(crate::io::hdf5::Hdf5Series::create(out)?) } else { None };
     let start = Instant::now();
     let mut write_output = |sim: &mut Simulation| -> Result<(), RunError> {
         let t = Instant::now();
@@ -34,6 +37,10 @@ pub fn run(built: Built, out: &Path) -> Result<Summary, RunError> {
             let path = vtk_dir.join(format!("{}_{:09}.vtk", plan.name, sim.steps));
             vtk::write_particles(&path, &sim.particles, sim.steps, sim.time)
                 .map_err(|e| RunError::io(path.display().to_string(), e))?;
+        }
+        #[cfg(feature = "hdf5")]
+        if let Some(h) = hdf5.as_mut() {
+            h.write(sim)?;
         }
         if let Some(s) = series.as_mut() {
             s.row(sim).map_err(|e| RunError::io(series_path.display().to_string(), e))?;

@@ -1,0 +1,103 @@
+//! HDF5 particle snapshots (cargo feature `hdf5`) with their XDMF time series
+//! `particles.xmf`, which ParaView opens.
+//!
+//! One file per output step, `hdf5/step_<step>.h5`, not one group per step in one file:
+//! HDF5 1.10 has no journal, so a run killed while it adds a step to an open file can leave
+//! every step in that file unreadable. Each file is written under a temporary name and
+//! renamed once closed (all its data flushed), then `particles.xmf` is rewritten to name it:
+//! whatever a killed run leaves behind, every `.h5` under its final name is complete and the
+//! `.xmf` points at those only.
+//!
+//! A file holds root attributes `step` and `time` and the group `/particles`, in stable-id
+//! order: `position`, `velocity`, `angular_velocity` (N×3 f64), `radius` (f64), `species`
+//! (i32), `id` (u32) and `type` (i32): the particle's size class, its type in the binning
+//! controller's current global binning (whose radius edges are the dataset's attribute
+//! `binning_edges`) or, without a controller, its species. The gas phase will add its own
+//! group beside `/particles`.
+
+use crate::error::RunError;
+use crate::io::xdmf::{Field, Step, TimeSeries};
+use crate::sim::Simulation;
+use glam::DVec3;
+use polydem_strategies::Binning;
+use std::path::{Path, PathBuf};
+
+/// The group of every step file that holds the particle datasets.
+const GROUP: &str = "particles";
+
+/// The datasets besides `position`, as the `.xmf` describes them.
+const FIELDS: &[Field] = &[
+    Field { name: "velocity", components: 3, number_type: "Float", precision: 8 },
+    Field { name: "angular_velocity", components: 3, number_type: "Float", precision: 8 },
+    Field { name: "radius", components: 1, number_type: "Float", precision: 8 },
+    Field { name: "species", components: 1, number_type: "Int", precision: 4 },
+    Field { name: "id", components: 1, number_type: "UInt", precision: 4 },
+    Field { name: "type", components: 1, number_type: "Int", precision: 4 },
+];
+
+/// Writes `out/hdf5/step_*.h5` and `out/particles.xmf`.
+pub struct Hdf5Series {
+    dir: PathBuf,
+    xdmf: TimeSeries,
+}
+
+impl Hdf5Series {
+    pub fn create(out: &Path) -> Result<Self, RunError> {
+        let dir = out.join("hdf5");
+        std::fs::create_dir_all(&dir).map_err(|e| RunError::io(dir.display().to_string(), e))?;
+        Ok(Self { dir, xdmf: TimeSeries::new(out.join("particles.xmf"), GROUP, "position", FIELDS) })
+    }
+
+    /// Writes the current step's file, then names it in the `.xmf`.
+    pub fn write(&mut self, sim: &Simulation) -> Result<(), RunError> {
+        let name = format!("step_{:09}.h5", sim.steps);
+        let path = self.dir.join(&name);
+        let tmp = path.with_extension("h5.part");
+        let io = |e| RunError::io(path.display().to_string(), e);
+        write_step(&tmp, sim).map_err(|e| io(std::io::Error::other(e)))?;
+        std::fs::rename(&tmp, &path).map_err(io)?;
+        let step =
+            Step { step: sim.steps, file: format!("hdf5/{name}"), time: sim.time, particles: sim.particles.len() };
+        self.xdmf.push(step).map_err(|e| RunError::io(self.xdmf.path().display().to_string(), e))
+    }
+}
+
+/// One step's file, flushed and closed when this returns (errors included: the handles inside
+/// are closed first, so the close is not deferred to a drop that cannot report).
+fn write_step(path: &Path, sim: &Simulation) -> ::hdf5::Result<()> {
+    let file = ::hdf5::File::create(path)?;
+    file.new_attr::<u64>().create("step")?.write_scalar(&sim.steps)?;
+    file.new_attr::<f64>().create("time")?.write_scalar(&sim.time)?;
+    write_particles(&file.create_group(GROUP)?, sim)?;
+    file.close()
+}
+
+fn write_particles(g: &::hdf5::Group, sim: &Simulation) -> ::hdf5::Result<()> {
+    let p = &sim.particles;
+    let order = p.id_order();
+    let vectors = |name: &str, v: &[DVec3]| -> ::hdf5::Result<()> {
+        let flat: Vec<f64> = order.iter().flat_map(|&i| v[i].to_array()).collect();
+        g.new_dataset::<f64>().shape((order.len(), 3)).create(name)?.write_raw(&flat)
+    };
+    vectors("position", &p.pos)?;
+    vectors("velocity", &p.vel)?;
+    vectors("angular_velocity", &p.omega)?;
+    let radius: Vec<f64> = order.iter().map(|&i| p.radius[i]).collect();
+    g.new_dataset_builder().with_data(&radius).create("radius")?;
+    let species: Vec<i32> = order.iter().map(|&i| i32::from(p.species[i])).collect();
+    g.new_dataset_builder().with_data(&species).create("species")?;
+    let id: Vec<u32> = order.iter().map(|&i| p.id[i]).collect();
+    g.new_dataset_builder().with_data(&id).create("id")?;
+    match sim.controller().and_then(|c| c.global_binning()) {
+        Some(edges) => {
+            let b = Binning { edges: edges.to_vec() };
+            let types: Vec<i32> = radius.iter().map(|&r| b.type_of(r) as i32).collect();
+            let ds = g.new_dataset_builder().with_data(&types).create("type")?;
+            ds.new_attr_builder().with_data(edges).create("binning_edges")?;
+        }
+        None => {
+            g.new_dataset_builder().with_data(&species).create("type")?;
+        }
+    }
+    Ok(())
+}
