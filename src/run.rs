@@ -16,10 +16,10 @@ use std::time::Instant;
 
 /// Runs `built` and writes `out/summary.json`, `out/series.csv`, `out/vtk/*.vtk`, every
 /// `output.checkpoint_interval` steps `out/checkpoint.bin` and, with `output.state`,
-/// `out/state.csv`; with a binning controller, `out/decisions.csv`. `resumed`: `built` was
-/// restored from a checkpoint ([`checkpoint::resume`]), whose run's series and VTK files go
-/// on from its step. On a failing run the summary records the diagnosis and the error is
-/// returned.
+/// `out/state.csv`; with `output.hdf5`, `out/hdf5/*.h5` and `out/particles.xmf`; with a
+/// binning controller, `out/decisions.csv`. `resumed`: `built` was restored from a checkpoint
+/// ([`checkpoint::resume`]), whose run's series and VTK files go on from its step. On a
+/// failing run the summary records the diagnosis and the error is returned.
 pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary, RunError> {
     let Built { mut sim, plan, .. } = built;
     std::fs::create_dir_all(out).map_err(io_error(out))?;
@@ -45,12 +45,18 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
     let fingerprint =
         (plan.checkpoint_interval > 0).then(|| resumed.map_or_else(|| sim.fingerprint(), |r| r.fingerprint));
     let wall_before = resumed.map_or(0.0, |r| r.wall_seconds);
+    #[cfg(feature = "hdf5")]
+    let mut hdf5 = if plan.hdf5 { Some(crate::io::hdf5::Hdf5Series::create(out)?) } else { None };
     let start = Instant::now();
     let mut write_output = |sim: &mut Simulation| -> Result<(), RunError> {
         let t = Instant::now();
         if plan.vtk {
             let path = vtk_dir.join(vtk_name(&plan.name, sim.steps));
             vtk::write_particles(&path, &sim.particles, sim.steps, sim.time).map_err(io_error(&path))?;
+        }
+        #[cfg(feature = "hdf5")]
+        if let Some(h) = hdf5.as_mut() {
+            h.write(sim)?;
         }
         if let Some(s) = series.as_mut() {
             s.row(sim).map_err(io_error(&series_path))?;

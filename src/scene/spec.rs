@@ -397,11 +397,14 @@ pub struct OutputSpec {
     /// Steps between checkpoints (`checkpoint.bin`, for `--restart`); 0 = none.
     #[serde(default)]
     pub checkpoint_interval: u64,
+    /// Also write HDF5 snapshots and their XDMF time series (needs the cargo feature `hdf5`).
+    #[serde(default)]
+    pub hdf5: bool,
 }
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        Self { interval: 0, vtk: true, csv: true, state: false, checkpoint_interval: 0 }
+        Self { interval: 0, vtk: true, csv: true, state: false, checkpoint_interval: 0, hdf5: false }
     }
 }
 
