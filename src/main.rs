@@ -117,7 +117,7 @@ fn main() -> ExitCode {
                 },
             };
             let default_out = match &restart {
-                Some(path) => path.parent().map(Path::to_path_buf).unwrap_or_default(),
+                Some(path) => path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).into(),
                 None => Path::new("out").join(&built.plan.name),
             };
             let out = out.unwrap_or(default_out);

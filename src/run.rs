@@ -90,7 +90,6 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
             write_checkpoint(&mut sim, f)?;
         }
     }
-    drop(progress);
     if plan.steps == 0 {
         write_output(&mut sim)?;
     }
