@@ -65,7 +65,7 @@ mod with_hdf5 {
         let n = built.sim.particles.len();
         let tmp = tempfile::tempdir().unwrap();
         let out = tmp.path();
-        run(built, out).unwrap();
+        run(built, out, None).unwrap();
 
         let mut files: Vec<String> = std::fs::read_dir(out.join("hdf5"))
             .unwrap()
@@ -138,11 +138,13 @@ mod with_hdf5 {
         let scene = tiny_box("hdf5 = true", "\n[neighbor.controller]\nedges = [7.0e-4]\n");
         let ov = Overrides { neighbor: Some("multi-grid".into()), binning: Some("fixed".into()), ..Default::default() };
         let tmp = tempfile::tempdir().unwrap();
-        run(scene.build(&ov).unwrap(), tmp.path()).unwrap();
+        run(scene.build(&ov).unwrap(), tmp.path(), None).unwrap();
         let f = hdf5::File::open(tmp.path().join("hdf5/step_000000020.h5")).unwrap();
         let species = f.dataset("particles/species").unwrap().read_raw::<i32>().unwrap();
         let ty = f.dataset("particles/type").unwrap();
         assert_eq!(ty.read_raw::<i32>().unwrap(), species.iter().map(|&s| 1 - s).collect::<Vec<_>>());
-        assert_eq!(ty.attr("binning_edges").unwrap().read_raw::<f64>().unwrap(), [7.0e-4]);
+        // the edge as the controller holds it: moved onto the histogram's bin floor below glass
+        let edges = ty.attr("binning_edges").unwrap().read_raw::<f64>().unwrap();
+        assert!(edges.len() == 1 && edges[0] > 6.0e-4 && edges[0] <= 8.0e-4, "{edges:?}");
     }
 }
