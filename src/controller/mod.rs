@@ -12,9 +12,11 @@ mod calibrate;
 pub mod litmus;
 mod log;
 mod sample;
+mod snapshot;
 
-pub use log::{write_decisions, Decision};
+pub use log::{write_decisions, Decision, Scope};
 pub use sample::{sample_boxes, BoxSamples};
+pub use snapshot::ControllerSnapshot;
 
 use crate::domain::Domain;
 use crate::neighbor::{
@@ -112,6 +114,9 @@ struct Grids {
     edges: Vec<Vec<f64>>,
     /// The binning of the global grids when they are in use.
     uniform: Option<Vec<f64>>,
+    /// The binning last chosen for the domain as a whole, in use or not (the particle types
+    /// of the output).
+    global_edges: Vec<f64>,
     single: SingleGrid,
     multi: MultiGrid,
     /// The counts of a global build that do not change between decisions (particles binned,
@@ -140,6 +145,7 @@ impl Grids {
         }
         self.uniform_counts = c;
         self.edges = vec![edges.clone(); self.edges.len()];
+        self.global_edges = edges.clone();
         self.uniform = Some(edges);
     }
 }
@@ -183,6 +189,12 @@ impl Controlled {
         &self.decisions
     }
 
+    /// The radius edges of the domain-wide binning last chosen (the global grids' when they
+    /// are in use); `None` before the first build.
+    pub fn global_binning(&self) -> Option<&[f64]> {
+        self.grids.as_ref().map(|g| g.global_edges.as_slice())
+    }
+
     pub fn report(&self) -> ControllerReport {
         let mut r = self.report.clone();
         r.builds = self.builds;
@@ -206,6 +218,7 @@ impl Controlled {
             boxed: BoxedMultiGrid::new(layout),
             edges: vec![Vec::new(); n],
             uniform: None,
+            global_edges: Vec::new(),
             single: SingleGrid::new(CutoffRule::SizeAware),
             multi: MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(Vec::new())),
             uniform_counts: BoxCounts::default(),
@@ -284,6 +297,7 @@ impl Controlled {
         if use_boxes {
             g.edges = proposed;
             g.uniform = None;
+            g.global_edges = uniform;
         } else {
             g.set_uniform(uniform, domain, skin);
         }
@@ -321,6 +335,19 @@ impl NeighborSearch for Controlled {
 
     fn controlled(&self) -> Option<&Controlled> {
         Some(self)
+    }
+
+    fn snapshot(&self) -> Option<Vec<u8>> {
+        let mut w = crate::checkpoint::codec::Writer::default();
+        w.put(&Controlled::snapshot(self));
+        Some(w.into_inner())
+    }
+
+    fn restore(&mut self, state: &[u8], p: &Particles, domain: &Domain, skin: f64) -> Result<(), String> {
+        let mut r = crate::checkpoint::codec::Reader::new(state);
+        let s = r.get()?;
+        r.finish()?;
+        Controlled::restore(self, s, p, domain, skin)
     }
 
     fn build(&mut self, p: &Particles, domain: &Domain, skin: f64, list: &mut NeighborList) -> BuildStats {
