@@ -112,6 +112,14 @@ struct EnergyWatch {
     last: Option<f64>,
 }
 
+/// The part of an [`EnergyWatch`] a run accumulates (its base follows from the scene).
+#[derive(Clone, Copy, Debug)]
+pub struct EnergyHistory {
+    pub initial: Option<f64>,
+    pub lowest: (f64, u64),
+    pub last: Option<f64>,
+}
+
 /// The guard's settings and what it has seen of the run.
 #[derive(Clone, Debug)]
 pub struct Guard {
@@ -153,6 +161,21 @@ impl Guard {
     /// above the domain's lowest point under gravity), when watched.
     pub fn energy(&self) -> Option<f64> {
         self.energy.and_then(|w| w.last)
+    }
+
+    /// What the guard has seen of the energy (initial, lowest with its step, last), for a
+    /// checkpoint: a restarted run judges the energy against the same baseline.
+    pub fn history(&self) -> Option<EnergyHistory> {
+        self.energy.map(|w| EnergyHistory { initial: w.initial, lowest: w.lowest, last: w.last })
+    }
+
+    /// Continues from a checkpoint's [`Self::history`] (ignored where this scene's guard does
+    /// not watch the energy; the fingerprint makes that a checkpoint of the same scene).
+    pub fn resume(&mut self, h: Option<EnergyHistory>) {
+        if let (Some(w), Some(h)) = (self.energy.as_mut(), h) {
+            (w.initial, w.lowest, w.last) = (h.initial, h.lowest, h.last);
+        }
+        self.finite = true;
     }
 
     /// Records whether an integration pass left every position and velocity finite.

@@ -5,6 +5,7 @@ use super::codec::{codec_struct, Codec, Reader, Writer};
 use super::Checkpoint;
 use crate::contact::{ContactStats, HistoryKey, WallHistoryKey};
 use crate::controller::{ControllerReport, ControllerSnapshot, Decision, Scope};
+use crate::guard::EnergyHistory;
 use crate::neighbor::BuildStats;
 use crate::particles::Particles;
 use crate::prescribed::{GroupState, Rotation};
@@ -29,6 +30,7 @@ codec_struct!(SimState {
     candidate_tests,
     last_build,
     stage_seconds,
+    guard,
     search,
 });
 codec_struct!(Particles { pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, species, flags, id });
@@ -36,7 +38,8 @@ codec_struct!(HistoryKey { id_a, id_b, xi });
 codec_struct!(WallHistoryKey { id, wall, xi });
 codec_struct!(GroupState { rotation, ids, reference });
 codec_struct!(Rotation { axis, center, omega, start });
-codec_struct!(ContactStats { contacts, wall_contacts, max_overlap_ratio, max_overlap_ids });
+codec_struct!(ContactStats { contacts, wall_contacts, max_overlap_ratio, max_overlap_ids, elastic_energy, excess });
+codec_struct!(EnergyHistory { initial, lowest, last });
 codec_struct!(BuildStats { candidate_tests, pairs });
 
 codec_struct!(ControllerSnapshot { grids, cost, observations, builds, step, decisions, report, trials });

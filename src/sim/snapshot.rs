@@ -6,6 +6,7 @@
 use super::{RunCounters, Simulation};
 use crate::checkpoint::codec::Writer;
 use crate::contact::{ContactStats, HistoryKey, WallHistoryKey};
+use crate::guard::EnergyHistory;
 use crate::neighbor::BuildStats;
 use crate::particles::Particles;
 use crate::prescribed::{GroupState, Prescribed};
@@ -37,6 +38,8 @@ pub struct SimState {
     pub last_build: BuildStats,
     /// Seconds per stage, in the order of [`Stage::ALL`].
     pub stage_seconds: [f64; 4],
+    /// The stability guard's energy baseline, where it watches the energy.
+    pub guard: Option<EnergyHistory>,
     /// The neighbor search's own state (a controller's binnings), with the search's name.
     pub search: Option<(String, Vec<u8>)>,
 }
@@ -69,6 +72,7 @@ impl Simulation {
             candidate_tests: self.counters.candidate_tests,
             last_build: self.counters.last_build,
             stage_seconds: Stage::ALL.map(|s| self.timers.seconds(s)),
+            guard: self.guard.history(),
             search: self.neighbor.snapshot().map(|b| (self.neighbor.name().to_string(), b)),
         }
     }
@@ -124,7 +128,7 @@ impl Simulation {
         self.kicked = s.kicked;
         self.forces_current = s.forces_current;
         self.max_speed = s.max_speed;
-        self.finite = true;
+        self.guard.resume(s.guard);
         let identity: Vec<usize> = (0..n).collect();
         self.prescribed = Prescribed::from_state(s.prescribed, &identity);
         self.contacts.import_wall_history(&s.wall_history, &self.particles);
