@@ -1,6 +1,6 @@
-//! Dense packings near phi = 0.6: a jiggled lattice (a dense granular fluid cooling in a
-//! periodic box) and a bed settling under gravity onto a floor, each at dt = tcoll/50 and at
-//! the coarsest step allowed, tcoll/10. Correct means stable: the guard stays quiet, overlaps
+//! Dense packings: a random close packing at phi = 0.62 and a jiggled lattice at 0.6 (dense
+//! granular fluids cooling in a periodic box) and a bed settling under gravity onto a floor,
+//! each at dt = tcoll/50 and at the coarsest step allowed, tcoll/10. Correct means stable: the guard stays quiet, overlaps
 //! stay small and the energy never rises.
 
 use crate::common::*;
@@ -56,6 +56,22 @@ fn dense(name: &str, ratio: f64, time: f64) -> Dense {
         d.coordination
     );
     d
+}
+
+#[test]
+fn a_random_close_packing_at_phi_0_62_cools_stably() {
+    let _t = Timer::start("random close packing");
+    let built = build(&scene_table("rcp"), "rcp");
+    let (p, d) = (&built.sim.particles, &built.sim.domain);
+    let solid: f64 = p.radius.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).sum();
+    let phi = solid / (d.hi - d.lo).element_product();
+    assert!((phi - 0.62).abs() < 1e-4, "phi {phi}");
+    for ratio in [50.0, 10.0] {
+        let d = dense("rcp", ratio, 4.6e-3);
+        assert!(d.max_overlap < 0.05, "overlap {} of the radius", d.max_overlap);
+        assert!(d.max_rise < 1e-3, "the energy rose by {:.3e} of E0", d.max_rise);
+        assert!(d.e1 < 0.5 * d.e0, "the packing did not cool: {:e} -> {:e} J", d.e0, d.e1);
+    }
 }
 
 #[test]
