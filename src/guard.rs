@@ -8,9 +8,9 @@
 //!   soft for the impact speed, peak overlap ≈ v sqrt(m_eff/kn);
 //! - a non-finite position or speed (every step);
 //! - a particle centre through a wall, or past an open domain face (a bound on an axis that is
-//!   not periodic and that no wall covers), by more than its radius: walls at every step, open
-//!   faces at every list build and at the end of each `advance`;
-//! - growth of the total energy where nothing supplies any (every [`ENERGY_EVERY`] steps).
+//!   not periodic and that no wall covers), by more than its radius (every step);
+//! - growth of the total energy where nothing supplies any (every `run.energy_every` steps,
+//!   [`DEFAULT_ENERGY_EVERY`] by default).
 
 use crate::contact::{ContactStats, TorqueArms};
 use crate::domain::Domain;
@@ -62,6 +62,12 @@ impl<'a> Enclosure<'a> {
         Self { walls, lo, hi }
     }
 
+    /// The open faces' bounds (lower, upper), ∓∞ on an axis without one: the contact stage
+    /// checks them in its pass over the particles.
+    pub fn open_faces(&self) -> (DVec3, DVec3) {
+        (self.lo, self.hi)
+    }
+
     /// How far a centre at `x` lies past the farthest closed boundary, less the radius `r`:
     /// positive once the particle went through (the contact stage measures the walls' part in
     /// its pass over the walls).
@@ -91,12 +97,12 @@ pub enum Trip {
     },
 }
 
-/// How often the total energy is measured: every this many steps. A sample costs the fused
-/// pass a few dozen flops per particle (the kinetic energy at the force sample and the springs'
-/// energy), so measuring it at every step would slow a dilute gas by several percent; an
-/// instability grows geometrically and is still caught within these steps, while the checks
-/// of overlaps, finiteness and escapes run at every step.
-pub const ENERGY_EVERY: u64 = 16;
+/// How often the total energy is measured by default (`run.energy_every`): every this many
+/// steps. A sample costs the fused pass a few dozen flops per particle (the kinetic energy at
+/// the force sample and the springs' energy): measured at every step it slows the default
+/// granular gas by about a fifth. An instability grows geometrically and is still caught within
+/// these steps, while the checks of overlaps, finiteness and escapes run at every step.
+pub const DEFAULT_ENERGY_EVERY: u64 = 16;
 
 /// The total energy's history, where no source can raise it. Both integrators are leapfrogs;
 /// the energy at force sample n is kinetic + rotational (from the velocities around t_n,
@@ -124,6 +130,7 @@ pub struct EnergyHistory {
 #[derive(Clone, Debug)]
 pub struct Guard {
     max_overlap_ratio: f64,
+    energy_every: u64,
     energy: Option<EnergyWatch>,
     /// False once any position or velocity became NaN or infinite.
     finite: bool,
@@ -145,12 +152,12 @@ impl Guard {
             let mobile_mass: f64 = p.id_order().into_iter().filter(|&i| p.inv_mass[i] > 0.0).map(|i| p.mass[i]).sum();
             EnergyWatch { base: mobile_mass * g.dot(low), initial: None, lowest: (0.0, 0), last: None }
         });
-        Self { max_overlap_ratio: config.max_overlap_ratio, energy, finite: true }
+        Self { max_overlap_ratio: config.max_overlap_ratio, energy_every: config.energy_every, energy, finite: true }
     }
 
     /// Whether the force evaluation at `step` is to measure the energy.
     pub fn samples_energy(&self, step: u64) -> bool {
-        self.energy.is_some() && step % ENERGY_EVERY == 0
+        self.energy.is_some() && step % self.energy_every == 0
     }
 
     pub fn finite(&self) -> bool {

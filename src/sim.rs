@@ -37,6 +37,8 @@ pub struct SimConfig {
     pub rebuild: RebuildPolicy,
     /// Stop the run when an overlap exceeds this fraction of the smaller radius.
     pub max_overlap_ratio: f64,
+    /// Measure the total energy every this many steps (the stability guard).
+    pub energy_every: u64,
     /// Check the list against brute force at every step (debug; O(N²)).
     pub verify_neighbors: bool,
     /// Species names by index (for the guard's diagnoses).
@@ -159,9 +161,7 @@ impl Simulation {
     }
 
     /// Whether a particle went through a wall or an open domain face: the contact stage checks
-    /// the walls at every step, the faces (no physics depends on them) are checked here, at
-    /// every list build and at the end of an `advance` (a particle moves at most half the skin
-    /// between builds).
+    /// the positions each step's forces see; this checks those of an `advance`'s last drift.
     fn check_escapes(&self) -> Result<(), RunError> {
         self.stop_on(Guard::escaped(&self.particles, &Enclosure::new(&self.domain, &self.walls)))
     }
@@ -215,7 +215,6 @@ impl Simulation {
         let due = self.timers.time(Stage::Neighbor, || self.rebuild.due(&self.particles, &self.domain));
         if due {
             self.rebuild_list();
-            self.check_escapes()?;
         }
         if self.config.verify_neighbors {
             self.verify_list(due)?;
@@ -343,7 +342,7 @@ impl Simulation {
 
     /// The total energy at the stability guard's last measurement (kinetic + rotational +
     /// elastic, + potential above the domain's lowest point under gravity; every
-    /// `guard::ENERGY_EVERY` steps), where it watches the energy (no moving walls, no gravity
+    /// `run.energy_every` steps), where it watches the energy (no moving walls, no gravity
     /// along a periodic axis, no swapped torque arms).
     pub fn energy(&self) -> Option<f64> {
         self.guard.energy()

@@ -1,5 +1,5 @@
-//! Same input, same bits: whatever the thread count, neighbor strategy, skin or rebuild
-//! policy, a run gives the same contacts at every step and the same final state hash.
+//! Same input, same bits: whatever the thread count, neighbor strategy, skin, rebuild policy or
+//! how often the guard measures the energy, a run gives the same contacts at every step and the same final state hash.
 
 use polydem::scene::{Overrides, Scene};
 use polydem::sim::Simulation;
@@ -118,6 +118,18 @@ fn skin_and_rebuild_policy_change_speed_not_results() {
     let (_, h_every) = run(build(&scene(0.4e-3, "rebuild = \"every\"\nevery = 5"), "single-grid"), 300, 2);
     assert_eq!(h_small, h_ref);
     assert_eq!(h_every, h_ref);
+}
+
+/// The stability guard's energy samples run in a copy of the contact stage's gather of their
+/// own: measuring at every step or every 16th changes no bits.
+#[test]
+fn the_guards_energy_checks_change_no_results() {
+    let text = scene(0.4e-3, "");
+    let (c16, h16) = run(build(&text, "single-grid"), 300, 2);
+    let every = text.replace("[run]\n", "[run]\nenergy_every = 1\n");
+    let (c1, h1) = run(build(&every, "single-grid"), 300, 2);
+    assert_eq!(c1, c16);
+    assert_eq!(h1, h16);
 }
 
 #[test]

@@ -273,6 +273,15 @@ impl Scene {
                 format!("must be in (0, 1] (a fraction of the smaller radius), got {}", r.max_overlap),
             ));
         }
+        if r.energy_every == 0 {
+            return Err(SceneError::new(
+                "run.energy_every",
+                format!(
+                    "must be at least 1 (steps between the stability guard's energy checks; default {})",
+                    crate::guard::DEFAULT_ENERGY_EVERY
+                ),
+            ));
+        }
         let speed = estimated_impact_speed(&particles, &domain, gravity, prescribed.top_speed());
         let (pairs, tmin, limiting) = pair_reports(&particles, &species, &walls, &materials, speed);
         if !tmin.is_finite() {
@@ -355,6 +364,7 @@ impl Scene {
             skin,
             rebuild,
             max_overlap_ratio: r.max_overlap,
+            energy_every: r.energy_every,
             verify_neighbors: s.neighbor.verify || ov.verify_neighbors,
             species: species.iter().map(|d| d.name.clone()).collect(),
         };

@@ -280,12 +280,19 @@ pub struct RunSpec {
     /// from zero).
     #[serde(default = "default_max_initial_overlap")]
     pub max_initial_overlap: f64,
+    /// The stability guard measures the total energy every this many steps (1: every step,
+    /// which costs the step about a fifth on a dilute gas).
+    #[serde(default = "default_energy_every")]
+    pub energy_every: u64,
 }
 
 /// dt = tcoll / 50 unless the scene says otherwise.
 pub const DEFAULT_DT_RATIO: f64 = 50.0;
 fn default_max_overlap() -> f64 {
     0.5
+}
+fn default_energy_every() -> u64 {
+    crate::guard::DEFAULT_ENERGY_EVERY
 }
 fn default_max_initial_overlap() -> f64 {
     0.01

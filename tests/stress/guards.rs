@@ -93,3 +93,45 @@ fn the_energy_the_guard_measures_is_the_same_whatever_the_threads_and_the_search
         assert_eq!(run(threads, neighbor), reference, "{threads} threads, {neighbor}");
     }
 }
+
+/// A stop leaves the last checkpoint as it was: the run restarted from it meets the same
+/// trouble at the same step with the same diagnosis (the guard's energy baseline is part of
+/// the checkpoint), and a run that checks the energy at every step stops no later.
+#[test]
+fn a_stopped_run_keeps_its_last_checkpoint_which_restarts_into_the_same_stop() {
+    let exe = env!("CARGO_BIN_EXE_polydem");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let scene = scene_path("guard-energy.toml");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let res = std::process::Command::new(exe).args(&args).output().unwrap();
+        assert_eq!(res.status.code(), Some(1), "{}", stderr(&res));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        (summary["steps"].as_u64().unwrap(), summary["error"].as_str().unwrap().to_string())
+    };
+    let (stop, diagnosis) = run(&["--checkpoint-every", "1000"]);
+    let checkpoint = out.join("checkpoint.bin");
+    let bytes = std::fs::read(&checkpoint).expect("the checkpoint survives the stop");
+    let (again, diagnosis_again) = run(&["--restart", checkpoint.to_str().unwrap()]);
+    assert_eq!((again, &diagnosis_again), (stop, &diagnosis), "the restart stopped elsewhere");
+    assert_eq!(std::fs::read(&checkpoint).unwrap(), bytes, "the second stop rewrote the checkpoint");
+
+    let mut t = crate::scene_table("guard-energy");
+    crate::common::set(&mut t, "run.energy_every", 1i64);
+    let every_step = crate::scene_file(&t, tmp.path(), "every-step");
+    let res = std::process::Command::new(exe)
+        .args(["run", every_step.to_str().unwrap(), "--out", tmp.path().join("e1").to_str().unwrap()])
+        .output()
+        .unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("e1/summary.json")).unwrap()).unwrap();
+    let early = summary["steps"].as_u64().unwrap();
+    assert_eq!(res.status.code(), Some(1));
+    // every 16th step's sample is among every step's, so the lowest energy is at most as
+    // low and a rise seen every 16 steps is seen every step: no later, and here (a slow drift
+    // the finer samples measure from a lower dip) earlier
+    assert!(early <= stop, "checked every step it stopped at {early}, every 16 at {stop}");
+}
