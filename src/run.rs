@@ -46,7 +46,8 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
         (plan.checkpoint_interval > 0).then(|| resumed.map_or_else(|| sim.fingerprint(), |r| r.fingerprint));
     let wall_before = resumed.map_or(0.0, |r| r.wall_seconds);
     #[cfg(feature = "hdf5")]
-    let mut hdf5 = if plan.hdf5 { Some(crate::io::hdf5::Hdf5Series::create(out)?) } else { None };
+    let mut hdf5 =
+        if plan.hdf5 { Some(crate::io::hdf5::Hdf5Series::create(out, resumed.map(|r| r.step))?) } else { None };
     let start = Instant::now();
     let mut write_output = |sim: &mut Simulation| -> Result<(), RunError> {
         let t = Instant::now();

@@ -147,4 +147,39 @@ mod with_hdf5 {
         let edges = ty.attr("binning_edges").unwrap().read_raw::<f64>().unwrap();
         assert!(edges.len() == 1 && edges[0] > 6.0e-4 && edges[0] <= 8.0e-4, "{edges:?}");
     }
+
+    /// A run stopped after its checkpoint at step 20 (with a file written after it, at 30,
+    /// that the restart writes again) and restarted to step 40 leaves the same files and the same
+    /// `.xmf`, byte for byte, as the run that never stopped.
+    #[test]
+    fn a_restarted_run_appends_to_the_series_of_the_run_it_continues() {
+        let scene = || tiny_box("hdf5 = true\ncheckpoint_interval = 20", "");
+        let steps = |n| Overrides { steps: Some(n), ..Default::default() };
+        let whole = tempfile::tempdir().unwrap();
+        run(scene().build(&steps(40)).unwrap(), whole.path(), None).unwrap();
+
+        // stopped after step 30's file, with step 20's checkpoint its last (a kill at 30)
+        let split = tempfile::tempdir().unwrap();
+        run(scene().build(&steps(20)).unwrap(), split.path(), None).unwrap();
+        let late = "hdf5/step_000000030.h5";
+        std::fs::copy(whole.path().join(late), split.path().join(late)).unwrap();
+        let mut restarted = scene().build(&steps(40)).unwrap();
+        let resumed = polydem::checkpoint::resume(&split.path().join("checkpoint.bin"), &mut restarted).unwrap();
+        assert_eq!(resumed.step, 20);
+        run(restarted, split.path(), Some(resumed)).unwrap();
+
+        let listing = |dir: &Path| {
+            let mut v: Vec<String> = std::fs::read_dir(dir.join("hdf5"))
+                .unwrap()
+                .map(|e| e.unwrap().file_name().into_string().unwrap())
+                .collect();
+            v.sort();
+            v
+        };
+        assert_eq!(listing(split.path()), listing(whole.path()));
+        assert_eq!(listing(whole.path()).len(), 4);
+        let xmf = |dir: &Path| std::fs::read_to_string(dir.join("particles.xmf")).unwrap();
+        assert_eq!(xmf(split.path()), xmf(whole.path()));
+        assert_eq!(xmf(whole.path()).matches("<Grid Name=\"step_").count(), 4);
+    }
 }

@@ -42,10 +42,37 @@ pub struct Hdf5Series {
 }
 
 impl Hdf5Series {
-    pub fn create(out: &Path) -> Result<Self, RunError> {
+    /// The series of a run, or with `resumed_at` the series of the run continued from its
+    /// checkpoint at that step: its files up to that step stay and the `.xmf` goes on naming
+    /// them; files after it (written after the checkpoint, before the run stopped) go, as the
+    /// VTK files do.
+    pub fn create(out: &Path, resumed_at: Option<u64>) -> Result<Self, RunError> {
         let dir = out.join("hdf5");
-        std::fs::create_dir_all(&dir).map_err(|e| RunError::io(dir.display().to_string(), e))?;
-        Ok(Self { dir, xdmf: TimeSeries::new(out.join("particles.xmf"), GROUP, "position", FIELDS) })
+        let io = |path: &Path| {
+            let path = path.display().to_string();
+            move |e| RunError::io(path, e)
+        };
+        std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+        let mut earlier = Vec::new();
+        if let Some(at) = resumed_at {
+            for entry in std::fs::read_dir(&dir).map_err(io(&dir))? {
+                let path = entry.map_err(io(&dir))?.path();
+                let name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default().to_string();
+                let Some(step) = name.strip_prefix("step_").and_then(|n| n.strip_suffix(".h5")?.parse::<u64>().ok())
+                else {
+                    continue;
+                };
+                if step > at {
+                    std::fs::remove_file(&path).map_err(io(&path))?;
+                } else {
+                    let (time, particles) = read_step(&path).map_err(|e| io(&path)(std::io::Error::other(e)))?;
+                    earlier.push(Step { step, file: format!("hdf5/{name}"), time, particles });
+                }
+            }
+        }
+        earlier.sort_by_key(|s| s.step);
+        let xdmf = TimeSeries::new(out.join("particles.xmf"), GROUP, "position", FIELDS).with_steps(earlier);
+        Ok(Self { dir, xdmf })
     }
 
     /// Writes the current step's file, then names it in the `.xmf`.
@@ -60,6 +87,14 @@ impl Hdf5Series {
             Step { step: sim.steps, file: format!("hdf5/{name}"), time: sim.time, particles: sim.particles.len() };
         self.xdmf.push(step).map_err(|e| RunError::io(self.xdmf.path().display().to_string(), e))
     }
+}
+
+/// The time and particle count of a step file written earlier.
+fn read_step(path: &Path) -> ::hdf5::Result<(f64, usize)> {
+    let file = ::hdf5::File::open(path)?;
+    let time = file.attr("time")?.read_scalar::<f64>()?;
+    let particles = file.dataset(&format!("{GROUP}/radius"))?.size();
+    Ok((time, particles))
 }
 
 /// One step's file, flushed and closed when this returns (errors included: the handles inside

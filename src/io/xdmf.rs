@@ -46,6 +46,13 @@ impl TimeSeries {
         Self { path, group, geometry, fields, steps: Vec::new() }
     }
 
+    /// Continues a series whose earlier `steps` (in time order) are complete on disk; the
+    /// `.xmf` names them again at the next [`Self::push`].
+    pub fn with_steps(mut self, steps: Vec<Step>) -> Self {
+        self.steps = steps;
+        self
+    }
+
     pub fn path(&self) -> &Path {
         &self.path
     }
