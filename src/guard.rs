@@ -62,18 +62,17 @@ impl<'a> Enclosure<'a> {
         Self { walls, lo, hi }
     }
 
-    /// The open faces' bounds (lower, upper), ∓∞ on an axis without one: the contact stage
-    /// checks them in its pass over the particles.
-    pub fn open_faces(&self) -> (DVec3, DVec3) {
-        (self.lo, self.hi)
+    /// How far a centre at `x` lies past the farthest open domain face, less the radius `r`
+    /// (−∞ where there is no open face).
+    pub fn face_excess(&self, x: DVec3, r: f64) -> f64 {
+        (self.lo - x).max(x - self.hi).max_element() - r
     }
 
     /// How far a centre at `x` lies past the farthest closed boundary, less the radius `r`:
     /// positive once the particle went through (the contact stage measures the walls' part in
     /// its pass over the walls).
     pub fn excess(&self, x: DVec3, r: f64) -> f64 {
-        let faces = (self.lo - x).max(x - self.hi).max_element() - r;
-        self.walls.iter().map(|w| -w.distance(x) - r).fold(faces, f64::max)
+        self.walls.iter().map(|w| -w.distance(x) - r).fold(self.face_excess(x, r), f64::max)
     }
 }
 
@@ -118,6 +117,24 @@ struct EnergyWatch {
     last: Option<f64>,
 }
 
+/// When the open domain faces need a look: no particle can have got past one before the
+/// particles have moved `slack` (the smallest distance of a mobile particle from getting past
+/// a face, at the last look) since then. A look is O(N), but with particles at least a radius
+/// inside and moving less than a radius between list builds it comes about once per build, or
+/// once per run where there is no open face (slack +∞).
+#[derive(Clone, Copy, Debug)]
+struct FaceWatch {
+    slack: f64,
+    travel: f64,
+}
+
+impl Default for FaceWatch {
+    /// Due at once.
+    fn default() -> Self {
+        Self { slack: f64::NEG_INFINITY, travel: 0.0 }
+    }
+}
+
 /// The part of an [`EnergyWatch`] a run accumulates (its base follows from the scene).
 #[derive(Clone, Copy, Debug)]
 pub struct EnergyHistory {
@@ -132,6 +149,7 @@ pub struct Guard {
     max_overlap_ratio: f64,
     energy_every: u64,
     energy: Option<EnergyWatch>,
+    faces: FaceWatch,
     /// False once any position or velocity became NaN or infinite.
     finite: bool,
 }
@@ -152,7 +170,13 @@ impl Guard {
             let mobile_mass: f64 = p.id_order().into_iter().filter(|&i| p.inv_mass[i] > 0.0).map(|i| p.mass[i]).sum();
             EnergyWatch { base: mobile_mass * g.dot(low), initial: None, lowest: (0.0, 0), last: None }
         });
-        Self { max_overlap_ratio: config.max_overlap_ratio, energy_every: config.energy_every, energy, finite: true }
+        Self {
+            max_overlap_ratio: config.max_overlap_ratio,
+            energy_every: config.energy_every,
+            energy,
+            faces: FaceWatch::default(),
+            finite: true,
+        }
     }
 
     /// Whether the force evaluation at `step` is to measure the energy.
@@ -182,12 +206,30 @@ impl Guard {
         if let (Some(w), Some(h)) = (self.energy.as_mut(), h) {
             (w.initial, w.lowest, w.last) = (h.initial, h.lowest, h.last);
         }
+        self.faces = FaceWatch::default();
         self.finite = true;
     }
 
-    /// Records whether an integration pass left every position and velocity finite.
-    pub fn moved(&mut self, finite: bool) {
+    /// Records an integration pass: whether it left every position and velocity finite, and
+    /// how far a mobile particle moved at most.
+    pub fn moved(&mut self, finite: bool, max_step: f64) {
         self.finite &= finite;
+        self.faces.travel += max_step;
+    }
+
+    /// Whether a mobile particle is past an open domain face by more than its radius, looking
+    /// only when the particles have moved far enough since the last look for one to be
+    /// ([`FaceWatch`]): checked before every force evaluation, so found within a step.
+    pub fn check_faces(&mut self, p: &Particles, enclosure: &Enclosure) -> Option<Trip> {
+        if self.faces.travel < self.faces.slack {
+            return None;
+        }
+        let worst = (0..p.len())
+            .filter(|&i| p.inv_mass[i] > 0.0)
+            .map(|i| enclosure.face_excess(p.pos[i], p.radius[i]))
+            .fold(f64::NEG_INFINITY, f64::max);
+        self.faces = FaceWatch { slack: -worst, travel: 0.0 };
+        (worst > 0.0).then_some(Trip::Escape)
     }
 
     /// Judges the state after the force evaluation at step `step`: its contact statistics and,

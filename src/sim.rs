@@ -161,7 +161,8 @@ impl Simulation {
     }
 
     /// Whether a particle went through a wall or an open domain face: the contact stage checks
-    /// the positions each step's forces see; this checks those of an `advance`'s last drift.
+    /// the walls and `forces` the faces at the positions each step's forces see; this checks
+    /// those of an `advance`'s last drift.
     fn check_escapes(&self) -> Result<(), RunError> {
         self.stop_on(Guard::escaped(&self.particles, &Enclosure::new(&self.domain, &self.walls)))
     }
@@ -197,7 +198,7 @@ impl Simulation {
     /// moves the prescribed wall particles to the new time, so that the next forces see every
     /// position and wall velocity at the same time level.
     fn moved(&mut self, motion: Motion) {
-        self.guard.moved(motion.finite);
+        self.guard.moved(motion.finite, motion.max_step.unwrap_or(0.0));
         self.kicked = true;
         if let Some(step) = motion.max_step {
             let dt = self.config.dt;
@@ -216,6 +217,8 @@ impl Simulation {
         if due {
             self.rebuild_list();
         }
+        let trip = self.guard.check_faces(&self.particles, &Enclosure::new(&self.domain, &self.walls));
+        self.stop_on(trip)?;
         if self.config.verify_neighbors {
             self.verify_list(due)?;
         }

@@ -158,8 +158,8 @@ pub struct ContactStats {
     /// contact springs at the sample positions, ½ kn δ² per touching pair and wall contact,
     /// plus ½ kt |ξ|² with a tangential spring.
     pub elastic_energy: Option<f64>,
-    /// How far the worst particle centre lies behind a wall or past an open domain face, less
-    /// its radius: positive once it went through ([`crate::guard::Enclosure::excess`]).
+    /// How far the worst particle centre lies behind a wall, less its radius: positive once it
+    /// went through (the walls' part of [`crate::guard::Enclosure::excess`]).
     pub excess: f64,
 }
 
@@ -528,9 +528,6 @@ impl ContactStage {
             (0..n_chunks).map(|_| <&mut [DVec3]>::default()).collect()
         };
         let forces = &self.forces;
-        let (face_lo, face_hi) = crate::guard::Enclosure::new(domain, walls).open_faces();
-        // most scenes are closed by walls or periodic: they skip the faces' check
-        let open = face_lo.max_element() > f64::NEG_INFINITY || face_hi.min_element() < f64::INFINITY;
         let (radius, inv_mass, inv_inertia, species) = (&p.radius, &p.inv_mass, &p.inv_inertia, &p.species);
         p.force
             .par_chunks_mut(CHUNK)
@@ -563,12 +560,6 @@ impl ContactStage {
                         }
                     }
                     let last_f = fs[o];
-                    if open && inv_mass[i] > 0.0 {
-                        // past an open domain face by more than the radius (the faces' part of
-                        // the guard's excess; plain compares: NaNs are the finiteness check's)
-                        let past = (face_lo - xs[o]).max(xs[o] - face_hi).max_element() - radius[i];
-                        g.excess = if past > g.excess { past } else { g.excess };
-                    }
                     for (w, wall) in walls.iter().enumerate() {
                         let s = wall.distance(xs[o]);
                         let delta = radius[i] - s;
