@@ -5,6 +5,7 @@
 //! a validated [`scene::Scene`] builds a [`sim::Simulation`], whose `step` runs the
 //! neighbor, contact and integration stages, each timed.
 
+pub mod accuracy;
 pub mod bench;
 pub mod bucket;
 pub mod checkpoint;

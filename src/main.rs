@@ -1,4 +1,4 @@
-//! The `polydem` command line: `run`, `check`.
+//! The `polydem` command line: `run`, `bench`, `accuracy`, `check`.
 
 use clap::{Parser, Subcommand};
 use polydem::error::SceneError;
@@ -70,6 +70,21 @@ enum Command {
         /// Also write the results as JSON to this file.
         #[arg(long)]
         json: Option<PathBuf>,
+    },
+    /// Sweep numerical knobs (dt ratio, integrator, contact timing, skin, neighbor strategy,
+    /// rebuild policy) against a tight reference run: wall time and error of a quantity of
+    /// interest per setting, the Pareto front marked; writes DIR/accuracy.csv and DIR/samples.csv.
+    Accuracy {
+        spec: PathBuf,
+        /// Output folder (default: out/accuracy/<spec name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Repetitions per setting (overrides the spec's `repeats`; the best wall time is kept).
+        #[arg(long)]
+        repeat: Option<usize>,
     },
     /// Validate a scene and print derived quantities (counts, volume fractions, tcoll, dt).
     Check {
@@ -246,6 +261,45 @@ fn main() -> ExitCode {
                     eprintln!("error: cannot write `{}`: {e}", path.display());
                     return ExitCode::from(1);
                 }
+            }
+            ExitCode::SUCCESS
+        }
+        Command::Accuracy { spec, out, threads, repeat } => {
+            let pool = match worker_pool(threads) {
+                Ok(p) => p,
+                Err(code) => return code,
+            };
+            let mut spec = match polydem::accuracy::AccuracySpec::from_file(&spec) {
+                Ok(s) => s,
+                Err(e) => return bad_input(&e),
+            };
+            match repeat {
+                Some(0) => return bad_input(&SceneError::new("--repeat", "must be at least 1")),
+                Some(r) => spec.repeats = r,
+                None => {}
+            }
+            let out = out.unwrap_or_else(|| Path::new("out").join("accuracy").join(&spec.name));
+            eprintln!(
+                "polydem: accuracy of {:?} on {}: reference + {} settings, {} repeats each; output in {}",
+                spec.quantity,
+                spec.scene.name,
+                spec.settings.len(),
+                spec.repeats,
+                out.display()
+            );
+            let report = match pool.install(|| polydem::accuracy::run(&spec, |label| eprintln!("{label}"))) {
+                Ok(r) => r,
+                Err(e) => return bad_input(&e),
+            };
+            print!("{}", report.table());
+            let write = || -> std::io::Result<()> {
+                std::fs::create_dir_all(&out)?;
+                std::fs::write(out.join("accuracy.csv"), report.csv())?;
+                std::fs::write(out.join("samples.csv"), report.samples_csv())
+            };
+            if let Err(e) = write() {
+                eprintln!("error: cannot write the results in `{}`: {e}", out.display());
+                return ExitCode::from(1);
             }
             ExitCode::SUCCESS
         }

@@ -125,24 +125,7 @@ impl Scene {
     /// Parses TOML; errors name the dotted key path (e.g. `species[1].radius`) and, where the
     /// TOML reader knows it, the line.
     pub fn parse(text: &str, base_dir: PathBuf, default_name: &str) -> Result<Scene, SceneError> {
-        let de = toml::de::Deserializer::parse(text)
-            .map_err(|e| SceneError::new("<toml>", e.to_string().trim().to_string()))?;
-        let spec: SceneSpec = serde_path_to_error::deserialize(de).map_err(|e| {
-            let outer = e.path().to_string();
-            let inner = e.into_inner();
-            let (nested, msg) = spec::split_path(inner.message());
-            let mut key = spec::join_path(&outer, nested.unwrap_or(""));
-            if key.is_empty() || key == "." {
-                key = "<scene>".to_string();
-            }
-            let mut message = friendly_serde_message(msg.trim());
-            let located = !message.starts_with("missing field");
-            if let (Some(span), true) = (inner.span(), located) {
-                let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-                message.push_str(&format!(" (line {line})"));
-            }
-            SceneError::new(key, message)
-        })?;
+        let spec: SceneSpec = parse_toml(text, "<scene>")?;
         let name = match &spec.name {
             Some(n) => {
                 let bad = n.trim().is_empty()
@@ -374,6 +357,30 @@ impl Scene {
         let sim = Simulation::new(particles, domain, wall_list, materials, config, search, prescribed);
         Ok(Built { sim, plan, report })
     }
+}
+
+/// Parses a TOML file into `T`; errors name the dotted key path (`root` for the file as a
+/// whole) and, where the TOML reader knows it, the line. Shared by scenes and the other TOML
+/// inputs (`polydem accuracy` specs).
+pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str, root: &str) -> Result<T, SceneError> {
+    let de =
+        toml::de::Deserializer::parse(text).map_err(|e| SceneError::new("<toml>", e.to_string().trim().to_string()))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let outer = e.path().to_string();
+        let inner = e.into_inner();
+        let (nested, msg) = spec::split_path(inner.message());
+        let mut key = spec::join_path(&outer, nested.unwrap_or(""));
+        if key.is_empty() || key == "." {
+            key = root.to_string();
+        }
+        let mut message = friendly_serde_message(msg.trim());
+        let located = !message.starts_with("missing field");
+        if let (Some(span), true) = (inner.span(), located) {
+            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            message.push_str(&format!(" (line {line})"));
+        }
+        SceneError::new(key, message)
+    })
 }
 
 /// HDF5 output needs a system library, so it is an optional cargo feature: a build without
