@@ -596,14 +596,17 @@ fn ends(sim: &Simulation) -> (usize, usize) {
 }
 
 /// Per-component velocity variance (mean removed) of the moving particles of each species
-/// that has any, in species order.
+/// that has any, in species order, summed in stable-id order (storage order depends on the
+/// neighbor search, and the sums must not).
 fn temperatures(sim: &Simulation, species: &[u16]) -> Vec<f64> {
     let p = &sim.particles;
+    let mut order: Vec<usize> = (0..p.len()).collect();
+    order.sort_unstable_by_key(|&i| p.id[i]);
     species
         .iter()
         .map(|&s| {
             let idx: Vec<usize> =
-                (0..p.len()).filter(|&i| p.species[i] == s && p.flags[i] & flags::FIXED == 0).collect();
+                order.iter().copied().filter(|&i| p.species[i] == s && p.flags[i] & flags::FIXED == 0).collect();
             let n = idx.len() as f64;
             let mean = idx.iter().map(|&i| p.vel[i]).sum::<DVec3>() / n;
             idx.iter().map(|&i| (p.vel[i] - mean).length_squared()).sum::<f64>() / (3.0 * n)

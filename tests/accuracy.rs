@@ -1,0 +1,190 @@
+//! `polydem accuracy` on small sweeps: the reference has no error against itself, the
+//! restitution error falls monotonically as dt_ratio grows (at PHYSICS.md's figures for the
+//! MFIX-Exa scheme), speed knobs (neighbor strategy, skin, rebuild policy) change no bit, the
+//! Pareto front is non-empty and non-dominated, and the CLI writes its CSVs or refuses a bad
+//! spec with exit code 2.
+
+use polydem::accuracy::{self, AccuracyReport, AccuracySpec, Row, RowKind};
+use std::path::Path;
+use std::process::Command;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// The study's collision scene with restitution `e`, written next to a spec `body`.
+fn restitution_spec(dir: &Path, e: f64, body: &str) -> AccuracySpec {
+    let scene = std::fs::read_to_string(Path::new(ROOT).join("experiments/accuracy/collision.toml")).unwrap();
+    std::fs::write(dir.join("collision.toml"), scene.replace("restitution = 0.9", &format!("restitution = {e}")))
+        .unwrap();
+    let text = format!("scene = \"collision.toml\"\nquantity = \"restitution\"\nrepeats = 1\n{body}");
+    AccuracySpec::parse(&text, dir, "test").unwrap()
+}
+
+fn run(spec: &AccuracySpec) -> AccuracyReport {
+    let report = accuracy::run(spec, |_| {}).unwrap();
+    eprint!("{}", report.table());
+    report
+}
+
+fn rows<'a>(r: &'a AccuracyReport, integrator: &str, timing: &str) -> Vec<&'a Row> {
+    let v: Vec<&Row> = r
+        .rows
+        .iter()
+        .filter(|x| x.kind == RowKind::Sweep && x.integrator == integrator && x.timing == timing)
+        .filter(|x| x.neighbor == "single-grid" && x.rebuild == "displacement" && x.skin == 0.0025)
+        .collect();
+    v
+}
+
+fn check_pareto(r: &AccuracyReport) {
+    let front: Vec<&Row> = r.rows.iter().filter(|x| x.pareto).collect();
+    assert!(!front.is_empty(), "empty Pareto front");
+    let candidates: Vec<&Row> = r.rows.iter().filter(|x| x.kind != RowKind::Floor && x.status == "ok").collect();
+    for p in &front {
+        let (w, e) = (p.wall_s, p.error(r.against));
+        for q in &candidates {
+            let (wq, eq) = (q.wall_s, q.error(r.against));
+            assert!(!(wq <= w && eq <= e && (wq < w || eq < e)), "a Pareto row is dominated: {p:?} by {q:?}");
+        }
+    }
+    for q in candidates.iter().filter(|x| !x.pareto) {
+        let dominated = front.iter().any(|p| {
+            let (w, e) = (p.wall_s, p.error(r.against));
+            w <= q.wall_s && e <= q.error(r.against) && (w < q.wall_s || e < q.error(r.against))
+        });
+        assert!(dominated, "a row off the front is dominated by no row of the front: {q:?}");
+    }
+}
+
+#[test]
+fn restitution_error_falls_with_dt_ratio_and_speed_knobs_change_no_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = restitution_spec(
+        dir.path(),
+        0.9,
+        "phases = 8\ncross = [\"dt_ratio\", \"integrator\", \"timing\"]\n[reference]\ndt_ratio = 1000\n\
+         [knobs]\ndt_ratio = [20, 30, 50, 100, 200]\nintegrator = [\"symplectic-euler\", \"velocity-verlet\"]\n\
+         timing = [\"resolved\", \"sampled\"]\nneighbor = [\"single-grid\", \"multi-grid\", \"brute-force\"]\n\
+         skin = [0.0025, 0.0005]\nrebuild = [\"displacement\", \"every-3\"]\n",
+    );
+    let r = run(&spec);
+    let reference = &r.rows[0];
+    assert_eq!(reference.kind, RowKind::Reference);
+    assert_eq!(reference.error_ref, 0.0, "the reference against itself");
+    assert_eq!(reference.error_ref_max, 0.0);
+    assert!(r.rows.iter().all(|x| x.status == "ok"));
+    for integrator in ["symplectic-euler", "velocity-verlet"] {
+        for timing in ["resolved", "sampled"] {
+            let v = rows(&r, integrator, timing);
+            assert_eq!(v.len(), 5);
+            for w in v.windows(2) {
+                assert!(w[0].dt_ratio < w[1].dt_ratio);
+                assert!(
+                    w[1].error_ref < w[0].error_ref && w[1].error_analytic < w[0].error_analytic,
+                    "{integrator} {timing}: error does not fall from dt_ratio {} ({:e}) to {} ({:e})",
+                    w[0].dt_ratio,
+                    w[0].error_ref,
+                    w[1].dt_ratio,
+                    w[1].error_ref
+                );
+            }
+        }
+    }
+    // neighbor strategy, skin and rebuild policy: the same bits as the default point's row
+    assert_eq!(r.invariance.len(), 1, "one group of speed-knob variants (at the default point)");
+    let g = &r.invariance[0];
+    assert_eq!(g.rows, 5, "default + multi-grid + brute-force + small skin + every-3");
+    assert!(g.identical, "speed knobs changed the results: {g:?}");
+    let default = r.rows.iter().find(|x| x.kind == RowKind::Sweep).unwrap();
+    for x in r.rows.iter().filter(|x| x.dt_ratio == default.dt_ratio && x.timing == default.timing) {
+        if x.integrator == default.integrator {
+            assert_eq!(x.error_ref, default.error_ref, "{} {} skin {}", x.neighbor, x.rebuild, x.skin);
+            assert_eq!(x.state_hash, default.state_hash);
+        }
+    }
+    check_pareto(&r);
+}
+
+/// PHYSICS.md: restitution error ~2.5e-4 at tc/20 and ~1.6e-5 at tc/50 for symplectic Euler
+/// with an elastic linear spring. Those are the worst impact phases of MFIX-Exa's sampled
+/// contact timing; the default resolved timing is far more accurate.
+#[test]
+fn elastic_restitution_error_matches_physics_md_for_sampled_symplectic_euler() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = restitution_spec(
+        dir.path(),
+        1.0,
+        "against = \"analytic\"\nphases = 16\nnoise_floor = false\n[reference]\ndt_ratio = 1000\n\
+         [knobs]\ndt_ratio = [20, 50]\nintegrator = [\"symplectic-euler\"]\ntiming = [\"sampled\", \"resolved\"]\n",
+    );
+    let r = run(&spec);
+    let find = |ratio: f64, timing: &str| {
+        r.rows.iter().find(|x| x.kind == RowKind::Sweep && x.dt_ratio == ratio && x.timing == timing).unwrap()
+    };
+    let (s20, s50) = (find(20.0, "sampled"), find(50.0, "sampled"));
+    let (w20, w50) = (s20.error_analytic_max.unwrap(), s50.error_analytic_max.unwrap());
+    eprintln!("sampled symplectic Euler, worst phase: tc/20 {w20:.3e}, tc/50 {w50:.3e}");
+    assert!((1.5e-4..4e-4).contains(&w20), "tc/20: {w20:e} vs PHYSICS.md's ~2.5e-4");
+    assert!((1.0e-5..2.5e-5).contains(&w50), "tc/50: {w50:e} vs PHYSICS.md's ~1.6e-5");
+    for ratio in [20.0, 50.0] {
+        let (res, sam) = (find(ratio, "resolved"), find(ratio, "sampled"));
+        assert!(res.error_analytic_max.unwrap() < sam.error_analytic_max.unwrap() / 5.0);
+    }
+    check_pareto(&r);
+}
+
+/// A temperature history on a 100-particle gas: the reference is exact against itself, the
+/// noise-floor row runs, and neighbor strategies and skins give the same bits.
+#[test]
+fn granular_temperature_sweep_of_a_tiny_gas() {
+    let text = "scene = \"tests/fixtures/scenes/tiny-gas.toml\"\nquantity = \"granular-temperature\"\n\
+                end_time = 2.0e-3\nsamples = 5\nrepeats = 1\ncross = [\"dt_ratio\"]\n[reference]\ndt_ratio = 200\n\
+                [knobs]\ndt_ratio = [20, 50]\nneighbor = [\"single-grid\", \"brute-force\", \"multi-grid\"]\n\
+                skin = [5.0e-5, 2.0e-5]\n";
+    let spec = AccuracySpec::parse(text, Path::new(ROOT), "tiny").unwrap();
+    let r = run(&spec);
+    assert_eq!(r.rows[0].error_ref, 0.0);
+    assert_eq!(r.rows[1].kind, RowKind::Floor);
+    assert!(r.rows.iter().all(|x| x.status == "ok"));
+    assert!(r.rows.iter().filter(|x| x.kind == RowKind::Sweep).all(|x| x.error_ref > 0.0));
+    assert_eq!(r.invariance.len(), 1);
+    assert!(r.invariance[0].identical && r.invariance[0].rows == 4, "{:?}", r.invariance);
+    assert!(r.csv().lines().count() == r.rows.len() + 1);
+    check_pareto(&r);
+}
+
+#[test]
+fn cli_writes_the_csvs_and_refuses_a_bad_spec_with_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Path::new(ROOT).join("experiments/accuracy/collision.toml");
+    let good = dir.path().join("good.toml");
+    std::fs::write(
+        &good,
+        format!(
+            "scene = {:?}\nquantity = \"restitution\"\nphases = 2\nrepeats = 1\n[reference]\ndt_ratio = 200\n\
+             [knobs]\ndt_ratio = [20, 50]\n",
+            scene.display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_polydem"))
+        .args(["accuracy", good.to_str().unwrap(), "--threads", "1", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("accuracy.csv")).unwrap();
+    assert!(csv.starts_with("kind,dt_ratio,integrator,"));
+    assert_eq!(csv.lines().count(), 1 + 4, "header, reference, floor, two settings");
+    assert!(out.join("samples.csv").exists());
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, std::fs::read_to_string(&good).unwrap().replace("[20, 50]", "[20, 5]")).unwrap();
+    let out2 = dir.path().join("out2");
+    let o = Command::new(env!("CARGO_BIN_EXE_polydem"))
+        .args(["accuracy", bad.to_str().unwrap(), "--out", out2.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("knobs.dt_ratio") && stderr.contains("at least 10"), "{stderr}");
+    assert!(!out2.exists(), "nothing is written for a bad spec");
+}
