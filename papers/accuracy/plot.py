@@ -51,7 +51,8 @@ def plot(study, column, label, title):
         kind = r['kind']
         marker = {'reference': '*', 'floor': 'x'}.get(kind, 'o')
         name = f'{key[0]} + {key[1]}' if key not in seen and kind == 'sweep' else None
-        seen.add(key)
+        if name:
+            seen.add(key)
         ax.scatter(w, e, c=COLORS[key] if not speed_variant else 'none', edgecolors=None if marker == 'x' else COLORS[key],
                    marker=marker, s=90 if kind == 'reference' else 40, label=name, zorder=3)
         if kind == 'sweep' and not speed_variant:
