@@ -58,6 +58,16 @@ fn dense(name: &str, ratio: f64, time: f64) -> Dense {
     d
 }
 
+/// A dense granular fluid in a periodic box, at tcoll/50 and tcoll/10: stable and cooling.
+fn cools_stably(name: &str) {
+    for ratio in [50.0, 10.0] {
+        let d = dense(name, ratio, 4.6e-3);
+        assert!(d.max_overlap < 0.05, "overlap {} of the radius", d.max_overlap);
+        assert!(d.max_rise < 1e-3, "the energy rose by {:.3e} of E0", d.max_rise);
+        assert!(d.e1 < 0.5 * d.e0, "{name} did not cool: {:e} -> {:e} J", d.e0, d.e1);
+    }
+}
+
 #[test]
 fn a_random_close_packing_at_phi_0_62_cools_stably() {
     let _t = Timer::start("random close packing");
@@ -66,23 +76,13 @@ fn a_random_close_packing_at_phi_0_62_cools_stably() {
     let solid: f64 = p.radius.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).sum();
     let phi = solid / (d.hi - d.lo).element_product();
     assert!((phi - 0.62).abs() < 1e-4, "phi {phi}");
-    for ratio in [50.0, 10.0] {
-        let d = dense("rcp", ratio, 4.6e-3);
-        assert!(d.max_overlap < 0.05, "overlap {} of the radius", d.max_overlap);
-        assert!(d.max_rise < 1e-3, "the energy rose by {:.3e} of E0", d.max_rise);
-        assert!(d.e1 < 0.5 * d.e0, "the packing did not cool: {:e} -> {:e} J", d.e0, d.e1);
-    }
+    cools_stably("rcp");
 }
 
 #[test]
 fn a_jiggled_lattice_at_phi_0_6_cools_stably() {
     let _t = Timer::start("dense gas");
-    for ratio in [50.0, 10.0] {
-        let d = dense("dense-gas", ratio, 4.6e-3);
-        assert!(d.max_overlap < 0.05, "overlap {} of the radius", d.max_overlap);
-        assert!(d.max_rise < 1e-3, "the energy rose by {:.3e} of E0", d.max_rise);
-        assert!(d.e1 < 0.5 * d.e0, "the gas did not cool: {:e} -> {:e} J", d.e0, d.e1);
-    }
+    cools_stably("dense-gas");
 }
 
 #[test]
