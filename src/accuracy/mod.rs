@@ -1,0 +1,354 @@
+//! `polydem accuracy`: run time against error. A spec (TOML) names a base scene, a quantity of
+//! interest, lists of numerical knobs (dt ratio, integrator, contact timing, skin, neighbor
+//! strategy, rebuild policy) and tight reference settings. The reference runs first, then
+//! every setting of the sweep; each row records the best wall time of a few repeats, the
+//! error of the quantity against the reference (and against the analytic answer where there
+//! is one) and the state hash, and the rows no other row beats on both time and error are
+//! marked as the Pareto front.
+//!
+//! Quantities: `restitution` (the normal coefficient of restitution of the scene's binary
+//! collision, averaged over impact phases within a step, against the pair's e),
+//! `granular-temperature` (the per-component velocity variance of each species at `samples`
+//! times) and `haff` (the same history, also against Haff's law T0 / (1 + t/tau)²).
+
+use crate::error::{RunError, SceneError};
+use crate::integrate::Integrator;
+use crate::neighbor::RebuildPolicy;
+use crate::particles::flags;
+use crate::scene::spec::{ContactTimingName, InitSpec, IntegratorName, RebuildName};
+use crate::scene::{parse_toml, Built, Overrides, Scene};
+use crate::sim::Simulation;
+use glam::DVec3;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+mod quantity;
+mod report;
+mod spec;
+
+use quantity::*;
+pub use spec::*;
+
+/// Free-flight steps before a restitution impact begins (the phase is added to it).
+const FREE_STEPS: u64 = 5;
+/// The noise-floor row runs the reference with dt_ratio scaled by this: a change whose
+/// systematic effect is negligible, so its deviation from the reference is what the
+/// quantity's sensitivity to any perturbation (chaos in a many-particle gas) alone gives.
+const FLOOR_DT_SCALE: f64 = 1.001;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RowKind {
+    Reference,
+    /// The reference at dt_ratio × 1.001: the deviation a negligible perturbation gives.
+    Floor,
+    Sweep,
+}
+
+impl RowKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            RowKind::Reference => "reference",
+            RowKind::Floor => "floor",
+            RowKind::Sweep => "sweep",
+        }
+    }
+}
+
+/// One setting's result. Knob values are the ones the run used (the scene's where the spec
+/// left a knob out).
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub kind: RowKind,
+    pub dt_ratio: f64,
+    pub integrator: &'static str,
+    pub timing: &'static str,
+    pub skin: f64,
+    pub neighbor: String,
+    pub rebuild: String,
+    pub steps: u64,
+    pub particles: usize,
+    pub wall_s: f64,
+    pub ns_per_particle_step: f64,
+    /// Against the reference: mean (restitution) or relative L2 (temperature), and largest.
+    pub error_ref: f64,
+    pub error_ref_max: f64,
+    /// Against the analytic answer, where there is one.
+    pub error_analytic: Option<f64>,
+    pub error_analytic_max: Option<f64>,
+    pub state_hash: String,
+    pub pareto: bool,
+    /// `ok`, or why the run failed.
+    pub status: String,
+    values: Vec<f64>,
+}
+
+impl Row {
+    /// The error the Pareto front uses.
+    pub fn error(&self, against: Against) -> f64 {
+        match against {
+            Against::Reference => self.error_ref,
+            Against::Analytic => self.error_analytic.unwrap_or(f64::NAN),
+        }
+    }
+
+    /// The knobs that change results (the others must leave the bits alone).
+    fn result_knobs(&self) -> String {
+        format!("dt_ratio {} {} {}", self.dt_ratio, self.integrator, self.timing)
+    }
+}
+
+/// Settings that differ only in speed knobs (skin, neighbor strategy, rebuild policy): their
+/// state hashes must all be equal.
+#[derive(Clone, Debug)]
+pub struct Invariance {
+    /// dt_ratio, integrator and timing of the group.
+    pub knobs: String,
+    pub rows: usize,
+    pub identical: bool,
+}
+
+/// Everything one `accuracy` run measured.
+#[derive(Clone, Debug)]
+pub struct AccuracyReport {
+    pub quantity: Quantity,
+    pub against: Against,
+    pub rows: Vec<Row>,
+    pub invariance: Vec<Invariance>,
+    /// Per row and value: (row, at, label, value, analytic) for `samples.csv`.
+    samples: Vec<(usize, f64, String, f64, Option<f64>)>,
+}
+
+/// Runs the reference, the noise-floor row (if asked) and every setting, `spec.repeats` times
+/// each; the reference failing is an error, another setting failing is a row with its status.
+pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<AccuracyReport, SceneError> {
+    let measure = |s: &Setting| match spec.quantity {
+        Quantity::Restitution => restitution(spec, s),
+        _ => temperature_history(spec, s),
+    };
+    let mut jobs = vec![(RowKind::Reference, spec.reference.clone())];
+    if spec.noise_floor {
+        let base = spec.build(&spec.reference).expect("validated").report.dt_ratio;
+        jobs.push((RowKind::Floor, Setting { dt_ratio: Some(base * FLOOR_DT_SCALE), ..spec.reference.clone() }));
+    }
+    jobs.extend(spec.settings.iter().map(|s| (RowKind::Sweep, s.clone())));
+    let mut rows = Vec::new();
+    let mut samples = Vec::new();
+    let mut reference: Option<Measured> = None;
+    for (k, (kind, s)) in jobs.iter().enumerate() {
+        let built = spec.build(s).expect("validated");
+        let label = format!(
+            "[{}/{}] {} dt_ratio {} {} {} skin {:e} {} {}",
+            k + 1,
+            jobs.len(),
+            kind.name(),
+            built.report.dt_ratio,
+            integrator_name(built.sim.config.integrator),
+            timing_name(built.sim.config.law.timing),
+            built.report.skin,
+            built.report.neighbor,
+            rebuild_name(built.sim.config.rebuild)
+        );
+        progress(&label);
+        let measured = measure(s);
+        let reference = match (&reference, &measured) {
+            (Some(r), _) => r,
+            (None, Ok(m)) => reference.insert(m.clone()),
+            (None, Err(e)) => {
+                return Err(SceneError::new(
+                    "reference",
+                    format!("the reference run failed: {e} (the [reference] settings must run to the end)"),
+                ))
+            }
+        };
+        let mut row = Row {
+            kind: *kind,
+            dt_ratio: built.report.dt_ratio,
+            integrator: integrator_name(built.sim.config.integrator),
+            timing: timing_name(built.sim.config.law.timing),
+            skin: built.report.skin,
+            neighbor: built.report.neighbor.clone(),
+            rebuild: rebuild_name(built.sim.config.rebuild),
+            steps: 0,
+            particles: built.report.particles,
+            wall_s: f64::NAN,
+            ns_per_particle_step: f64::NAN,
+            error_ref: f64::NAN,
+            error_ref_max: f64::NAN,
+            error_analytic: None,
+            error_analytic_max: None,
+            state_hash: String::new(),
+            pareto: false,
+            status: "ok".into(),
+            values: Vec::new(),
+        };
+        match measured {
+            Ok(m) => {
+                (row.error_ref, row.error_ref_max) = deviation(spec.quantity, &m.values, &reference.values);
+                if let Some(a) = &m.analytic {
+                    let (e, emax) = deviation(spec.quantity, &m.values, a);
+                    (row.error_analytic, row.error_analytic_max) = (Some(e), Some(emax));
+                }
+                row.steps = m.steps;
+                row.particles = m.particles;
+                row.wall_s = m.wall_s;
+                row.ns_per_particle_step = m.wall_s / (m.steps.max(1) as f64 * m.particles.max(1) as f64) * 1e9;
+                row.state_hash = m.state_hash.clone();
+                for (i, v) in m.values.iter().enumerate() {
+                    samples.push((k, m.at[i], m.label[i].clone(), *v, m.analytic.as_ref().map(|a| a[i])));
+                }
+                row.values = m.values;
+            }
+            Err(e) => row.status = format!("failed: {e}"),
+        }
+        rows.push(row);
+    }
+    mark_pareto(&mut rows, spec.against);
+    let invariance = invariance(&rows);
+    Ok(AccuracyReport { quantity: spec.quantity, against: spec.against, rows, invariance, samples })
+}
+
+/// Marks the rows (reference and sweep, runs that finished) that no other row beats on both
+/// wall time and error.
+fn mark_pareto(rows: &mut [Row], against: Against) {
+    let candidates: Vec<(usize, f64, f64)> = rows
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.kind != RowKind::Floor && r.status == "ok" && r.error(against).is_finite())
+        .map(|(i, r)| (i, r.wall_s, r.error(against)))
+        .collect();
+    for &(i, w, e) in &candidates {
+        let dominated = candidates.iter().any(|&(j, wj, ej)| j != i && wj <= w && ej <= e && (wj < w || ej < e));
+        rows[i].pareto = !dominated;
+    }
+}
+
+/// Groups the finished rows by the knobs that change results and checks that each group's
+/// values and hashes are identical.
+fn invariance(rows: &[Row]) -> Vec<Invariance> {
+    let mut groups: BTreeMap<String, Vec<&Row>> = BTreeMap::new();
+    for r in rows.iter().filter(|r| r.status == "ok" && r.kind != RowKind::Floor) {
+        groups.entry(r.result_knobs()).or_default().push(r);
+    }
+    groups
+        .into_iter()
+        .filter(|(_, g)| g.len() > 1)
+        .map(|(knobs, g)| Invariance {
+            knobs,
+            rows: g.len(),
+            identical: g.iter().all(|r| r.state_hash == g[0].state_hash && r.values == g[0].values),
+        })
+        .collect()
+}
+
+pub fn integrator_name(i: Integrator) -> &'static str {
+    match i {
+        Integrator::SymplecticEuler => "symplectic-euler",
+        Integrator::VelocityVerlet => "velocity-verlet",
+    }
+}
+
+fn timing_name(t: crate::contact::ContactTiming) -> &'static str {
+    match t {
+        crate::contact::ContactTiming::Resolved => "resolved",
+        crate::contact::ContactTiming::Sampled => "sampled",
+    }
+}
+
+fn rebuild_name(r: RebuildPolicy) -> String {
+    match r {
+        RebuildPolicy::Displacement => "displacement".into(),
+        RebuildPolicy::Every(k) => format!("every-{k}"),
+    }
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or(String::new(), |x| x.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SCENE: &str = "tests/fixtures/physics/restitution_sphere_sphere.toml";
+
+    fn parse(body: &str) -> Result<AccuracySpec, SceneError> {
+        let text = format!("scene = \"{SCENE}\"\n{body}");
+        AccuracySpec::parse(&text, Path::new(env!("CARGO_MANIFEST_DIR")), "t")
+    }
+
+    fn key_of(body: &str) -> String {
+        parse(body).expect_err("must be refused").key
+    }
+
+    #[test]
+    fn a_valid_spec_sweeps_the_grid_then_one_knob_at_a_time() {
+        let s = parse(
+            "quantity = \"restitution\"\ncross = [\"dt_ratio\", \"integrator\"]\n[reference]\ndt_ratio = 200\n\
+             [knobs]\ndt_ratio = [20, 50]\nintegrator = [\"symplectic-euler\", \"velocity-verlet\"]\n\
+             neighbor = [\"single-grid\", \"brute-force\"]\nrebuild = [\"displacement\", \"every-5\"]\n",
+        )
+        .unwrap();
+        // 2 × 2 grid at single-grid + displacement, then brute-force, then every-5
+        assert_eq!(s.settings.len(), 6);
+        assert_eq!(s.settings[0].dt_ratio, Some(20.0));
+        assert_eq!(s.settings[3].integrator, Some(IntegratorName::VelocityVerlet));
+        assert_eq!(s.settings[4].neighbor.as_deref(), Some("brute-force"));
+        assert_eq!(s.settings[5].rebuild, Some(Rebuild::Every(5)));
+        assert_eq!(s.settings[5].dt_ratio, Some(20.0));
+    }
+
+    #[test]
+    fn bad_specs_name_the_key() {
+        let q = "quantity = \"restitution\"\n[reference]\n";
+        assert_eq!(key_of(&format!("{q}[knobs]\ndt_ratio = [5]\n")), "knobs.dt_ratio");
+        assert_eq!(key_of(&format!("{q}dt_ratio = 3\n[knobs]\ndt_ratio = [50]\n")), "reference.dt_ratio");
+        assert_eq!(key_of(&format!("{q}[knobs]\nrebuild = [\"every-0\"]\n")), "knobs.rebuild[0]");
+        assert_eq!(key_of(&format!("{q}[knobs]\nneighbor = [\"quadtree\"]\n")), "knobs.neighbor");
+        assert_eq!(key_of(&format!("{q}[knobs]\nintegrator = [\"rk4\"]\n")), "knobs.integrator[0]");
+        assert_eq!(key_of(&format!("{q}[knobs]\ndt_ratio = []\n")), "knobs.dt_ratio");
+        assert_eq!(key_of(&format!("{q}[knobs]\ndt_ratio = [20, 20]\n")), "knobs.dt_ratio[1]");
+        assert_eq!(key_of(&format!("{q}[knobs]\n")), "knobs");
+        assert_eq!(key_of(&format!("{q}[knobs]\nstep = [1]\n")), "knobs.step");
+        assert_eq!(key_of(&format!("cross = [\"skin\"]\n{q}[knobs]\ndt_ratio = [20]\n")), "cross[0]");
+        assert_eq!(key_of(&format!("end_time = 1.0\n{q}[knobs]\ndt_ratio = [20]\n")), "end_time");
+        assert_eq!(key_of(&format!("repeats = 0\n{q}[knobs]\ndt_ratio = [20]\n")), "repeats");
+        assert_eq!(key_of("quantity = \"haff\"\n[reference]\n[knobs]\ndt_ratio = [20]\n"), "end_time");
+        let q = "quantity = \"haff\"\nend_time = 0.01\n[reference]\n[knobs]\ndt_ratio = [20]\n";
+        assert_eq!(key_of(q), "quantity", "two species of unequal radius are no Haff gas");
+        let q = "quantity = \"granular-temperature\"\nagainst = \"analytic\"\nend_time = 0.01\n[reference]\n";
+        assert_eq!(key_of(&format!("{q}[knobs]\ndt_ratio = [20]\n")), "against");
+        assert_eq!(key_of("quantity = \"speed\"\n[reference]\n[knobs]\n"), "quantity");
+    }
+
+    #[test]
+    fn pareto_keeps_only_undominated_rows() {
+        let row = |w: f64, e: f64| Row {
+            kind: RowKind::Sweep,
+            dt_ratio: 1.0,
+            integrator: "",
+            timing: "",
+            skin: 0.0,
+            neighbor: String::new(),
+            rebuild: String::new(),
+            steps: 1,
+            particles: 1,
+            wall_s: w,
+            ns_per_particle_step: 0.0,
+            error_ref: e,
+            error_ref_max: e,
+            error_analytic: None,
+            error_analytic_max: None,
+            state_hash: String::new(),
+            pareto: false,
+            status: "ok".into(),
+            values: vec![],
+        };
+        let mut rows = vec![row(1.0, 1.0), row(2.0, 0.5), row(2.0, 0.7), row(3.0, 0.5), row(0.5, 2.0)];
+        mark_pareto(&mut rows, Against::Reference);
+        let marks: Vec<bool> = rows.iter().map(|r| r.pareto).collect();
+        assert_eq!(marks, [true, true, false, false, true]);
+    }
+}
