@@ -20,6 +20,7 @@ pub mod material;
 pub mod neighbor;
 pub mod particles;
 pub mod prescribed;
+pub mod probe;
 pub mod progress;
 pub mod run;
 pub mod scene;

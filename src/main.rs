@@ -324,6 +324,15 @@ fn print_report(r: &Report) {
         );
     }
     println!("dt = {:.4e} s = tcoll({}) / {}", r.dt, r.limiting_pair, r.dt_ratio);
+    if r.dt_counting_wall_pairs < r.dt {
+        println!(
+            "a rule counting pairs of wall particles (which never touch) would take dt = {:.4e} s (tcoll({})): \
+             {:.3}x the steps",
+            r.dt_counting_wall_pairs,
+            r.limiting_pair_counting_wall_pairs,
+            r.dt / r.dt_counting_wall_pairs
+        );
+    }
     for w in overlap_warnings(r) {
         println!("{w}");
     }

@@ -1,6 +1,7 @@
-//! Prescribed motion of wall particles (a rotating drum's shell). Their state is a function of
-//! time alone, computed from their positions at the start of the motion, never integrated: no
-//! drift accumulates, and the state is the same whatever the step count or thread count.
+//! Prescribed motion of wall particles (a rotating drum's shell, a hopper gate sliding open).
+//! Their state is a function of time alone, computed from their positions at the start of the
+//! motion, never integrated: no drift accumulates, and the state is the same whatever the step
+//! count or thread count.
 
 use crate::domain::Domain;
 use crate::particles::Particles;
@@ -39,16 +40,108 @@ impl Rotation {
     }
 }
 
-/// The particles of one species moving by one rotation.
+/// A translation at `velocity` (m/s) from `start` until `stop` seconds (`f64::INFINITY`: for
+/// ever), at rest before and after.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Translation {
+    pub velocity: DVec3,
+    pub start: f64,
+    pub stop: f64,
+}
+
+impl Translation {
+    /// Seconds spent moving by time `t`.
+    pub fn moving_time(&self, t: f64) -> f64 {
+        t.clamp(self.start, self.stop) - self.start
+    }
+
+    /// Where the point at `x0` at the start lies at time `t`.
+    pub fn position(&self, x0: DVec3, t: f64) -> DVec3 {
+        x0 + self.velocity * self.moving_time(t)
+    }
+
+    /// Velocity at time `t`: `velocity` from the start (included) to the stop (excluded).
+    pub fn velocity_at(&self, t: f64) -> DVec3 {
+        if t >= self.start && t < self.stop {
+            self.velocity
+        } else {
+            DVec3::ZERO
+        }
+    }
+}
+
+/// The rigid motion of one group of wall particles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RigidMotion {
+    Rotate(Rotation),
+    Translate(Translation),
+}
+
+impl RigidMotion {
+    /// Where the point at `x0` at the start lies at time `t`.
+    pub fn position(&self, x0: DVec3, t: f64) -> DVec3 {
+        match self {
+            RigidMotion::Rotate(r) => r.position(x0, t),
+            RigidMotion::Translate(m) => m.position(x0, t),
+        }
+    }
+
+    /// Velocity and angular velocity at time `t` of the member now at `x` (unwrapped).
+    pub fn velocities(&self, x: DVec3, t: f64) -> (DVec3, DVec3) {
+        match self {
+            RigidMotion::Rotate(r) => {
+                let w = r.angular_velocity(t);
+                (w.cross(x - r.center), w)
+            }
+            RigidMotion::Translate(m) => (m.velocity_at(t), DVec3::ZERO),
+        }
+    }
+
+    /// A bound on how far a member within `reach` of a rotation's axis moves from `t0` to `t1`.
+    fn max_step(&self, reach: f64, t0: f64, t1: f64) -> f64 {
+        match self {
+            RigidMotion::Rotate(r) => reach * (r.angle(t1) - r.angle(t0)).abs(),
+            RigidMotion::Translate(m) => m.velocity.length() * (m.moving_time(t1) - m.moving_time(t0)).abs(),
+        }
+    }
+
+    /// The fastest member's speed at time `t`.
+    fn max_speed(&self, reach: f64, t: f64) -> f64 {
+        match self {
+            RigidMotion::Rotate(r) => reach * r.angular_velocity(t).length(),
+            RigidMotion::Translate(m) => m.velocity_at(t).length(),
+        }
+    }
+
+    /// The fastest member's speed at any time.
+    fn peak_speed(&self, reach: f64) -> f64 {
+        match self {
+            RigidMotion::Rotate(r) => reach * r.omega.abs(),
+            RigidMotion::Translate(m) => m.velocity.length(),
+        }
+    }
+
+    /// The largest distance of a point of `points` from a rotation's axis (0 for a translation).
+    fn reach(&self, points: &[DVec3]) -> f64 {
+        let RigidMotion::Rotate(r) = self else { return 0.0 };
+        let radial = |&x: &DVec3| {
+            let d = x - r.center;
+            (d - r.axis * r.axis.dot(d)).length()
+        };
+        points.iter().map(radial).fold(0.0, f64::max)
+    }
+}
+
+/// The particles of one species moving by one rigid motion.
 #[derive(Clone, Debug)]
 struct Group {
-    rotation: Rotation,
+    motion: RigidMotion,
     /// Positions at the start of the motion (the initial ones), unwrapped.
     reference: Vec<DVec3>,
     /// Stable ids and current storage indices, in the order of `reference`.
     ids: Vec<u32>,
     index: Vec<u32>,
-    /// The largest distance of a member from the axis.
+    /// The largest distance of a member from a rotation's axis.
     reach: f64,
 }
 
@@ -62,21 +155,21 @@ pub struct Prescribed {
 /// the start, by stable id (their storage indices are the restarted run's business).
 #[derive(Clone, Debug, PartialEq)]
 pub struct GroupState {
-    pub rotation: Rotation,
+    pub motion: RigidMotion,
     pub ids: Vec<u32>,
     pub reference: Vec<DVec3>,
 }
 
 impl Prescribed {
-    /// Groups the particles of each listed species (wall particles) under its rotation, taking
+    /// Groups the particles of each listed species (wall particles) under its motion, taking
     /// their current positions as the positions at the start.
-    pub fn new(rotations: &[(u16, Rotation)], p: &Particles) -> Self {
-        let states = rotations
+    pub fn new(motions: &[(u16, RigidMotion)], p: &Particles) -> Self {
+        let states = motions
             .iter()
-            .map(|&(species, rotation)| {
+            .map(|&(species, motion)| {
                 let members = (0..p.len()).filter(|&i| p.species[i] == species);
                 let (ids, reference) = members.map(|i| (p.id[i], p.pos[i])).unzip();
-                GroupState { rotation, ids, reference }
+                GroupState { motion, ids, reference }
             })
             .collect();
         Self::from_state(states, &p.id_order())
@@ -86,16 +179,10 @@ impl Prescribed {
     pub fn from_state(states: Vec<GroupState>, index_of_id: &[usize]) -> Self {
         let groups = states
             .into_iter()
-            .map(|GroupState { rotation, ids, reference }| {
-                let reach = reference
-                    .iter()
-                    .map(|&x| {
-                        let r = x - rotation.center;
-                        (r - rotation.axis * rotation.axis.dot(r)).length()
-                    })
-                    .fold(0.0, f64::max);
+            .map(|GroupState { motion, ids, reference }| {
+                let reach = motion.reach(&reference);
                 let index = ids.iter().map(|&id| index_of_id[id as usize] as u32).collect();
-                Group { rotation, reference, ids, index, reach }
+                Group { motion, reference, ids, index, reach }
             })
             .collect();
         Self { groups }
@@ -103,21 +190,19 @@ impl Prescribed {
 
     /// Every group's state, for a checkpoint.
     pub fn state(&self) -> Vec<GroupState> {
-        let state = |g: &Group| GroupState { rotation: g.rotation, ids: g.ids.clone(), reference: g.reference.clone() };
+        let state = |g: &Group| GroupState { motion: g.motion, ids: g.ids.clone(), reference: g.reference.clone() };
         self.groups.iter().map(state).collect()
     }
 
-    /// Sets position (wrapped into the periodic box), velocity ω × (x − center) and angular
-    /// velocity of every member to their values at time `t`.
+    /// Sets position (wrapped into the periodic box), velocity and angular velocity of every
+    /// member to their values at time `t`.
     pub fn set(&self, p: &mut Particles, domain: &Domain, t: f64) {
         for g in &self.groups {
-            let w = g.rotation.angular_velocity(t);
             for (&i, &x0) in g.index.iter().zip(&g.reference) {
-                let x = g.rotation.position(x0, t);
+                let x = g.motion.position(x0, t);
                 let i = i as usize;
                 p.pos[i] = domain.wrap(x);
-                p.vel[i] = w.cross(x - g.rotation.center);
-                p.omega[i] = w;
+                (p.vel[i], p.omega[i]) = g.motion.velocities(x, t);
             }
         }
     }
@@ -131,16 +216,16 @@ impl Prescribed {
         }
     }
 
-    /// A bound on how far any member moves from time `t0` to `t1` (its arc, at most the
-    /// reach times the angle turned): the neighbor-list rebuild policy adds it to the
-    /// integrator's bound, so moving walls never outrun the skin.
+    /// A bound on how far any member moves from time `t0` to `t1` (a rotation's arc, at most
+    /// the reach times the angle turned; a translation's path): the neighbor-list rebuild
+    /// policy adds it to the integrator's bound, so moving walls never outrun the skin.
     pub fn max_step(&self, t0: f64, t1: f64) -> f64 {
-        self.groups.iter().map(|g| g.reach * (g.rotation.angle(t1) - g.rotation.angle(t0)).abs()).fold(0.0, f64::max)
+        self.groups.iter().map(|g| g.motion.max_step(g.reach, t0, t1)).fold(0.0, f64::max)
     }
 
     /// The fastest member's speed at time `t`.
     pub fn max_speed(&self, t: f64) -> f64 {
-        self.groups.iter().map(|g| g.reach * g.rotation.angular_velocity(t).length()).fold(0.0, f64::max)
+        self.groups.iter().map(|g| g.motion.max_speed(g.reach, t)).fold(0.0, f64::max)
     }
 
     /// Whether no wall particle moves.
@@ -148,9 +233,9 @@ impl Prescribed {
         self.groups.is_empty()
     }
 
-    /// The fastest member's speed once every motion has started.
+    /// The fastest member's speed at any time.
     pub fn top_speed(&self) -> f64 {
-        self.max_speed(f64::INFINITY)
+        self.groups.iter().map(|g| g.motion.peak_speed(g.reach)).fold(0.0, f64::max)
     }
 }
 
@@ -168,5 +253,22 @@ mod tests {
         assert!((x - DVec3::new(1.0, 3.0, 0.0)).length() < 1e-15, "{x}");
         assert_eq!(r.angular_velocity(0.4), DVec3::ZERO);
         assert_eq!(r.angular_velocity(0.5), DVec3::new(0.0, 2.0, 0.0));
+    }
+
+    #[test]
+    fn translation_moves_only_between_start_and_stop() {
+        let m = RigidMotion::Translate(Translation { velocity: DVec3::new(-0.3, 0.0, 0.0), start: 1.0, stop: 1.5 });
+        let x0 = DVec3::new(0.1, 0.2, 1.15);
+        assert_eq!(m.position(x0, 0.5), x0);
+        assert_eq!(m.velocities(x0, 0.999), (DVec3::ZERO, DVec3::ZERO));
+        assert_eq!(m.velocities(x0, 1.0), (DVec3::new(-0.3, 0.0, 0.0), DVec3::ZERO));
+        assert_eq!(m.position(x0, 1.25), x0 + DVec3::new(-0.3 * 0.25, 0.0, 0.0));
+        assert_eq!(m.position(x0, 1.5), m.position(x0, 9.0));
+        assert!((m.position(x0, 2.0) - (x0 - DVec3::new(0.15, 0.0, 0.0))).length() < 1e-15);
+        assert_eq!(m.velocities(x0, 1.5).0, DVec3::ZERO);
+        // the rebuild bound: the path in the window, nothing outside the motion
+        assert!((m.max_step(0.0, 0.5, 1.25) - 0.075).abs() < 1e-15);
+        assert_eq!(m.max_step(0.0, 1.6, 2.0), 0.0);
+        assert_eq!((m.max_speed(0.0, 1.2), m.max_speed(0.0, 1.6), m.peak_speed(0.0)), (0.3, 0.0, 0.3));
     }
 }

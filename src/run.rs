@@ -4,9 +4,10 @@
 
 use crate::checkpoint::{self, Checkpoint, Resumed};
 use crate::error::RunError;
-use crate::io::series::SeriesWriter;
+use crate::io::series::{SeriesWriter, StepCsv};
 use crate::io::summary::Summary;
 use crate::io::vtk;
+use crate::probe::BinsReading;
 use crate::progress::Progress;
 use crate::scene::{Built, RunPlan};
 use crate::sim::Simulation;
@@ -16,7 +17,7 @@ use std::time::Instant;
 
 /// Runs `built` and writes `out/summary.json`, `out/series.csv`, `out/vtk/*.vtk`, every
 /// `output.checkpoint_interval` steps `out/checkpoint.bin` and, with `output.state`,
-/// `out/state.csv`; with `output.hdf5`, `out/hdf5/*.h5` and `out/particles.xmf`; with a
+/// `out/state.csv`; per `[[probe]]`, `out/probe-<name>.csv` at every output; with `output.hdf5`, `out/hdf5/*.h5` and `out/particles.xmf`; with a
 /// binning controller, `out/decisions.csv`. `resumed`: `built` was restored from a checkpoint
 /// ([`checkpoint::resume`]), whose run's series and VTK files go on from its step. On a
 /// failing run the summary records the diagnosis and the error is returned.
@@ -29,11 +30,18 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
     }
     let series_path = out.join("series.csv");
     let checkpoint_path = out.join(checkpoint::FILE_NAME);
-    let mut series = match (plan.csv, resumed) {
-        (false, _) => None,
-        (true, None) => Some(SeriesWriter::create(&series_path).map_err(io_error(&series_path))?),
-        (true, Some(r)) => Some(SeriesWriter::resume(&series_path, r.step).map_err(io_error(&series_path))?),
+    let resumed_step = resumed.map(|r| r.step);
+    let mut series = if plan.csv {
+        Some(SeriesWriter::open(&series_path, resumed_step).map_err(io_error(&series_path))?)
+    } else {
+        None
     };
+    let mut probes = Vec::new();
+    for probe in &plan.probes {
+        let path = out.join(format!("probe-{}.csv", probe.name));
+        let header = BinsReading::header(&plan.free_species.iter().map(|(_, n)| n.clone()).collect::<Vec<_>>());
+        probes.push((probe, StepCsv::open(&path, resumed_step, &header).map_err(io_error(&path))?, path));
+    }
     match resumed {
         Some(r) => remove_vtk_after(&vtk_dir, &plan.name, r.step).map_err(io_error(&vtk_dir))?,
         // a checkpoint left by an earlier run in this folder does not belong to this one
@@ -60,6 +68,10 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
         }
         if let Some(s) = series.as_mut() {
             s.row(sim).map_err(io_error(&series_path))?;
+        }
+        for (probe, csv, path) in &mut probes {
+            let reading = probe.read(&sim.particles, &plan.free_species);
+            csv.append(|f| reading.write_rows(f, sim.steps, sim.time)).map_err(io_error(path))?;
         }
         sim.timers.add(Stage::Output, t.elapsed());
         Ok(())
@@ -185,5 +197,6 @@ pub fn summarize(sim: &Simulation, plan: &RunPlan, wall_seconds: f64, error: Opt
         rotational_energy: sim.particles.rotational_energy(),
         state_hash: sim.state_hash(),
         controller: sim.controller().map(|c| c.report()),
+        probes: plan.probes.iter().map(|p| p.read(&sim.particles, &plan.free_species)).collect(),
     }
 }

@@ -8,7 +8,7 @@ use crate::controller::{ControllerReport, ControllerSnapshot, Decision, Scope};
 use crate::guard::EnergyHistory;
 use crate::neighbor::BuildStats;
 use crate::particles::Particles;
-use crate::prescribed::{GroupState, Rotation};
+use crate::prescribed::{GroupState, RigidMotion, Rotation, Translation};
 use crate::sim::SimState;
 use polydem_strategies::{CostModel, Counts};
 
@@ -36,8 +36,9 @@ codec_struct!(SimState {
 codec_struct!(Particles { pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, species, flags, id });
 codec_struct!(HistoryKey { id_a, id_b, xi });
 codec_struct!(WallHistoryKey { id, wall, xi });
-codec_struct!(GroupState { rotation, ids, reference });
+codec_struct!(GroupState { motion, ids, reference });
 codec_struct!(Rotation { axis, center, omega, start });
+codec_struct!(Translation { velocity, start, stop });
 codec_struct!(ContactStats { contacts, wall_contacts, max_overlap_ratio, max_overlap_ids, elastic_energy, excess });
 codec_struct!(EnergyHistory { initial, lowest, last });
 codec_struct!(BuildStats { candidate_tests, pairs });
@@ -71,6 +72,23 @@ codec_struct!(ControllerReport {
     final_types,
     cost_model,
 });
+
+impl Codec for RigidMotion {
+    fn put(&self, w: &mut Writer) {
+        match self {
+            RigidMotion::Rotate(r) => w.put(&0u8).put(r),
+            RigidMotion::Translate(m) => w.put(&1u8).put(m),
+        };
+    }
+
+    fn get(r: &mut Reader) -> Result<Self, String> {
+        match r.get::<u8>()? {
+            0 => Ok(RigidMotion::Rotate(r.get()?)),
+            1 => Ok(RigidMotion::Translate(r.get()?)),
+            t => Err(format!("malformed: prescribed motion kind {t}")),
+        }
+    }
+}
 
 impl Codec for Scope {
     fn put(&self, w: &mut Writer) {

@@ -12,7 +12,8 @@ use crate::integrate::Integrator;
 use crate::material::{effective_mass, MaterialTable, PairMaterial};
 use crate::neighbor::{self, MultiGrid, NeighborList, NeighborSearch, RebuildPolicy, TypeMap};
 use crate::particles::{ParticleInit, Particles};
-use crate::prescribed::{Prescribed, Rotation};
+use crate::prescribed::{Prescribed, RigidMotion, Rotation, Translation};
+use crate::probe::BinsProbe;
 use crate::sim::{SimConfig, Simulation};
 use crate::wall::Wall;
 use glam::DVec3;
@@ -62,6 +63,10 @@ pub struct RunPlan {
     pub species: Vec<String>,
     /// Write the binning controller's decisions (`decisions.csv`).
     pub decisions: bool,
+    /// Measurements at every output step (`probe-<name>.csv`, and the last in the summary).
+    pub probes: Vec<BinsProbe>,
+    /// The species that are not wall particles (the ones a probe collects), by index.
+    pub free_species: Vec<(u16, String)>,
 }
 
 /// Derived quantities, printed by `polydem check`.
@@ -73,6 +78,10 @@ pub struct Report {
     pub dt: f64,
     pub dt_ratio: f64,
     pub limiting_pair: String,
+    /// The time step a rule that also counted pairs of wall particles (which never touch each
+    /// other) would give at the same ratio, and the pair that would set it: the seed's rule.
+    pub dt_counting_wall_pairs: f64,
+    pub limiting_pair_counting_wall_pairs: String,
     pub steps: u64,
     pub sim_time: f64,
     pub skin: f64,
@@ -145,12 +154,7 @@ impl Scene {
         })?;
         let name = match &spec.name {
             Some(n) => {
-                let bad = n.trim().is_empty()
-                    || n == "."
-                    || n == ".."
-                    || n.contains(['/', '\\'])
-                    || n.chars().any(char::is_control);
-                if bad {
+                if !plain_name(n) {
                     return Err(SceneError::new(
                         "name",
                         format!(
@@ -171,9 +175,10 @@ impl Scene {
         let s = &self.spec;
         check_output(&s.output)?;
         let domain = build_domain(&s.domain)?;
+        let probes = build_probes(&s.probe, &domain)?;
         let gravity = vec3(s.gravity, "gravity")?;
         let species = build_species(&s.species)?;
-        let rotations = build_motions(&s.species)?;
+        let motions = build_motions(&s.species)?;
         let walls = build_walls(&s.walls, &species)?;
         let materials = build_materials(&s.contact, &species, &walls)?;
         let lammps = s.contact.model == ContactModelName::LammpsGranular;
@@ -214,7 +219,7 @@ impl Scene {
             ));
         }
         check_particles(&particles, &inits, &origins, &species, &domain, &walls, r.max_initial_overlap)?;
-        let prescribed = Prescribed::new(&rotations, &particles);
+        let prescribed = Prescribed::new(&motions, &particles);
 
         // neighbor settings
         let method = ov.neighbor.clone().unwrap_or_else(|| s.neighbor.method.clone());
@@ -274,7 +279,8 @@ impl Scene {
             ));
         }
         let speed = estimated_impact_speed(&particles, &domain, gravity, prescribed.top_speed());
-        let (pairs, tmin, limiting) = pair_reports(&particles, &species, &walls, &materials, speed);
+        let PairTimes { pairs, tmin, limiting, tmin_walls, limiting_walls } =
+            pair_reports(&particles, &species, &walls, &materials, speed);
         if !tmin.is_finite() {
             return Err(SceneError::new(
                 "species",
@@ -330,6 +336,8 @@ impl Scene {
             dt,
             dt_ratio,
             limiting_pair: limiting,
+            dt_counting_wall_pairs: dt * tmin_walls / tmin,
+            limiting_pair_counting_wall_pairs: limiting_walls,
             steps,
             sim_time: steps as f64 * dt,
             skin,
@@ -369,11 +377,64 @@ impl Scene {
             checkpoint_interval: s.output.checkpoint_interval,
             decisions: s.neighbor.controller.log.unwrap_or(true),
             species: species.iter().map(|d| d.name.clone()).collect(),
+            probes,
+            free_species: species.iter().filter(|d| !d.fixed).map(|d| (d.index, d.name.clone())).collect(),
         };
         let wall_list = walls.into_iter().map(|w| w.wall).collect();
         let sim = Simulation::new(particles, domain, wall_list, materials, config, search, prescribed);
         Ok(Built { sim, plan, report })
     }
+}
+
+/// Whether `n` can name a file or folder: not empty, no path separators or control characters.
+fn plain_name(n: &str) -> bool {
+    !(n.trim().is_empty() || n == "." || n == ".." || n.contains(['/', '\\']) || n.chars().any(char::is_control))
+}
+
+/// The `[[probe]]` tables, checked: plain unique names, ascending edges, a region inside the
+/// domain.
+fn build_probes(list: &[ProbeSpec], domain: &Domain) -> Result<Vec<BinsProbe>, SceneError> {
+    let mut out: Vec<BinsProbe> = Vec::new();
+    for (k, ProbeSpec::Bins { name, axis, edges, region }) in list.iter().enumerate() {
+        let key = format!("probe[{k}]");
+        if !plain_name(name) {
+            return Err(SceneError::new(
+                format!("{key}.name"),
+                format!("`{name}` cannot name the probe's file probe-<name>.csv: use a plain, non-empty name"),
+            ));
+        }
+        if out.iter().any(|p| &p.name == name) {
+            return Err(SceneError::new(format!("{key}.name"), format!("`{name}` is already the name of a probe")));
+        }
+        if edges.len() < 2 {
+            return Err(SceneError::new(
+                format!("{key}.edges"),
+                format!("needs at least two edges (one bin), got {}", edges.len()),
+            ));
+        }
+        if let Some(i) =
+            (1..edges.len()).find(|&i| !(edges[i].is_finite() && edges[i - 1].is_finite() && edges[i] > edges[i - 1]))
+        {
+            return Err(SceneError::new(
+                format!("{key}.edges[{i}]"),
+                format!("edges must be finite and strictly ascending: {} follows {}", edges[i], edges[i - 1]),
+            ));
+        }
+        let (lo, hi) = match region {
+            Some(r) => {
+                check_region(r, domain, &key)?;
+                (DVec3::from(r.lo), DVec3::from(r.hi))
+            }
+            None => (domain.lo, domain.hi),
+        };
+        let axis = match axis {
+            AxisName::X => 0,
+            AxisName::Y => 1,
+            AxisName::Z => 2,
+        };
+        out.push(BinsProbe { name: name.clone(), axis, edges: edges.clone(), lo, hi });
+    }
+    Ok(out)
 }
 
 /// HDF5 output needs a system library, so it is an optional cargo feature: a build without
@@ -472,10 +533,10 @@ fn build_species(list: &[SpeciesSpec]) -> Result<Vec<SpeciesDef>, SceneError> {
 }
 
 /// The prescribed motions of wall species, by species index.
-fn build_motions(list: &[SpeciesSpec]) -> Result<Vec<(u16, Rotation)>, SceneError> {
+fn build_motions(list: &[SpeciesSpec]) -> Result<Vec<(u16, RigidMotion)>, SceneError> {
     let mut out = Vec::new();
     for (k, s) in list.iter().enumerate() {
-        let Some(MotionSpec::Rotate { axis, center, omega, start }) = &s.motion else { continue };
+        let Some(motion) = &s.motion else { continue };
         let key = format!("species[{k}].motion");
         if !s.fixed {
             return Err(SceneError::new(
@@ -487,27 +548,70 @@ fn build_motions(list: &[SpeciesSpec]) -> Result<Vec<(u16, Rotation)>, SceneErro
                 ),
             ));
         }
-        let axis = vec3(*axis, &format!("{key}.axis"))?;
-        if !(axis.length() > 0.0 && axis.length().is_finite()) {
-            return Err(SceneError::new(
-                format!("{key}.axis"),
-                "must not be the zero vector: give the direction of the rotation axis, e.g. [0, 1, 0]",
-            ));
-        }
-        let center = vec3(*center, &format!("{key}.center"))?;
-        if !omega.is_finite() {
-            return Err(SceneError::new(
-                format!("{key}.omega"),
-                format!("must be a finite angular speed (rad/s, right-handed about the axis), got {omega}"),
-            ));
-        }
-        if !(start.is_finite() && *start >= 0.0) {
-            return Err(SceneError::new(
-                format!("{key}.start"),
-                format!("must be a time ≥ 0 (s) at which the rotation starts, got {start}"),
-            ));
-        }
-        out.push((k as u16, Rotation { axis: axis.normalize(), center, omega: *omega, start: *start }));
+        let start_at = |start: f64| {
+            if start.is_finite() && start >= 0.0 {
+                Ok(start)
+            } else {
+                Err(SceneError::new(
+                    format!("{key}.start"),
+                    format!("must be a time ≥ 0 (s) at which the motion starts, got {start}"),
+                ))
+            }
+        };
+        let motion = match *motion {
+            MotionSpec::Rotate { axis, center, omega, start } => {
+                let axis = vec3(axis, &format!("{key}.axis"))?;
+                if !(axis.length() > 0.0 && axis.length().is_finite()) {
+                    return Err(SceneError::new(
+                        format!("{key}.axis"),
+                        "must not be the zero vector: give the direction of the rotation axis, e.g. [0, 1, 0]",
+                    ));
+                }
+                let center = vec3(center, &format!("{key}.center"))?;
+                if !omega.is_finite() {
+                    return Err(SceneError::new(
+                        format!("{key}.omega"),
+                        format!("must be a finite angular speed (rad/s, right-handed about the axis), got {omega}"),
+                    ));
+                }
+                RigidMotion::Rotate(Rotation { axis: axis.normalize(), center, omega, start: start_at(start)? })
+            }
+            MotionSpec::Translate { velocity, start, end, distance } => {
+                let velocity = vec3(velocity, &format!("{key}.velocity"))?;
+                let start = start_at(start)?;
+                let stop = match (end, distance) {
+                    (Some(_), Some(_)) => {
+                        return Err(SceneError::new(
+                            &key,
+                            "both `end` and `distance` are set: the motion stops at one of them, keep one",
+                        ))
+                    }
+                    (None, None) => f64::INFINITY,
+                    (Some(end), None) if end.is_finite() && end > start => end,
+                    (Some(end), None) => {
+                        return Err(SceneError::new(
+                            format!("{key}.end"),
+                            format!("must be a time (s) after the start {start}, got {end}"),
+                        ))
+                    }
+                    (None, Some(d)) if d.is_finite() && d > 0.0 && velocity.length() > 0.0 => {
+                        start + d / velocity.length()
+                    }
+                    (None, Some(d)) => {
+                        return Err(SceneError::new(
+                            format!("{key}.distance"),
+                            format!(
+                                "must be a positive length (m) travelled at a nonzero velocity, got {d} at \
+                                 speed {}",
+                                velocity.length()
+                            ),
+                        ))
+                    }
+                };
+                RigidMotion::Translate(Translation { velocity, start, stop })
+            }
+        };
+        out.push((k as u16, motion));
     }
     Ok(out)
 }
@@ -1058,7 +1162,8 @@ fn check_particles(
                     ),
                 ));
             }
-            if q.radius - s > 0.01 * q.radius {
+            // wall particles never touch a wall (neither moves): a ramp may start at one
+            if q.radius - s > 0.01 * q.radius && !species[q.species as usize].fixed {
                 return Err(SceneError::new(
                     key,
                     format!(
@@ -1118,15 +1223,26 @@ fn estimated_impact_speed(p: &Particles, domain: &Domain, g: DVec3, wall_speed: 
     2.0 * vmax + (2.0 * g.length() * fall).sqrt()
 }
 
-/// Collision times and peak overlaps per pair that exists in the scene; the smallest
-/// collision time over pairs that can touch, and which pair it is.
+/// The collision times of a scene's pairs.
+struct PairTimes {
+    /// Every pair that exists in the scene.
+    pairs: Vec<PairReport>,
+    /// The smallest collision time over pairs that can touch, and which pair it is.
+    tmin: f64,
+    limiting: String,
+    /// The same, counting pairs of wall particles too (masses as if free).
+    tmin_walls: f64,
+    limiting_walls: String,
+}
+
+/// Collision times and peak overlaps per pair that exists in the scene.
 fn pair_reports(
     p: &Particles,
     species: &[SpeciesDef],
     walls: &[WallDef],
     mats: &MaterialTable,
     speed: f64,
-) -> (Vec<PairReport>, f64, String) {
+) -> PairTimes {
     let ns = species.len();
     // the two lightest particles (and the smallest radius) per species: the lightest pair
     // sets a species' own collision time, and a species with one particle has no such pair
@@ -1146,13 +1262,17 @@ fn pair_reports(
     }
     let fixed = |s: usize| species[s].fixed;
     let mut out = Vec::new();
-    let mut tmin = f64::INFINITY;
-    let mut limiting = String::new();
-    let mut consider = |between: [String; 2], m: &PairMaterial, m_eff: f64, r_small: f64, touches: bool| {
+    let (mut tmin, mut tmin_walls) = (f64::INFINITY, f64::INFINITY);
+    let (mut limiting, mut limiting_walls) = (String::new(), String::new());
+    // `counted`: a rule that counts pairs of wall particles times this pair
+    let mut consider = |between: [String; 2], m: &PairMaterial, m_eff: f64, r_small: f64, touches: bool, counted| {
         let tcoll = m.collision_time(m_eff);
+        let name = || format!("{}–{}", between[0], between[1]);
         if touches && tcoll < tmin {
-            tmin = tcoll;
-            limiting = format!("{}–{}", between[0], between[1]);
+            (tmin, limiting) = (tcoll, name());
+        }
+        if (touches || counted) && tcoll < tmin_walls {
+            (tmin_walls, limiting_walls) = (tcoll, name());
         }
         out.push(PairReport {
             between,
@@ -1180,6 +1300,7 @@ fn pair_reports(
                 m_eff,
                 small[a].min(small[b]),
                 touches,
+                partner.is_finite(),
             );
         }
     }
@@ -1191,10 +1312,11 @@ fn pair_reports(
                 light[a],
                 small[a],
                 !fixed(a),
+                false,
             );
         }
     }
-    (out, tmin, limiting)
+    PairTimes { pairs: out, tmin, limiting, tmin_walls, limiting_walls }
 }
 
 fn species_reports(p: &Particles, species: &[SpeciesDef], domain: &Domain) -> Vec<SpeciesReport> {

@@ -24,6 +24,9 @@ pub struct SceneSpec {
     pub walls: Vec<WallSpec>,
     #[serde(default)]
     pub init: Vec<InitSpec>,
+    /// Measurements at every output step (`[[probe]]` tables).
+    #[serde(default)]
+    pub probe: Vec<ProbeSpec>,
     pub run: RunSpec,
     #[serde(default)]
     pub neighbor: NeighborSpec,
@@ -139,12 +142,32 @@ pub struct SpeciesSpec {
     pub motion: Option<MotionSpec>,
 }
 
-/// A prescribed motion of wall particles (`kind = "rotate"`).
+/// A prescribed motion of wall particles (`kind = "rotate" | "translate"`).
 #[derive(Clone, Debug, PartialEq)]
 pub enum MotionSpec {
     /// A rigid rotation at `omega` rad/s about `axis` (normalised on build) through `center`,
     /// right-handed, at rest before `start` seconds.
     Rotate { axis: [f64; 3], center: [f64; 3], omega: f64, start: f64 },
+    /// A translation at `velocity` (m/s) from `start` seconds, stopping at time `end` or after
+    /// travelling `distance` (m), whichever is given (neither: for ever).
+    Translate { velocity: [f64; 3], start: f64, end: Option<f64>, distance: Option<f64> },
+}
+
+/// A measurement at every output step (`kind = "bins"`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ProbeSpec {
+    /// Collection bins: the mass per species (and its fractions) of the free particles whose
+    /// centre lies between consecutive `edges` along `axis` and inside `region` (default: the
+    /// domain).
+    Bins { name: String, axis: AxisName, edges: Vec<f64>, region: Option<RegionSpec> },
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum AxisName {
+    X,
+    Y,
+    Z,
 }
 
 /// A radius distribution (`kind = "uniform" | "lognormal" | "discrete"`).
@@ -521,11 +544,43 @@ struct RotateFields {
     start: f64,
 }
 
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TranslateFields {
+    velocity: [f64; 3],
+    #[serde(default)]
+    start: f64,
+    end: Option<f64>,
+    distance: Option<f64>,
+}
+
 impl<'de> Deserialize<'de> for MotionSpec {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let (_, t) = tagged(d, "motion", &["rotate"])?;
-        let f: RotateFields = fields::<D, _>(t)?;
-        Ok(MotionSpec::Rotate { axis: f.axis, center: f.center, omega: f.omega, start: f.start })
+        let (kind, t) = tagged(d, "motion", &["rotate", "translate"])?;
+        Ok(if kind == "rotate" {
+            let f: RotateFields = fields::<D, _>(t)?;
+            MotionSpec::Rotate { axis: f.axis, center: f.center, omega: f.omega, start: f.start }
+        } else {
+            let f: TranslateFields = fields::<D, _>(t)?;
+            MotionSpec::Translate { velocity: f.velocity, start: f.start, end: f.end, distance: f.distance }
+        })
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BinsFields {
+    name: String,
+    axis: AxisName,
+    edges: Vec<f64>,
+    region: Option<RegionSpec>,
+}
+
+impl<'de> Deserialize<'de> for ProbeSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (_, t) = tagged(d, "probe", &["bins"])?;
+        let f: BinsFields = fields::<D, _>(t)?;
+        Ok(ProbeSpec::Bins { name: f.name, axis: f.axis, edges: f.edges, region: f.region })
     }
 }
 
