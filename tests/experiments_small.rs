@@ -1,5 +1,5 @@
 //! The benchmark experiments under `experiments/` (segregated column, lognormal gas, rotating
-//! drum): their default scenes build (no initial overlap), and each tiny variant
+//! drum, chute): their default scenes build (no initial overlap), and each tiny variant
 //! (`experiments/*/*-small.toml`) runs with the brute-force neighbor check on, then on to the same
 //! bits with single- and multi-grid search.
 
@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 
 /// The experiments these tests cover (each has a default scene `NAME/NAME.toml`).
 const EXPERIMENTS: &[&str] = &["segregated-column", "lognormal", "rotating-drum"];
+/// Experiments with a tiny variant whose default scenes are tested elsewhere (`tests/chute.rs`).
+const SMALL_ONLY: &[&str] = &["chute"];
 /// Steps with the O(N²) neighbor check, then steps without it.
 const VERIFIED_STEPS: u64 = 100;
 const STEPS: u64 = 400;
@@ -43,12 +45,13 @@ fn default_scenes_build() {
 fn small_variants_run_verified_and_match_across_strategies() {
     let mut small: Vec<PathBuf> = EXPERIMENTS
         .iter()
+        .chain(SMALL_ONLY)
         .flat_map(|name| std::fs::read_dir(experiments().join(name)).unwrap())
         .map(|e| e.unwrap().path())
         .filter(|p| p.to_string_lossy().ends_with("-small.toml"))
         .collect();
     small.sort();
-    assert_eq!(small.len(), EXPERIMENTS.len(), "one *-small.toml per experiment: {small:?}");
+    assert_eq!(small.len(), EXPERIMENTS.len() + SMALL_ONLY.len(), "one *-small.toml per experiment: {small:?}");
     for path in &small {
         let what = path.file_name().unwrap().to_string_lossy().into_owned();
         let start = std::time::Instant::now();

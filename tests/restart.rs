@@ -1,7 +1,8 @@
 //! Checkpoint/restart through the command line: a run killed with SIGKILL at pseudo-random
 //! moments, and restarted each time from its last checkpoint, ends with the state_hash, the
 //! series rows and the VTK files of the run that never stopped: both integrators, pair and
-//! wall tangential histories, the dynamic controller, a rotating drum. Truncated, corrupted
+//! wall tangential histories, the dynamic controller, a rotating drum, a chute whose hopper
+//! gate translates (with its bin probe's CSV). Truncated, corrupted
 //! and foreign checkpoints are refused with exit code 2 and a message naming `--restart`.
 //! In process: `advance` gives the same bits however a run is split into chunks (the run
 //! driver splits at outputs, checkpoints and progress updates), and a state that went through
@@ -168,6 +169,17 @@ fn check(case: &Case, seed: u64) -> (Value, Value) {
     }
     assert!(reference["contacts"].as_u64().unwrap() > 0, "no contacts: {reference}");
     assert_eq!(series(&b), series(&a), "series.csv");
+    let probes = |dir: &Path| -> Vec<(std::ffi::OsString, String)> {
+        let mut files: Vec<_> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap())
+            .filter(|e| e.file_name().to_string_lossy().starts_with("probe-"))
+            .map(|e| (e.file_name(), std::fs::read_to_string(e.path()).unwrap()))
+            .collect();
+        files.sort();
+        files
+    };
+    assert!(probes(&b) == probes(&a), "probe CSV files differ");
     let (va, vb) = (vtk_files(&a), vtk_files(&b));
     assert_eq!(vb.iter().map(|f| &f.0).collect::<Vec<_>>(), va.iter().map(|f| &f.0).collect::<Vec<_>>());
     assert!(va == vb, "VTK files differ");
@@ -221,6 +233,13 @@ fn dynamic_controller_resumes_its_binnings() {
 fn rotating_drum() {
     let scene = fixture("experiments/rotating-drum/rotating-drum-small.toml");
     check(&Case { scene, flags: vec!["--threads", "1"], every: 100 }, 4);
+}
+
+#[test]
+fn chute_with_a_translating_gate_and_its_bin_probe() {
+    let scene = fixture("experiments/chute/chute-small.toml");
+    let (reference, restarted) = check(&Case { scene, flags: vec!["--threads", "1"], every: 100 }, 5);
+    assert_eq!(restarted["probes"], reference["probes"]);
 }
 
 #[test]

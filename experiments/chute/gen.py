@@ -87,13 +87,14 @@ def species_block(names_fixed, motions):
     return '\n'.join(out)
 
 
-def grains_block(n, lo, hi, seed):
+def grains_block(n, lo, hi, seed, temperature=0.0):
+    velocity = f'velocity = {{ temperature = {temperature} }}\n' if temperature > 0 else ''
     return '\n'.join(f'''[[init]]
 kind = "random"
 species = "{s}"
 region = {{ lo = [{lo[0]!r}, {lo[1]!r}, {lo[2]!r}], hi = [{hi[0]!r}, {hi[1]!r}, {hi[2]!r}] }}
 count = {n[s]}
-seed = {seed * 10 + k}
+{velocity}seed = {seed * 10 + k}
 ''' for k, s in enumerate(('large', 'medium', 'small')))
 
 
@@ -148,7 +149,7 @@ periodic = [false, false, false]
 kind = "csv"
 file = "{walls_csv}"
 
-{grains_block(n, lo, hi, a.seed)}
+{grains_block(n, lo, hi, a.seed, a.temperature)}
 [[probe]]
 name = "bins"
 kind = "bins"
@@ -166,7 +167,7 @@ method = "multi-grid"
 
 [output]
 interval = {a.interval}
-vtk = false
+vtk = {str(a.vtk).lower()}
 state = true
 '''
     with open(os.path.join(a.outdir, a.name + '.toml'), 'w') as f:
@@ -217,7 +218,7 @@ method = "multi-grid"
 
 [output]
 interval = {a.interval}
-vtk = false
+vtk = {str(a.vtk).lower()}
 state = true
 '''
     with open(os.path.join(a.outdir, a.name + '.toml'), 'w') as f:
@@ -235,6 +236,7 @@ def main():
         s.add_argument('--name')
         s.add_argument('--dt-ratio', type=float, default=20.0)
         s.add_argument('--interval', type=int, default=20000, help='steps between outputs')
+        s.add_argument('--vtk', action='store_true', help='VTK files at every output')
         s.add_argument('--outdir', default=os.path.dirname(os.path.abspath(__file__)))
     c = sub.choices['chute']
     c.add_argument('--scale', type=float, default=1.0, help='grain counts times this')
@@ -242,6 +244,8 @@ def main():
     c.add_argument('--end-time', type=float, default=4.0)
     c.add_argument('--depth', type=float, default=LY, help='depth of the box along y (m)')
     c.add_argument('--settle', type=float, default=SETTLE, help='time the gate starts opening (s)')
+    c.add_argument('--temperature', type=float, default=0.0,
+                   help='initial granular temperature of the grains (m2/s2; a test variant shakes them)')
     c.add_argument('--max-overlap', type=float, default=0.7,
                    help='run.max_overlap: grains hit the dividers at ~4.5 m/s (large on a wall particle: ~0.4)')
     i = sub.choices['infinite']
