@@ -44,22 +44,28 @@ def main():
     # multi-grid: every strategy gives the same bits, so the fastest one prepares the state
     subprocess.run([a.polydem, 'run', a.scene, '--steps', str(a.steps), '--neighbor', 'multi-grid', '--out', run_dir,
                     '--write-state'], check=True)
+    warm = os.path.join(run_dir, f'{name}-warm.toml')
+    with open(warm, 'w') as f:
+        f.write(warm_scene(text, f'{name}-warm', f'{os.path.basename(a.scene)} warmed by {a.steps} steps '
+                           '(experiments/warm.py)', 'state.csv'))
+    print(f'{warm}: {a.scene} after {a.steps} steps')
+
+
+def warm_scene(text, name, note, state_file):
+    """The scene `text` named `name`, its [[init]] blocks replaced by the CSV `state_file` and
+    run.max_initial_overlap = 0.3 (the state carries its contacts), with the comment `note`."""
     kept = []
     for header, lines in sections(text):
         if header == '[[init]]':
             continue
         if header == '':
             lines = [l for l in lines if not re.match(r'name\s*=', l)]
-            lines = [f'# {os.path.basename(a.scene)} warmed by {a.steps} steps (experiments/warm.py)',
-                     f'name = "{name}-warm"'] + lines
+            lines = [f'# {note}', f'name = "{name}"'] + lines
         if header == '[run]':
             lines = [lines[0], 'max_initial_overlap = 0.3'] + [l for l in lines[1:] if 'max_initial_overlap' not in l]
         kept.append('\n'.join(lines))
-    kept.append('\n[[init]]\nkind = "csv"\nfile = "state.csv"\n')
-    warm = os.path.join(run_dir, f'{name}-warm.toml')
-    with open(warm, 'w') as f:
-        f.write('\n'.join(kept))
-    print(f'{warm}: {a.scene} after {a.steps} steps')
+    kept.append(f'\n[[init]]\nkind = "csv"\nfile = "{state_file}"\n')
+    return '\n'.join(kept)
 
 
 if __name__ == '__main__':

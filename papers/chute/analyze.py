@@ -1,0 +1,276 @@
+#!/usr/bin/env python3
+"""Analysis of the chute runs (experiments/chute): bin mass fractions of the tridisperse chute with
+95% t-intervals over replicates, mean-height ratios and velocity profiles of the infinite chute, and
+bench scenes made from snapshots. numpy, scipy, matplotlib.
+
+    python3 papers/chute/analyze.py bins RUN_DIR... --out papers/chute            # chute-<theta>-s<seed> dirs
+    python3 papers/chute/analyze.py infinite RUN_DIR... --out papers/chute        # VTK series of infinite runs
+    python3 papers/chute/analyze.py snapshot RUN_DIR/vtk/X.vtk SCENE.toml OUT_DIR # a bench scene at that state
+
+A run directory is named out-<theta>-s<seed> (the names run.sh gives) and holds the run's summary.json,
+probe-bins.csv (chute) or vtk/ (infinite).
+"""
+import argparse
+import csv
+import glob
+import importlib.util
+import os
+import re
+import tomllib
+
+import numpy as np
+from scipy import stats
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+GRAINS = ('small', 'medium', 'large')
+FLOOR_TOP = 5e-3  # the infinite chute's floor of wall particles (centres at 2.5 mm, radius 2.5 mm)
+
+
+def warm_module():
+    spec = importlib.util.spec_from_file_location('warm', os.path.join(ROOT, 'experiments', 'warm.py'))
+    m = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(m)
+    return m
+
+
+def run_key(path):
+    """(theta, seed) from a run directory named out-<theta>-s<seed>."""
+    m = re.search(r'out-(\d+)-s(\d+)$', os.path.normpath(path))
+    return int(m.group(1)), int(m.group(2))
+
+
+def read_vtk(path):
+    """The particles of a polydem VTK file (binary legacy polydata, stable-id order)."""
+    data = open(path, 'rb').read()
+    out, pos = {}, 0
+
+    def line():
+        nonlocal pos
+        end = data.index(b'\n', pos)
+        text = data[pos:end].decode()
+        pos = end + 1
+        return text
+
+    def array(dtype, count):
+        nonlocal pos
+        a = np.frombuffer(data, dtype=dtype, count=count, offset=pos)
+        pos += a.nbytes
+        return a
+
+    line()
+    m = re.match(r'polydem step (\d+) time (\S+)', line())
+    out['step'], out['time'] = int(m.group(1)), float(m.group(2))
+    while pos < len(data):
+        words = line().split()
+        if not words:
+            continue
+        if words[0] == 'POINTS':
+            n = int(words[1])
+            out['pos'] = array('>f8', 3 * n).reshape(n, 3)
+        elif words[0] == 'VERTICES':
+            array('>i4', int(words[2]))
+        elif words[0] == 'SCALARS':
+            name, kind = words[1], words[2]
+            line()  # LOOKUP_TABLE
+            out[name] = array('>f8' if kind == 'double' else '>i4', n)
+        elif words[0] == 'VECTORS':
+            out[words[1]] = array('>f8', 3 * n).reshape(n, 3)
+    return out
+
+
+def species_names(scene):
+    with open(scene, 'rb') as f:
+        return [s['name'] for s in tomllib.load(f)['species']]
+
+
+def t_interval(x):
+    """Mean and half-width of the 95% t-interval of the samples x (nan for one sample)."""
+    x = np.asarray(x, float)
+    if len(x) < 2:
+        return x.mean(), float('nan')
+    return x.mean(), stats.t.ppf(0.975, len(x) - 1) * x.std(ddof=1) / np.sqrt(len(x))
+
+
+def bins(a):
+    """Bin mass fractions per angle at the latest time every replicate reached (or --time)."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    runs = {}
+    for d in a.runs:
+        with open(os.path.join(d, 'probe-bins.csv')) as f:
+            rows = list(csv.DictReader(f))
+        runs[run_key(d)] = rows
+    rows_out = []
+    angles = sorted({k[0] for k in runs})
+    fig, axes = plt.subplots(len(angles), 3, figsize=(12, 3.2 * len(angles)), squeeze=False)
+    for r, theta in enumerate(angles):
+        reps = {k[1]: v for k, v in runs.items() if k[0] == theta}
+        steps = [sorted({int(x['step']) for x in v}) for v in reps.values()]
+        step = a.step or min(s[-1] for s in steps)
+        picked = {seed: [x for x in v if int(x['step']) == step] for seed, v in reps.items()}
+        picked = {seed: v for seed, v in picked.items() if v}
+        nbins = len(next(iter(picked.values())))
+        total = {seed: sum(float(x['total_mass']) for x in v) for seed, v in picked.items()}
+        for c, sp in enumerate(GRAINS):
+            means, halves, centres = [], [], []
+            for b in range(nbins):
+                fr = [float(v[b][f'fraction_{sp}']) for v in picked.values() if float(v[b]['total_mass']) > 0]
+                lo, hi = float(next(iter(picked.values()))[b]['lo']), float(next(iter(picked.values()))[b]['hi'])
+                mean, half = t_interval(fr) if fr else (float('nan'), float('nan'))
+                means.append(mean)
+                halves.append(half)
+                centres.append(0.5 * (lo + hi))
+                mass = [float(v[b][f'mass_{sp}']) for v in picked.values()]
+                rows_out.append({'theta': theta, 'step': step, 'time': float(picked[next(iter(picked))][b]['time']),
+                                 'bin': b, 'x_lo': lo, 'x_hi': hi, 'species': sp, 'replicates': len(fr),
+                                 'fraction_mean': mean, 'fraction_ci95': half,
+                                 'mass_mean': float(np.mean(mass))})
+            ax = axes[r][c]
+            ax.errorbar(centres, means, yerr=halves, fmt='o-', color='tab:red', capsize=3, ms=4)
+            ax.set_title(f'theta = {theta} deg, {sp}')
+            ax.set_xlabel('bin centre x (m)')
+            ax.set_ylabel('mass fraction')
+            ax.set_ylim(0, 1)
+        print(f'theta {theta}: step {step}, {len(picked)} replicates, collected mass per replicate (kg): '
+              f'{ {s: round(m, 4) for s, m in total.items()} }')
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, 'chute_bins.png'), dpi=120)
+    with open(os.path.join(a.out, 'chute_bins.csv'), 'w', newline='') as f:
+        w = csv.DictWriter(f, fieldnames=list(rows_out[0]))
+        w.writeheader()
+        w.writerows(rows_out)
+
+
+def bagnold(z, h, u_surface):
+    """Bagnold's profile u(z) = u_s [1 - (1 - z/h)^1.5] (depth h, surface speed u_s)."""
+    return u_surface * (1.0 - np.clip(1.0 - z / h, 0.0, None) ** 1.5)
+
+
+def infinite(a):
+    """Mean heights per species (above the floor) over time, their ratios at the end with a spread
+    over the last --window seconds, the mean streamwise speed over time and the velocity profile."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    from scipy.optimize import curve_fit
+    rows, series, profiles = [], [], []
+    for d in sorted(a.runs, key=run_key):
+        theta, seed = run_key(d)
+        scene = glob.glob(os.path.join(os.path.dirname(os.path.normpath(d)), f'inf-{theta}-s{seed}.toml'))[0]
+        names = species_names(scene)
+        snaps = [read_vtk(p) for p in sorted(glob.glob(os.path.join(d, 'vtk', '*.vtk')))]
+        ratios = []
+        for s in snaps:
+            free = np.array([names[k] in GRAINS for k in s['species']])
+            h = {sp: s['pos'][np.array([names[k] == sp for k in s['species']]), 2].mean() - FLOOR_TOP for sp in GRAINS}
+            ux = s['velocity'][free, 0].mean()
+            series.append({'theta': theta, 'seed': seed, 'time': s['time'], 'y1': h['small'], 'y2': h['medium'],
+                           'y3': h['large'], 'ux_mean': ux})
+            ratios.append((s['time'], h['large'] / h['medium'], h['medium'] / h['small'], ux))
+        ratios = np.array(ratios)
+        end = ratios[:, 0][-1]
+        late = ratios[ratios[:, 0] >= end - a.window - 1e-9]
+        r32, c32 = t_interval(late[:, 1])
+        r21, c21 = t_interval(late[:, 2])
+        # steadiness: the mean speed's growth over the window, as a share of its value
+        slope = np.polyfit(late[:, 0], late[:, 3], 1)[0] if len(late) > 1 else float('nan')
+        last = snaps[-1]
+        free = np.array([names[k] in GRAINS for k in last['species']])
+        z = last['pos'][free, 2] - FLOOR_TOP
+        u = last['velocity'][free, 0]
+        edges = np.arange(0.0, z.max() + 0.007, 0.007)
+        idx = np.digitize(z, edges) - 1
+        prof = [(0.5 * (edges[k] + edges[k + 1]), u[idx == k].mean(), int((idx == k).sum()))
+                for k in range(len(edges) - 1) if (idx == k).sum() >= 10]
+        pz, pu = np.array([p[0] for p in prof]), np.array([p[1] for p in prof])
+        try:
+            (hfit, usfit), _ = curve_fit(bagnold, pz, pu, p0=(z.max(), max(pu.max(), 1e-3)))
+        except (RuntimeError, ValueError):
+            hfit, usfit = float('nan'), float('nan')
+        for (zc, uc, n) in prof:
+            profiles.append({'theta': theta, 'seed': seed, 'time': last['time'], 'z': zc, 'ux': uc, 'count': n,
+                             'bagnold_fit': float(bagnold(zc, hfit, usfit))})
+        rows.append({'theta': theta, 'seed': seed, 'time': end, 'window_s': a.window, 'snapshots': len(late),
+                     'y3_over_y2': r32, 'y3_over_y2_ci95': c32, 'y2_over_y1': r21, 'y2_over_y1_ci95': c21,
+                     'ux_mean': ratios[-1, 3], 'ux_growth_per_s': slope,
+                     'bagnold_h': hfit, 'bagnold_u_surface': usfit})
+        print(f'theta {theta}: t = {end:.3f} s, y3/y2 = {r32:.4f} +- {c32:.4f}, y2/y1 = {r21:.4f} +- {c21:.4f}, '
+              f'<ux> = {ratios[-1, 3]:.4f} m/s growing {slope:.4f} m/s per s, Bagnold h = {hfit:.4f} m, '
+              f'u_s = {usfit:.4f} m/s')
+    for name, table in (('infinite_ratios.csv', rows), ('infinite_series.csv', series),
+                        ('infinite_profiles.csv', profiles)):
+        with open(os.path.join(a.out, name), 'w', newline='') as f:
+            w = csv.DictWriter(f, fieldnames=list(table[0]))
+            w.writeheader()
+            w.writerows(table)
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4))
+    th = [r['theta'] for r in rows]
+    ax[0].errorbar(th, [r['y3_over_y2'] for r in rows], yerr=[r['y3_over_y2_ci95'] for r in rows], fmt='o-',
+                   capsize=3, label='y3/y2 (large/medium)')
+    ax[0].errorbar(th, [r['y2_over_y1'] for r in rows], yerr=[r['y2_over_y1_ci95'] for r in rows], fmt='s-',
+                   capsize=3, label='y2/y1 (medium/small)')
+    ax[0].axhline(1.0, color='gray', lw=0.5)
+    ax[0].set_xlabel('theta (deg)')
+    ax[0].set_ylabel('mean-height ratio')
+    ax[0].legend()
+    for r in rows:
+        s = [x for x in series if x['theta'] == r['theta']]
+        ax[1].plot([x['time'] for x in s], [x['ux_mean'] for x in s], label=f"{r['theta']} deg")
+        p = [x for x in profiles if x['theta'] == r['theta']]
+        line, = ax[2].plot([x['ux'] for x in p], [x['z'] for x in p], 'o', ms=3, label=f"{r['theta']} deg")
+        ax[2].plot([x['bagnold_fit'] for x in p], [x['z'] for x in p], '-', color=line.get_color(), lw=1)
+    ax[1].set_xlabel('t (s)')
+    ax[1].set_ylabel('mean streamwise speed (m/s)')
+    ax[1].legend()
+    ax[2].set_xlabel('u_x (m/s)')
+    ax[2].set_ylabel('height above the floor (m)')
+    ax[2].set_title('profiles at the end; lines: Bagnold fits')
+    ax[2].legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, 'infinite_chute.png'), dpi=120)
+
+
+def snapshot(a):
+    """A scene that starts from the VTK snapshot (every particle, wall particles included)."""
+    s = read_vtk(a.vtk)
+    names = species_names(a.scene)
+    os.makedirs(a.out, exist_ok=True)
+    base = os.path.splitext(os.path.basename(a.scene))[0]
+    state = f'{base}-t{s["time"]:.3f}.csv'
+    with open(os.path.join(a.out, state), 'w') as f:
+        f.write('x,y,z,radius,species,vx,vy,vz,wx,wy,wz\n')
+        for k in range(len(s['radius'])):
+            x, v, w = s['pos'][k], s['velocity'][k], s['angular_velocity'][k]
+            f.write(','.join(repr(float(c)) for c in (*x, s['radius'][k])) + f',{names[s["species"][k]]},' +
+                    ','.join(repr(float(c)) for c in (*v, *w)) + '\n')
+    text = open(a.scene).read()
+    note = f'{os.path.basename(a.scene)} at t = {s["time"]:.4f} s (step {s["step"]}), from {os.path.basename(a.vtk)}'
+    out = os.path.join(a.out, f'{base}-t{s["time"]:.3f}.toml')
+    with open(out, 'w') as f:
+        f.write(warm_module().warm_scene(text, f'{base}-t{s["time"]:.3f}', note, state))
+    print(out)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    sub = p.add_subparsers(dest='what', required=True)
+    b = sub.add_parser('bins')
+    b.add_argument('runs', nargs='+')
+    b.add_argument('--step', type=int, help='the output step to read (default: the latest all replicates reached)')
+    b.add_argument('--out', default=HERE)
+    i = sub.add_parser('infinite')
+    i.add_argument('runs', nargs='+')
+    i.add_argument('--window', type=float, default=0.2, help='seconds before the end the ratios are averaged over')
+    i.add_argument('--out', default=HERE)
+    s = sub.add_parser('snapshot')
+    s.add_argument('vtk')
+    s.add_argument('scene')
+    s.add_argument('out')
+    a = p.parse_args()
+    {'bins': bins, 'infinite': infinite, 'snapshot': snapshot}[a.what](a)
+
+
+if __name__ == '__main__':
+    main()
