@@ -6,6 +6,7 @@ bench scenes made from snapshots. numpy, scipy, matplotlib.
     python3 papers/chute/analyze.py bins RUN_DIR... --out papers/chute            # chute-<theta>-s<seed> dirs
     python3 papers/chute/analyze.py infinite RUN_DIR... --out papers/chute        # VTK series of infinite runs
     python3 papers/chute/analyze.py snapshot RUN_DIR/vtk/X.vtk SCENE.toml OUT_DIR # a bench scene at that state
+    python3 papers/chute/analyze.py bench BENCH.json...                           # bench.csv: speedups, hashes
 
 A run directory is named out-<theta>-s<seed> (the names run.sh gives) and holds the run's summary.json,
 probe-bins.csv (chute) or vtk/ (infinite).
@@ -14,6 +15,7 @@ import argparse
 import csv
 import glob
 import importlib.util
+import json
 import os
 import re
 import tomllib
@@ -253,6 +255,37 @@ def snapshot(a):
     print(out)
 
 
+def bench_table(a):
+    """Time per step per strategy from `polydem bench --json` files, with the speedups over the
+    size-aware single grid and the seed's single grid, and whether every strategy ended on the
+    same state_hash."""
+    rows = []
+    for path in a.files:
+        with open(path) as f:
+            r = {s['neighbor']: s for s in json.load(f)['strategies']}
+        base = r['single-grid']['seconds_per_step']
+        paper = r.get('single-grid-paper', {}).get('seconds_per_step', float('nan'))
+        for name, s in r.items():
+            rows.append({'case': os.path.splitext(os.path.basename(path))[0], 'neighbor': name,
+                         'particles': s['particles'], 'steps': s['steps'], 'repeats': s['repeats'],
+                         'ms_per_step_best': 1e3 * s['seconds_per_step'],
+                         'ms_per_step_median': 1e3 * s['median_seconds_per_step'],
+                         'neighbor_ms_per_step': 1e3 * s['stage_seconds'].get('neighbor', 0.0),
+                         'list_pairs': s['neighbor_pairs'], 'rebuilds': s['rebuilds'], 'contacts': s['contacts'],
+                         'speedup_over_single_grid': base / s['seconds_per_step'],
+                         'speedup_over_single_grid_paper': paper / s['seconds_per_step'],
+                         'state_hash': s['state_hash'],
+                         'same_state_as_single_grid': s['state_hash'] == r['single-grid']['state_hash']})
+    with open(os.path.join(a.out, 'bench.csv'), 'w', newline='') as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    for r in rows:
+        print(f"{r['case']:<28} {r['neighbor']:<18} {r['ms_per_step_best']:8.3f} ms  neigh {r['neighbor_ms_per_step']:7.3f}"
+              f"  pairs {r['list_pairs']:>7}  x{r['speedup_over_single_grid']:.2f} vs SG  "
+              f"x{r['speedup_over_single_grid_paper']:.2f} vs SG-paper  same={r['same_state_as_single_grid']}")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     sub = p.add_subparsers(dest='what', required=True)
@@ -268,8 +301,11 @@ def main():
     s.add_argument('vtk')
     s.add_argument('scene')
     s.add_argument('out')
+    t = sub.add_parser('bench')
+    t.add_argument('files', nargs='+', help='polydem bench --json files')
+    t.add_argument('--out', default=HERE)
     a = p.parse_args()
-    {'bins': bins, 'infinite': infinite, 'snapshot': snapshot}[a.what](a)
+    {'bins': bins, 'infinite': infinite, 'snapshot': snapshot, 'bench': bench_table}[a.what](a)
 
 
 if __name__ == '__main__':
