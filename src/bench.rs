@@ -22,6 +22,9 @@ pub struct BenchResult {
     pub seconds_per_step: f64,
     /// Median wall time per step over the repetitions.
     pub median_seconds_per_step: f64,
+    /// Least CPU time per step over the repetitions (every thread of the process; Linux only):
+    /// on a shared machine, where other work stretches the wall time, the steadier measure.
+    pub cpu_seconds_per_step: Option<f64>,
     pub ns_per_particle_step: f64,
     /// Stage times of the best repetition, per step.
     pub stage_seconds: BTreeMap<String, f64>,
@@ -97,6 +100,17 @@ fn list_ratios(report: &Report, results: &[BenchResult]) -> Vec<ListRatio> {
     out
 }
 
+/// CPU seconds every thread of this process has run so far (Linux: the nanoseconds of
+/// `/proc/self/task/*/schedstat`), or `None` where that cannot be read.
+fn cpu_seconds() -> Option<f64> {
+    let mut ns = 0u64;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        ns += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(ns as f64 * 1e-9)
+}
+
 /// Runs one warm-up step and then `steps` timed steps of the scene for each strategy, `repeats` times, interleaved
 /// (strategy a, b, ..., a, b, ...) so that machine noise hits all strategies alike.
 /// An entry `NAME:BINNING` sets its own binning strategy; `binning` is that of the others.
@@ -110,6 +124,7 @@ pub fn bench(
     let repeats = repeats.max(1);
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); neighbors.len()];
     let mut best: Vec<Option<BenchResult>> = vec![None; neighbors.len()];
+    let mut cpus: Vec<Option<f64>> = vec![None; neighbors.len()];
     let mut report = None;
     let mut prediction = None;
     for _ in 0..repeats {
@@ -136,11 +151,16 @@ pub fn bench(
             sim.advance(1).map_err(failed)?;
             sim.timers = Default::default();
             let (tests0, rebuilds0) = (sim.counters.candidate_tests, sim.rebuilds());
-            let start = Instant::now();
+            let (start, cpu0) = (Instant::now(), cpu_seconds());
             sim.advance(steps).map_err(failed)?;
             let wall = start.elapsed().as_secs_f64();
             let per = wall / steps.max(1) as f64;
+            let cpu = cpu0.zip(cpu_seconds()).map(|(a, b)| (b - a) / steps.max(1) as f64);
             times[k].push(per);
+            cpus[k] = match (cpus[k], cpu) {
+                (Some(a), Some(b)) => Some(f64::min(a, b)),
+                (a, b) => a.or(b),
+            };
             if best[k].as_ref().is_none_or(|b| per < b.seconds_per_step) {
                 let mut stage_seconds = BTreeMap::new();
                 for s in [Stage::Neighbor, Stage::Contact, Stage::Integrate] {
@@ -154,6 +174,7 @@ pub fn bench(
                     repeats,
                     seconds_per_step: per,
                     median_seconds_per_step: 0.0,
+                    cpu_seconds_per_step: None,
                     ns_per_particle_step: per / sim.particles.len().max(1) as f64 * 1e9,
                     stage_seconds,
                     neighbor_pairs: sim.neighbor_pairs(),
@@ -169,10 +190,12 @@ pub fn bench(
     let strategies: Vec<BenchResult> = best
         .into_iter()
         .zip(times)
-        .map(|(b, mut t)| {
+        .zip(cpus)
+        .map(|((b, mut t), cpu)| {
             let mut b = b.expect("every strategy ran at least once");
             t.sort_by(f64::total_cmp);
             b.median_seconds_per_step = t[t.len() / 2];
+            b.cpu_seconds_per_step = cpu;
             b
         })
         .collect();

@@ -173,10 +173,11 @@ fn main() -> ExitCode {
                 Err(e) => return bad_input(&e),
             };
             println!(
-                "{:<24} {:>9} {:>12} {:>10} {:>10} {:>10} {:>10} {:>11} {:>9} {:>8}  state_hash",
+                "{:<24} {:>9} {:>12} {:>11} {:>10} {:>10} {:>10} {:>10} {:>11} {:>9} {:>8}  state_hash",
                 "neighbor",
                 "particles",
                 "ms/step",
+                "cpu ms/step",
                 "ns/p-step",
                 "neigh ms",
                 "force ms",
@@ -187,10 +188,11 @@ fn main() -> ExitCode {
             );
             for r in &report.strategies {
                 println!(
-                    "{:<24} {:>9} {:>12.4} {:>10.2} {:>10.4} {:>10.4} {:>10.4} {:>11} {:>9} {:>8}  {}",
+                    "{:<24} {:>9} {:>12.4} {:>11} {:>10.2} {:>10.4} {:>10.4} {:>10.4} {:>11} {:>9} {:>8}  {}",
                     r.neighbor,
                     r.particles,
                     r.seconds_per_step * 1e3,
+                    r.cpu_seconds_per_step.map_or_else(|| "-".into(), |c| format!("{:.4}", c * 1e3)),
                     r.ns_per_particle_step,
                     r.stage_seconds["neighbor"] * 1e3,
                     r.stage_seconds["contact"] * 1e3,

@@ -145,9 +145,18 @@ def bins(a):
         w.writerows(rows_out)
 
 
-def bagnold(z, h, u_surface):
-    """Bagnold's profile u(z) = u_s [1 - (1 - z/h)^1.5] (depth h, surface speed u_s)."""
-    return u_surface * (1.0 - np.clip(1.0 - z / h, 0.0, None) ** 1.5)
+def bagnold_shape(z, h):
+    """Bagnold's profile shape 1 - (1 - z/h)^1.5 over a layer of depth h."""
+    return 1.0 - np.clip(1.0 - z / h, 0.0, None) ** 1.5
+
+
+def bagnold_fit(z, u, h):
+    """Least squares u = u_slip + A (1 - (1 - z/h)^1.5) at the layer depth h: (u_slip, A, R^2)."""
+    X = np.column_stack([np.ones_like(z), bagnold_shape(z, h)])
+    coef, *_ = np.linalg.lstsq(X, u, rcond=None)
+    res = u - X @ coef
+    r2 = 1.0 - (res @ res) / max(((u - u.mean()) ** 2).sum(), 1e-300)
+    return coef[0], coef[1], r2
 
 
 def infinite(a):
@@ -156,7 +165,6 @@ def infinite(a):
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    from scipy.optimize import curve_fit
     rows, series, profiles = [], [], []
     for d in sorted(a.runs, key=run_key):
         theta, seed = run_key(d)
@@ -187,20 +195,22 @@ def infinite(a):
         prof = [(0.5 * (edges[k] + edges[k + 1]), u[idx == k].mean(), int((idx == k).sum()))
                 for k in range(len(edges) - 1) if (idx == k).sum() >= 10]
         pz, pu = np.array([p[0] for p in prof]), np.array([p[1] for p in prof])
-        try:
-            (hfit, usfit), _ = curve_fit(bagnold, pz, pu, p0=(z.max(), max(pu.max(), 1e-3)))
-        except (RuntimeError, ValueError):
-            hfit, usfit = float('nan'), float('nan')
+        # the layer's depth: where the grains end (their 99th height percentile)
+        depth = float(np.percentile(z, 99))
+        slip, amp, r2 = bagnold_fit(pz, pu, depth)
+        lin = np.polyfit(pz, pu, 1)
+        r2_lin = 1.0 - ((pu - np.polyval(lin, pz)) ** 2).sum() / max(((pu - pu.mean()) ** 2).sum(), 1e-300)
         for (zc, uc, n) in prof:
             profiles.append({'theta': theta, 'seed': seed, 'time': last['time'], 'z': zc, 'ux': uc, 'count': n,
-                             'bagnold_fit': float(bagnold(zc, hfit, usfit))})
+                             'bagnold_fit': float(slip + amp * bagnold_shape(zc, depth))})
         rows.append({'theta': theta, 'seed': seed, 'time': end, 'window_s': a.window, 'snapshots': len(late),
                      'y3_over_y2': r32, 'y3_over_y2_ci95': c32, 'y2_over_y1': r21, 'y2_over_y1_ci95': c21,
                      'ux_mean': ratios[-1, 3], 'ux_growth_per_s': slope,
-                     'bagnold_h': hfit, 'bagnold_u_surface': usfit})
+                     'depth': depth, 'bagnold_slip': slip, 'bagnold_amplitude': amp, 'bagnold_r2': r2,
+                     'linear_r2': r2_lin})
         print(f'theta {theta}: t = {end:.3f} s, y3/y2 = {r32:.4f} +- {c32:.4f}, y2/y1 = {r21:.4f} +- {c21:.4f}, '
-              f'<ux> = {ratios[-1, 3]:.4f} m/s growing {slope:.4f} m/s per s, Bagnold h = {hfit:.4f} m, '
-              f'u_s = {usfit:.4f} m/s')
+              f'<ux> = {ratios[-1, 3]:.4f} m/s growing {slope:.4f} m/s per s; depth {depth:.4f} m, Bagnold '
+              f'slip {slip:.4f} + {amp:.4f} m/s x shape, R2 {r2:.4f} (linear profile: R2 {r2_lin:.4f})')
     for name, table in (('infinite_ratios.csv', rows), ('infinite_series.csv', series),
                         ('infinite_profiles.csv', profiles)):
         with open(os.path.join(a.out, name), 'w', newline='') as f:
@@ -228,7 +238,7 @@ def infinite(a):
     ax[1].legend()
     ax[2].set_xlabel('u_x (m/s)')
     ax[2].set_ylabel('height above the floor (m)')
-    ax[2].set_title('profiles at the end; lines: Bagnold fits')
+    ax[2].set_title('profiles at the end; lines: Bagnold fits (with slip)')
     ax[2].legend()
     fig.tight_layout()
     fig.savefig(os.path.join(a.out, 'infinite_chute.png'), dpi=120)
