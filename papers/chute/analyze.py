@@ -254,36 +254,44 @@ def snapshot(a):
     with open(os.path.join(a.out, state), 'w') as f:
         f.write('x,y,z,radius,species,vx,vy,vz,wx,wy,wz\n')
         for k in range(len(s['radius'])):
+            if names[s['species'][k]] in a.drop:
+                continue
             x, v, w = s['pos'][k], s['velocity'][k], s['angular_velocity'][k]
             f.write(','.join(repr(float(c)) for c in (*x, s['radius'][k])) + f',{names[s["species"][k]]},' +
                     ','.join(repr(float(c)) for c in (*v, *w)) + '\n')
+    warm = warm_module()
     text = open(a.scene).read()
+    # the dropped species' own tables go too (a species without particles is refused)
+    dropped = [f'name = "{n}"' for n in a.drop]
+    text = '\n'.join('\n'.join(lines) for header, lines in warm.sections(text)
+                     if not (header == '[[species]]' and any(d in lines for d in dropped)))
     note = f'{os.path.basename(a.scene)} at t = {s["time"]:.4f} s (step {s["step"]}), from {os.path.basename(a.vtk)}'
     out = os.path.join(a.out, f'{base}-t{s["time"]:.3f}.toml')
     with open(out, 'w') as f:
-        f.write(warm_module().warm_scene(text, f'{base}-t{s["time"]:.3f}', note, state))
+        f.write(warm.warm_scene(text, f'{base}-t{s["time"]:.3f}', note, state))
     print(out)
 
 
 def bench_table(a):
-    """Time per step per strategy from `polydem bench --json` files, with the speedups over the
-    size-aware single grid and the seed's single grid, and whether every strategy ended on the
-    same state_hash."""
+    """CPU (and wall) time per step per strategy from `polydem bench --json` files, with the CPU-time
+    speedups over the size-aware single grid and the seed's single grid, and whether every strategy
+    ended on the same state_hash."""
     rows = []
     for path in a.files:
         with open(path) as f:
             r = {s['neighbor']: s for s in json.load(f)['strategies']}
-        base = r['single-grid']['seconds_per_step']
-        paper = r.get('single-grid-paper', {}).get('seconds_per_step', float('nan'))
+        cpu = {n: s.get('cpu_seconds_per_step') or float('nan') for n, s in r.items()}
+        base, paper = cpu['single-grid'], cpu.get('single-grid-paper', float('nan'))
         for name, s in r.items():
             rows.append({'case': os.path.splitext(os.path.basename(path))[0], 'neighbor': name,
                          'particles': s['particles'], 'steps': s['steps'], 'repeats': s['repeats'],
-                         'ms_per_step_best': 1e3 * s['seconds_per_step'],
-                         'ms_per_step_median': 1e3 * s['median_seconds_per_step'],
-                         'neighbor_ms_per_step': 1e3 * s['stage_seconds'].get('neighbor', 0.0),
+                         'cpu_ms_per_step_best': 1e3 * cpu[name],
+                         'wall_ms_per_step_best': 1e3 * s['seconds_per_step'],
+                         'wall_ms_per_step_median': 1e3 * s['median_seconds_per_step'],
+                         'neighbor_wall_ms_per_step': 1e3 * s['stage_seconds'].get('neighbor', 0.0),
                          'list_pairs': s['neighbor_pairs'], 'rebuilds': s['rebuilds'], 'contacts': s['contacts'],
-                         'speedup_over_single_grid': base / s['seconds_per_step'],
-                         'speedup_over_single_grid_paper': paper / s['seconds_per_step'],
+                         'cpu_speedup_over_single_grid': base / cpu[name],
+                         'cpu_speedup_over_single_grid_paper': paper / cpu[name],
                          'state_hash': s['state_hash'],
                          'same_state_as_single_grid': s['state_hash'] == r['single-grid']['state_hash']})
     with open(os.path.join(a.out, 'bench.csv'), 'w', newline='') as f:
@@ -291,9 +299,10 @@ def bench_table(a):
         w.writeheader()
         w.writerows(rows)
     for r in rows:
-        print(f"{r['case']:<28} {r['neighbor']:<18} {r['ms_per_step_best']:8.3f} ms  neigh {r['neighbor_ms_per_step']:7.3f}"
-              f"  pairs {r['list_pairs']:>7}  x{r['speedup_over_single_grid']:.2f} vs SG  "
-              f"x{r['speedup_over_single_grid_paper']:.2f} vs SG-paper  same={r['same_state_as_single_grid']}")
+        print(f"{r['case']:<24} {r['neighbor']:<18} cpu {r['cpu_ms_per_step_best']:7.3f} ms (wall "
+              f"{r['wall_ms_per_step_best']:7.3f})  pairs {r['list_pairs']:>7}  rebuilds {r['rebuilds']:>3}  "
+              f"x{r['cpu_speedup_over_single_grid']:.2f} vs SG  x{r['cpu_speedup_over_single_grid_paper']:.2f} vs "
+              f"SG-paper  same={r['same_state_as_single_grid']}")
 
 
 def main():
@@ -311,6 +320,7 @@ def main():
     s.add_argument('vtk')
     s.add_argument('scene')
     s.add_argument('out')
+    s.add_argument('--drop', nargs='*', default=[], help='species left out (an opened gate behind the back wall)')
     t = sub.add_parser('bench')
     t.add_argument('files', nargs='+', help='polydem bench --json files')
     t.add_argument('--out', default=HERE)
