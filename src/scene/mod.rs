@@ -1148,7 +1148,9 @@ fn check_particles(
                 ));
             }
         }
-        for w in walls {
+        // wall particles never touch a wall (neither moves): a ramp may start at one, an opened
+        // gate lie behind one
+        for w in walls.iter().filter(|_| !species[q.species as usize].fixed) {
             let s = w.wall.distance(q.position);
             if s < 0.0 {
                 return Err(SceneError::new(
@@ -1162,8 +1164,7 @@ fn check_particles(
                     ),
                 ));
             }
-            // wall particles never touch a wall (neither moves): a ramp may start at one
-            if q.radius - s > 0.01 * q.radius && !species[q.species as usize].fixed {
+            if q.radius - s > 0.01 * q.radius {
                 return Err(SceneError::new(
                     key,
                     format!(
