@@ -12,6 +12,7 @@ pub mod contact;
 pub mod controller;
 pub mod domain;
 pub mod error;
+pub mod gas;
 pub mod guard;
 pub mod hash;
 pub mod integrate;

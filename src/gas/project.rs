@@ -1,0 +1,178 @@
+//! The projection: makes a predicted face velocity u* satisfy div(eps u) = 0.
+//!
+//! The momentum equation's pressure term is eps grad p, so over a stage of length dt the
+//! pressure changes the velocity by u = u* − (dt/rho) grad p at every face (eps cancels).
+//! Requiring div(eps u) = 0 gives the variable-coefficient Poisson equation
+//!
+//! ```text
+//! −div(eps grad p) = −(rho/dt) div(eps u*)
+//! ```
+//!
+//! with dp/dn = 0 at walls and inlets (their normal velocity is imposed, so the correction
+//! must vanish there) and p given at outlets. The discrete divergence D and gradient G are
+//! the MAC ones and the matrix is exactly −D eps G, so the corrected field's divergence is
+//! (dt/rho) times the solver's residual: the solve tolerance sets it.
+
+use super::boundary::{Boundaries, Face};
+use super::grid::Grid;
+use super::pressure::{max_abs, Pcg, Poisson, SolveStats};
+
+/// The divergence reached, relative to the velocity scale: max |D(eps u)| h / max |u|.
+pub const RELATIVE_TOLERANCE: f64 = 1e-12;
+
+/// Iteration cap of one solve (a stalled solve is reported, never hidden).
+const MAX_ITERATIONS: usize = 5000;
+
+/// The Poisson system of one eps field and the solver's scratch.
+#[derive(Clone, Debug)]
+pub struct Projection {
+    poisson: Poisson,
+    pcg: Pcg,
+    /// Right-hand side (scratch).
+    b: Vec<f64>,
+    /// The outlets' pressures relative to the reference, and the reference: solving for
+    /// p − p_ref keeps the round-off of a large ambient pressure out of the solve.
+    p_ref: f64,
+    pub last: SolveStats,
+}
+
+impl Projection {
+    /// Assembles −D eps G from the face void fractions `eps` (ghosts filled).
+    pub fn new(grid: &Grid, bc: &Boundaries, eps: &[Vec<f64>; 3]) -> Self {
+        let cells = grid.cells();
+        let mut w = [vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]];
+        let mut dirichlet = vec![0.0; cells];
+        for_cells(grid, |x, c| {
+            for a in 0..3 {
+                let h2 = grid.h[a] * grid.h[a];
+                let mut up = x;
+                up[a] += 1;
+                w[a][c] = eps[a][grid.at(up[0], up[1], up[2])] / h2;
+                if grid.periodic[a] {
+                    continue;
+                }
+                // an outlet face: p_b half a cell away, flux eps (p_c − p_b) / (h/2)
+                for (side, face) in bc.faces[a].iter().enumerate() {
+                    let at_face = if side == 0 { x[a] == 0 } else { x[a] + 1 == grid.n[a] as isize };
+                    if face.is_outlet() && at_face {
+                        let f = if side == 0 { x } else { up };
+                        dirichlet[c] += 2.0 * eps[a][grid.at(f[0], f[1], f[2])] / h2;
+                    }
+                }
+            }
+        });
+        let poisson = Poisson::new(grid.n, grid.periodic, w, &dirichlet);
+        Projection {
+            poisson,
+            pcg: Pcg::new(cells),
+            b: vec![0.0; cells],
+            p_ref: bc.reference_pressure(),
+            last: SolveStats::default(),
+        }
+    }
+
+    /// The pressure level the solve is relative to.
+    pub fn reference(&self) -> f64 {
+        self.p_ref
+    }
+
+    /// Projects `u` (imposed boundary values set) over a stage of length `dt`; `p` (relative
+    /// to [`Self::reference`]) is the warm start and receives the pressure.
+    pub fn project(
+        &mut self,
+        grid: &Grid,
+        bc: &Boundaries,
+        eps: &[Vec<f64>; 3],
+        rho: f64,
+        dt: f64,
+        u: &mut [Vec<f64>; 3],
+        p: &mut [f64],
+    ) -> SolveStats {
+        bc.wrap_faces(grid, u);
+        divergence(grid, eps, u, &mut self.b);
+        let k = -rho / dt;
+        self.b.iter_mut().for_each(|b| *b *= k);
+        for_cells(grid, |x, c| {
+            for a in 0..3 {
+                if grid.periodic[a] {
+                    continue;
+                }
+                for (side, face) in bc.faces[a].iter().enumerate() {
+                    let Face::Outlet { pressure } = face else { continue };
+                    let at_face = if side == 0 { x[a] == 0 } else { x[a] + 1 == grid.n[a] as isize };
+                    if at_face {
+                        let mut f = x;
+                        f[a] += side as isize;
+                        let coef = 2.0 * eps[a][grid.at(f[0], f[1], f[2])] / (grid.h[a] * grid.h[a]);
+                        self.b[c] += coef * (pressure - self.p_ref);
+                    }
+                }
+            }
+        });
+        let scale = u.iter().map(|v| max_abs(v)).fold(0.0, f64::max);
+        let h = grid.h.iter().copied().fold(f64::INFINITY, f64::min);
+        let tol = RELATIVE_TOLERANCE * (rho * scale / (dt * h)).max(max_abs(&self.b));
+        let stats = self.pcg.solve(&self.poisson, &mut self.b, p, tol, MAX_ITERATIONS);
+        correct(grid, bc, rho, dt, self.p_ref, p, u);
+        self.last = stats;
+        stats
+    }
+}
+
+/// Calls `f(x, c)` for every interior cell (coordinates, compact index) in cell order.
+fn for_cells(grid: &Grid, mut f: impl FnMut([isize; 3], usize)) {
+    for k in 0..grid.n[2] as isize {
+        for j in 0..grid.n[1] as isize {
+            for i in 0..grid.n[0] as isize {
+                f([i, j, k], grid.cell([i, j, k]));
+            }
+        }
+    }
+}
+
+/// D(eps u) at every cell: the net volume flux out per unit volume.
+pub fn divergence(grid: &Grid, eps: &[Vec<f64>; 3], u: &[Vec<f64>; 3], out: &mut [f64]) {
+    for_cells(grid, |x, c| {
+        let p = grid.at(x[0], x[1], x[2]);
+        out[c] = (0..3)
+            .map(|a| {
+                let q = p + grid.stride[a];
+                (eps[a][q] * u[a][q] - eps[a][p] * u[a][p]) / grid.h[a]
+            })
+            .sum();
+    });
+}
+
+/// u −= (dt/rho) G p on every face the pressure acts on (interior, periodic, outlet).
+fn correct(grid: &Grid, bc: &Boundaries, rho: f64, dt: f64, p_ref: f64, p: &[f64], u: &mut [Vec<f64>; 3]) {
+    let k = dt / rho;
+    for (a, ua) in u.iter_mut().enumerate() {
+        let n = grid.n[a] as isize;
+        let h = grid.h[a];
+        for_cells(grid, |x, c| {
+            // the −a face of cell x: between cell x − e_a and x
+            let f = grid.at(x[0], x[1], x[2]);
+            let mut below = x;
+            below[a] -= 1;
+            if x[a] > 0 {
+                ua[f] -= k * (p[c] - p[grid.cell(below)]) / h;
+            } else if grid.periodic[a] {
+                below[a] = n - 1;
+                ua[f] -= k * (p[c] - p[grid.cell(below)]) / h;
+            } else if let Face::Outlet { pressure } = bc.faces[a][0] {
+                ua[f] -= k * (p[c] - (pressure - p_ref)) / (0.5 * h);
+            }
+            // the +a face of the last cell
+            if x[a] == n - 1 {
+                let mut up = x;
+                up[a] += 1;
+                let q = grid.at(up[0], up[1], up[2]);
+                if grid.periodic[a] {
+                    ua[q] = ua[q - grid.n[a] * grid.stride[a]]; // face n is face 0
+                } else if let Face::Outlet { pressure } = bc.faces[a][1] {
+                    ua[q] -= k * ((pressure - p_ref) - p[c]) / (0.5 * h);
+                }
+            }
+        });
+    }
+}

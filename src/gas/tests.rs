@@ -1,0 +1,224 @@
+//! Verification of the gas solver on its own.
+
+use super::boundary::{Boundaries, Face};
+use super::grid::Grid;
+use super::{GasConfig, GasStage};
+
+fn config(lo: [f64; 3], hi: [f64; 3], n: [usize; 3], faces: [[Face; 2]; 3]) -> GasConfig {
+    let periodic = [0, 1, 2].map(|a| faces[a][0] == Face::Periodic);
+    GasConfig {
+        grid: Grid::new(lo, hi, n, periodic),
+        boundaries: Boundaries { faces },
+        density: 1.2,
+        viscosity: 1.8e-5,
+        cfl: 0.9,
+        gravity: [0.0; 3],
+        velocity: [0.0; 3],
+    }
+}
+
+/// Steps at the largest stable dt until `t_end`; returns the steps taken.
+fn run_to(gas: &mut GasStage, t_end: f64) -> u64 {
+    let mut n = 0;
+    while gas.time() < t_end {
+        let dt = gas.max_dt().min(t_end - gas.time());
+        let s = gas.step(dt);
+        assert!(s.converged, "pressure solve failed at step {}: {s:?}", gas.steps());
+        n += 1;
+    }
+    n
+}
+
+/// Max over the interior entries of component c of |f(entry, position)|.
+fn max_over(gas: &GasStage, c: usize, f: impl Fn([isize; 3], [f64; 3]) -> f64) -> f64 {
+    let g = gas.grid();
+    let e = g.extent(c);
+    let mut m = 0.0f64;
+    for k in 0..e[2] as isize {
+        for j in 0..e[1] as isize {
+            for i in 0..e[0] as isize {
+                m = m.max(f([i, j, k], g.position(c, [i, j, k])).abs());
+            }
+        }
+    }
+    m
+}
+
+#[test]
+fn uniform_inflow_between_free_slip_walls_stays_uniform() {
+    // starts at rest; the inlet ramps to 0.5 m/s over 0.05 s; gravity along the channel
+    // (hydrostatic, consistent with a uniform outlet pressure); 101325 Pa ambient
+    let (u_in, p_out) = (0.5, 101_325.0);
+    let mut cfg = config(
+        [0.0; 3],
+        [1.0, 0.25, 0.25],
+        [32, 4, 4],
+        [
+            [Face::Inlet { velocity: [u_in, 0.0, 0.0], ramp: 0.05 }, Face::Outlet { pressure: p_out }],
+            [Face::FreeSlip, Face::FreeSlip],
+            [Face::FreeSlip, Face::FreeSlip],
+        ],
+    );
+    cfg.gravity = [-9.81, 0.0, 0.0];
+    let mut gas = GasStage::new(cfg);
+    let steps = run_to(&mut gas, 1.0);
+    let du = max_over(&gas, 0, |x, _| gas.velocity(0, x) - u_in) / u_in;
+    let dv = max_over(&gas, 1, |x, _| gas.velocity(1, x)).max(max_over(&gas, 2, |x, _| gas.velocity(2, x))) / u_in;
+    // hydrostatic pressure p_out + rho |g| (L − x)
+    let dp = max_over(&gas, 3, |x, pos| gas.pressure(x) - (p_out + 1.2 * 9.81 * (1.0 - pos[0]))) / (1.2 * 9.81);
+    let div = gas.relative_divergence();
+    println!("uniform inflow: {steps} steps, |u − U|/U {du:.2e}, |v, w|/U {dv:.2e}, |p − p_hydro|/(rho g L) {dp:.2e}, div {div:.2e}");
+    assert!(du < 1e-10 && dv < 1e-10, "not uniform: {du:e}, {dv:e}");
+    assert!(dp < 1e-8, "pressure not hydrostatic: {dp:e}");
+    assert!(div < 1e-10);
+}
+
+/// Plane Poiseuille flow in y ∈ [0, 1] between no-slip walls, forced by a pressure gradient
+/// G along x: u(y) = G/(2 mu) y (1 − y). Returns the largest error relative to the peak.
+fn poiseuille_error(gas: &GasStage, g: f64, mu: f64) -> f64 {
+    let exact = |y: f64| g / (2.0 * mu) * y * (1.0 - y);
+    max_over(gas, 0, |x, pos| gas.velocity(0, x) - exact(pos[1])) / exact(0.5)
+}
+
+#[test]
+fn body_force_driven_periodic_channel_matches_the_parabola() {
+    // 16 cells across the channel; the second-order wall treatment gives a discrete solution
+    // G/(2 mu) (y (1 − y) + h²/4): an error of (h/H)² = 0.39% of the peak
+    let (g, mu) = (1.0, 0.1);
+    let mut cfg = config(
+        [0.0; 3],
+        [0.25, 1.0, 0.0625],
+        [4, 16, 1],
+        [[Face::Periodic, Face::Periodic], [Face::NoSlip, Face::NoSlip], [Face::Periodic, Face::Periodic]],
+    );
+    (cfg.density, cfg.viscosity, cfg.gravity) = (1.0, mu, [g, 0.0, 0.0]);
+    let mut gas = GasStage::new(cfg);
+    let steps = run_to(&mut gas, 15.0);
+    let err = poiseuille_error(&gas, g, mu);
+    println!("periodic Poiseuille (16 cells across): {steps} steps, max error {:.3}% of the peak", 100.0 * err);
+    assert!(err < 0.01, "error {err}");
+    assert!((err - 1.0 / 256.0).abs() < 1e-4, "error {err} is not the expected discretisation error (h/H)²");
+}
+
+#[test]
+fn pressure_driven_channel_between_two_outlets_matches_the_parabola() {
+    // p = 2 at x = 0 and 0 at x = 4: G = 0.5; developing from rest through the open ends
+    let (mu, length, dp) = (0.1, 4.0, 2.0);
+    let mut cfg = config(
+        [0.0; 3],
+        [length, 1.0, 0.0625],
+        [32, 16, 1],
+        [
+            [Face::Outlet { pressure: dp }, Face::Outlet { pressure: 0.0 }],
+            [Face::NoSlip, Face::NoSlip],
+            [Face::Periodic, Face::Periodic],
+        ],
+    );
+    (cfg.density, cfg.viscosity) = (1.0, mu);
+    let mut gas = GasStage::new(cfg);
+    let steps = run_to(&mut gas, 20.0);
+    let err = poiseuille_error(&gas, dp / length, mu);
+    let div = gas.relative_divergence();
+    println!(
+        "pressure-driven Poiseuille (32 x 16 cells): {steps} steps, max error {:.3}% of the peak, div {div:.2e}",
+        100.0 * err
+    );
+    assert!(err < 0.01, "error {err}");
+    assert!(div < 1e-10);
+}
+
+/// An inlet with a cross-flow component, an outlet, a no-slip and a free-slip wall, a
+/// periodic axis, and a void fraction between 0.4 and 0.95.
+fn mixed_case() -> GasStage {
+    let mut cfg = config(
+        [0.0; 3],
+        [0.06, 0.04, 0.08],
+        [12, 8, 16],
+        [
+            [Face::NoSlip, Face::FreeSlip],
+            [Face::Periodic, Face::Periodic],
+            [Face::Inlet { velocity: [0.05, 0.0, 0.4], ramp: 0.0 }, Face::Outlet { pressure: 0.0 }],
+        ],
+    );
+    cfg.gravity = [0.0, 0.0, -9.81];
+    let mut gas = GasStage::new(cfg);
+    gas.set_void_fraction(|x| {
+        let r2 = ((x[0] - 0.03).powi(2) + (x[2] - 0.04).powi(2)) / 0.015f64.powi(2);
+        0.95 - 0.55 * (-r2).exp() * (1.0 + 0.2 * (150.0 * x[1]).sin())
+    });
+    gas
+}
+
+#[test]
+fn projection_leaves_no_divergence_with_a_varying_void_fraction() {
+    let mut gas = mixed_case();
+    let mut worst = gas.relative_divergence();
+    for _ in 0..20 {
+        let dt = gas.max_dt();
+        let s = gas.step(dt);
+        assert!(s.converged, "{s:?}");
+        worst = worst.max(gas.relative_divergence());
+    }
+    let flow = max_over(&gas, 0, |x, _| gas.velocity(0, x));
+    println!("projection with eps in [0.4, 0.95]: max relative divergence {worst:.2e} over 20 steps");
+    assert!(worst < 1e-10, "relative divergence {worst:e}");
+    assert!(flow > 1e-3, "the void fraction should deflect the flow sideways (max |u| {flow})");
+}
+
+#[test]
+fn advection_and_viscosity_conserve_momentum_in_a_periodic_box() {
+    let mut cfg = config(
+        [0.0; 3],
+        [1.0; 3],
+        [8, 8, 8],
+        [[Face::Periodic, Face::Periodic], [Face::Periodic, Face::Periodic], [Face::Periodic, Face::Periodic]],
+    );
+    cfg.viscosity = 1e-3;
+    let mut gas = GasStage::new(cfg);
+    let tp = 2.0 * std::f64::consts::PI;
+    gas.set_velocity(|c, x| match c {
+        0 => 0.3 + (tp * x[1]).sin() * (tp * x[2]).cos(),
+        1 => 0.1 * (tp * x[0]).cos() + 0.4 * (tp * x[2]).sin(),
+        _ => -0.2 + 0.5 * (tp * x[0]).sin(),
+    });
+    let momentum = |gas: &GasStage| {
+        [0, 1, 2].map(|c| {
+            let g = gas.grid();
+            let mut s = 0.0;
+            for k in 0..g.n[2] as isize {
+                for j in 0..g.n[1] as isize {
+                    for i in 0..g.n[0] as isize {
+                        s += gas.velocity(c, [i, j, k]);
+                    }
+                }
+            }
+            s / g.cells() as f64
+        })
+    };
+    let m0 = momentum(&gas);
+    run_to(&mut gas, 0.5);
+    let m1 = momentum(&gas);
+    let drift = (0..3).map(|c| (m1[c] - m0[c]).abs()).fold(0.0, f64::max);
+    println!("periodic box: mean velocity {m0:?} -> {m1:?}, drift {drift:.2e}");
+    assert!(drift < 1e-13, "momentum drift {drift:e}");
+    // the flow did change (a non-trivial test)
+    assert!(gas.steps() > 10);
+}
+
+#[test]
+fn one_and_two_threads_give_the_same_bits() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut gas = mixed_case();
+            for _ in 0..10 {
+                let dt = gas.max_dt();
+                gas.step(dt);
+            }
+            gas.state_bits()
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.len(), b.len());
+    assert!(a == b, "state differs between 1 and 2 threads");
+}
