@@ -3,6 +3,7 @@
 use crate::contact::{ContactLaw, ContactStage, ContactStats, ContactTiming, ForceWindow};
 use crate::domain::Domain;
 use crate::error::RunError;
+use crate::gas::GasStage;
 use crate::guard::{self, Enclosure, Guard, Trip};
 use crate::integrate::{self, Half, Integrator, Motion};
 use crate::material::MaterialTable;
@@ -61,6 +62,8 @@ pub struct Simulation {
     pub steps: u64,
     pub time: f64,
     pub counters: RunCounters,
+    /// The gas phase, only when the scene has one (not yet coupled to the particles).
+    pub gas: Option<GasStage>,
     neighbor: Box<dyn NeighborSearch>,
     list: NeighborList,
     rebuild: RebuildTracker,
@@ -107,6 +110,7 @@ impl Simulation {
             steps: 0,
             time: 0.0,
             counters: RunCounters::default(),
+            gas: None,
             neighbor,
             list: NeighborList::default(),
             rebuild,

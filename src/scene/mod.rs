@@ -1,6 +1,7 @@
 //! Scenes: the TOML format ([`spec`]), validation with precise errors, initial-condition
 //! generators ([`init`]) and the build of a ready-to-run [`Simulation`].
 
+pub mod gas;
 pub mod init;
 pub mod spec;
 
@@ -8,6 +9,7 @@ use crate::contact::{ContactLaw, ContactTiming, Tangential, TorqueArms};
 use crate::controller::{Controlled, ControllerConfig};
 use crate::domain::Domain;
 use crate::error::SceneError;
+use crate::gas::GasStage;
 use crate::integrate::Integrator;
 use crate::material::{effective_mass, MaterialTable, PairMaterial};
 use crate::neighbor::{self, MultiGrid, NeighborList, NeighborSearch, RebuildPolicy, TypeMap};
@@ -175,6 +177,7 @@ impl Scene {
         let species = build_species(&s.species)?;
         let rotations = build_motions(&s.species)?;
         let walls = build_walls(&s.walls, &species)?;
+        let gas = s.gas.as_ref().map(|g| gas::build(g, &domain, gravity)).transpose()?;
         let materials = build_materials(&s.contact, &species, &walls)?;
         let lammps = s.contact.model == ContactModelName::LammpsGranular;
         let law = ContactLaw {
@@ -371,7 +374,9 @@ impl Scene {
             species: species.iter().map(|d| d.name.clone()).collect(),
         };
         let wall_list = walls.into_iter().map(|w| w.wall).collect();
-        let sim = Simulation::new(particles, domain, wall_list, materials, config, search, prescribed);
+        let mut sim = Simulation::new(particles, domain, wall_list, materials, config, search, prescribed);
+        // built only when the scene has a [gas] table
+        sim.gas = gas.map(GasStage::new);
         Ok(Built { sim, plan, report })
     }
 }

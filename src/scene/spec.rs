@@ -29,6 +29,8 @@ pub struct SceneSpec {
     pub neighbor: NeighborSpec,
     #[serde(default)]
     pub output: OutputSpec,
+    /// The gas phase; without this table no gas stage is built.
+    pub gas: Option<super::gas::GasSpec>,
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -419,7 +421,7 @@ fn yes() -> bool {
 /// inside a `kind`-tagged table; [`split_path`] takes it apart again.
 const PATH_MARK: char = '\u{1}';
 
-fn error_at<E: de::Error>(path: &str, msg: impl std::fmt::Display) -> E {
+pub(crate) fn error_at<E: de::Error>(path: &str, msg: impl std::fmt::Display) -> E {
     E::custom(format!("{PATH_MARK}{path}{PATH_MARK}{msg}"))
 }
 
@@ -458,7 +460,7 @@ fn tagged<'de, D: Deserializer<'de>>(d: D, what: &str, kinds: &[&str]) -> Result
 }
 
 /// Reads the rest of a tagged table into `T`, keeping the key path of any error.
-fn fields<'de, D: Deserializer<'de>, T: DeserializeOwned>(t: toml::Table) -> Result<T, D::Error> {
+pub(crate) fn fields<'de, D: Deserializer<'de>, T: DeserializeOwned>(t: toml::Table) -> Result<T, D::Error> {
     serde_path_to_error::deserialize(toml::Value::Table(t)).map_err(|e| {
         let outer = e.path().to_string();
         let inner = e.into_inner();
