@@ -12,6 +12,7 @@
 
 pub mod advect;
 pub mod boundary;
+pub mod drag;
 pub mod grid;
 pub mod pressure;
 pub mod project;
