@@ -37,6 +37,15 @@ impl Face {
         }
     }
 
+    /// An outlet's pressure (0 for the other kinds).
+    pub fn outlet_pressure(&self) -> f64 {
+        if let Face::Outlet { pressure } = *self {
+            pressure
+        } else {
+            0.0
+        }
+    }
+
     pub fn is_outlet(&self) -> bool {
         matches!(self, Face::Outlet { .. })
     }

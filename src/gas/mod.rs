@@ -12,6 +12,7 @@
 
 pub mod advect;
 pub mod boundary;
+pub mod couple;
 pub mod drag;
 pub mod grid;
 pub mod pressure;
@@ -22,6 +23,7 @@ mod tests;
 
 use advect::Flow;
 use boundary::Boundaries;
+use couple::Exchange;
 use grid::{Grid, CELL};
 use pressure::{max_abs, SolveStats};
 use project::Projection;
@@ -60,6 +62,8 @@ pub struct GasStage {
     p: Vec<f64>,
     projection: Projection,
     divergence: Vec<f64>,
+    /// The particle coupling's scratch and diagnostics (empty without particles).
+    pub exchange: Exchange,
     time: f64,
     steps: u64,
 }
@@ -83,6 +87,7 @@ impl GasStage {
             p: vec![0.0; g.cells()],
             projection,
             divergence: vec![0.0; g.cells()],
+            exchange: Exchange::default(),
             time: 0.0,
             steps: 0,
             cfg,
@@ -104,6 +109,13 @@ impl GasStage {
                 }
             }
         }
+        self.eps_changed();
+        self.make_admissible();
+    }
+
+    /// After the cell void fractions changed: ghosts, face values, the pressure system.
+    fn eps_changed(&mut self) {
+        let g = &self.cfg.grid;
         self.cfg.boundaries.fill_ghosts(g, CELL, &mut self.eps, self.time);
         self.eps_min = self.eps.iter().copied().fold(1.0, f64::min);
         // face value: the mean of the two cells the face separates
@@ -115,8 +127,7 @@ impl GasStage {
                 f[p] = 0.5 * (self.eps[p - s] + self.eps[p]);
             }
         }
-        self.projection = Projection::new(g, &self.cfg.boundaries, &self.eps_face);
-        self.make_admissible();
+        self.projection.update(g, &self.cfg.boundaries, &self.eps_face);
     }
 
     /// Sets the velocity from `u(component, position of the entry)` and projects it.
@@ -139,7 +150,7 @@ impl GasStage {
             bc.set_normal(g, c, &mut self.u[c], self.time);
         }
         let mut p = vec![0.0; g.cells()];
-        self.projection.project(g, bc, &self.eps_face, self.cfg.density, 1.0, &mut self.u, &mut p);
+        self.projection.project(g, bc, &self.eps_face, self.cfg.density, 1.0, &mut self.u, &mut p, true);
         for c in 0..3 {
             bc.fill_ghosts(g, c, &mut self.u[c], self.time);
         }
@@ -185,6 +196,7 @@ impl GasStage {
             dt,
             &mut self.u,
             &mut self.p,
+            true,
         );
         self.stage(dt, t1, t1, true);
         let stats = self.projection.project(
@@ -195,6 +207,7 @@ impl GasStage {
             0.5 * dt,
             &mut self.u,
             &mut self.p,
+            true,
         );
         for c in 0..3 {
             self.cfg.boundaries.fill_ghosts(&self.cfg.grid, c, &mut self.u[c], t1);
@@ -254,7 +267,8 @@ impl GasStage {
 
     /// The pressure (Pa) at cell x.
     pub fn pressure(&self, x: [isize; 3]) -> f64 {
-        self.p[self.cfg.grid.cell(x)] + self.projection.reference()
+        let c = self.cfg.grid.cell(x);
+        self.p[c] + self.exchange.p_drag.get(c).copied().unwrap_or(0.0) + self.projection.reference()
     }
 
     /// The void fraction at cell x.

@@ -25,6 +25,7 @@ const CHUNK: usize = 4096;
 #[derive(Clone, Debug)]
 pub struct Poisson {
     n: [usize; 3],
+    periodic: [bool; 3],
     /// Coupling of each cell to its +axis neighbour (wrapping on periodic axes).
     w: [Vec<f64>; 3],
     diag: Vec<f64>,
@@ -40,65 +41,74 @@ pub struct Poisson {
 impl Poisson {
     /// `w[a][c]`: the coupling across the +a face of cell c (ignored across the last face of
     /// a non-periodic axis, and along a periodic axis of one cell, where it couples the cell
-    /// to itself); `dirichlet[c]`: the diagonal added by the cell's outlet faces.
-    pub fn new(n: [usize; 3], periodic: [bool; 3], mut w: [Vec<f64>; 3], dirichlet: &[f64]) -> Self {
+    /// to itself); `extra[c]`: what the cell's outlet faces add to the diagonal.
+    pub fn new(n: [usize; 3], periodic: [bool; 3], w: &[Vec<f64>; 3], extra: &[f64]) -> Self {
         let cells = n[0] * n[1] * n[2];
-        for a in 0..3 {
-            assert_eq!(w[a].len(), cells);
-            for c in 0..cells {
-                let i = coord(n, c)[a];
-                if (!periodic[a] && i + 1 == n[a]) || n[a] == 1 {
-                    w[a][c] = 0.0;
-                }
-            }
-        }
         let mut p = Poisson {
             n,
-            w,
+            periodic,
+            w: [vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]],
             diag: vec![0.0; cells],
-            singular: dirichlet.iter().all(|&d| d == 0.0),
+            singular: true,
             pivot: vec![0.0; cells],
             lower_start: vec![0; cells + 1],
             lower: Vec::new(),
             upper_start: vec![0; cells + 1],
             upper: Vec::new(),
         };
-        for c in 0..cells {
-            let mut d = dirichlet[c];
-            for (_, w) in p.neighbours(c) {
-                d += w;
+        p.assemble(w, extra);
+        p
+    }
+
+    /// Re-assembles the matrix and its preconditioner for new couplings, in place (the
+    /// neighbour lists keep their capacity: no allocation after the first assembly).
+    pub fn assemble(&mut self, w: &[Vec<f64>; 3], extra: &[f64]) {
+        let (n, cells) = (self.n, self.cells());
+        for a in 0..3 {
+            assert_eq!(w[a].len(), cells);
+            for c in 0..cells {
+                let last = coord(n, c)[a] + 1 == n[a];
+                // a non-periodic axis ends at its last face; a periodic axis of one cell
+                // couples the cell to itself (no flux)
+                let cut = (last && !self.periodic[a]) || n[a] == 1;
+                self.w[a][c] = if cut { 0.0 } else { w[a][c] };
             }
-            p.diag[c] = d;
         }
+        self.singular = extra.iter().all(|&d| d == 0.0);
         for c in 0..cells {
-            let nb: Vec<(usize, f64)> = p.neighbours(c).collect();
-            for (m, w) in nb {
+            self.diag[c] = extra[c] + self.neighbours(c).map(|(_, w)| w).sum::<f64>();
+        }
+        let (mut lower, mut upper) = (std::mem::take(&mut self.lower), std::mem::take(&mut self.upper));
+        lower.clear();
+        upper.clear();
+        for c in 0..cells {
+            for (m, w) in self.neighbours(c) {
                 if m < c {
-                    p.lower.push((m, w));
+                    lower.push((m, w));
                 } else {
-                    p.upper.push((m, w));
+                    upper.push((m, w));
                 }
             }
-            p.lower_start[c + 1] = p.lower.len();
-            p.upper_start[c + 1] = p.upper.len();
+            self.lower_start[c + 1] = lower.len();
+            self.upper_start[c + 1] = upper.len();
         }
+        (self.lower, self.upper) = (lower, upper);
         // Pivots: d_c = a_cc − Σ_{m<c} a_cm² / d_m, with the entries of a neighbour reached
         // through two faces (a periodic axis of two cells) merged first. A singular system
         // gets a pivot raised at cell 0 (only in M, not in A), which makes M positive definite;
         // CG on a consistent semi-definite system with such an M still converges.
         for c in 0..cells {
-            let mut d = p.diag[c] * if p.singular && c == 0 { 2.0 } else { 1.0 };
-            let low = &p.lower[p.lower_start[c]..p.lower_start[c + 1]];
+            let mut d = self.diag[c] * if self.singular && c == 0 { 2.0 } else { 1.0 };
+            let low = &self.lower[self.lower_start[c]..self.lower_start[c + 1]];
             for (k, &(m, _)) in low.iter().enumerate() {
                 if low[..k].iter().any(|&(q, _)| q == m) {
                     continue;
                 }
                 let a: f64 = low.iter().filter(|&&(q, _)| q == m).map(|&(_, w)| w).sum();
-                d -= a * a / p.pivot[m];
+                d -= a * a / self.pivot[m];
             }
-            p.pivot[c] = d;
+            self.pivot[c] = d;
         }
-        p
     }
 
     pub fn cells(&self) -> usize {
@@ -326,7 +336,7 @@ mod tests {
                 dir[c] = 2.0 * eps(f) / (h[2] * h[2]);
             }
         }
-        Poisson::new(n, periodic, w, &dir)
+        Poisson::new(n, periodic, &w, &dir)
     }
 
     fn eps_of(x: [f64; 3]) -> f64 {

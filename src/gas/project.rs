@@ -30,6 +30,8 @@ pub struct Projection {
     pcg: Pcg,
     /// Right-hand side (scratch).
     b: Vec<f64>,
+    /// Face couplings (scratch of the assembly).
+    w: [Vec<f64>; 3],
     /// The outlets' pressures relative to the reference, and the reference: solving for
     /// p − p_ref keeps the round-off of a large ambient pressure out of the solve.
     p_ref: f64,
@@ -40,8 +42,27 @@ impl Projection {
     /// Assembles −D eps G from the face void fractions `eps` (ghosts filled).
     pub fn new(grid: &Grid, bc: &Boundaries, eps: &[Vec<f64>; 3]) -> Self {
         let cells = grid.cells();
-        let mut w = [vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]];
-        let mut dirichlet = vec![0.0; cells];
+        let mut p = Projection {
+            poisson: Poisson::new(
+                grid.n,
+                grid.periodic,
+                &[vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]],
+                &vec![1.0; cells],
+            ),
+            pcg: Pcg::new(cells),
+            b: vec![0.0; cells],
+            w: [vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]],
+            p_ref: bc.reference_pressure(),
+            last: SolveStats::default(),
+        };
+        p.update(grid, bc, eps);
+        p
+    }
+
+    /// Re-assembles the system for a new eps field, in place.
+    pub fn update(&mut self, grid: &Grid, bc: &Boundaries, eps: &[Vec<f64>; 3]) {
+        let (w, extra) = (&mut self.w, &mut self.b);
+        extra.iter_mut().for_each(|e| *e = 0.0);
         for_cells(grid, |x, c| {
             for a in 0..3 {
                 let h2 = grid.h[a] * grid.h[a];
@@ -56,19 +77,12 @@ impl Projection {
                     let at_face = if side == 0 { x[a] == 0 } else { x[a] + 1 == grid.n[a] as isize };
                     if face.is_outlet() && at_face {
                         let f = if side == 0 { x } else { up };
-                        dirichlet[c] += 2.0 * eps[a][grid.at(f[0], f[1], f[2])] / h2;
+                        extra[c] += 2.0 * eps[a][grid.at(f[0], f[1], f[2])] / h2;
                     }
                 }
             }
         });
-        let poisson = Poisson::new(grid.n, grid.periodic, w, &dirichlet);
-        Projection {
-            poisson,
-            pcg: Pcg::new(cells),
-            b: vec![0.0; cells],
-            p_ref: bc.reference_pressure(),
-            last: SolveStats::default(),
-        }
+        self.poisson.assemble(&self.w, &self.b);
     }
 
     /// The pressure level the solve is relative to.
@@ -77,7 +91,10 @@ impl Projection {
     }
 
     /// Projects `u` (imposed boundary values set) over a stage of length `dt`; `p` (relative
-    /// to [`Self::reference`]) is the warm start and receives the pressure.
+    /// to [`Self::reference`]) is the warm start and receives the pressure. With `outlets`
+    /// false the outlets hold p = 0 instead of their pressure: a correction on top of a
+    /// pressure that already meets them.
+    #[allow(clippy::too_many_arguments)]
     pub fn project(
         &mut self,
         grid: &Grid,
@@ -87,6 +104,7 @@ impl Projection {
         dt: f64,
         u: &mut [Vec<f64>; 3],
         p: &mut [f64],
+        outlets: bool,
     ) -> SolveStats {
         bc.wrap_faces(grid, u);
         divergence(grid, eps, u, &mut self.b);
@@ -99,12 +117,13 @@ impl Projection {
                 }
                 for (side, face) in bc.faces[a].iter().enumerate() {
                     let Face::Outlet { pressure } = face else { continue };
+                    let pressure = if outlets { pressure - self.p_ref } else { 0.0 };
                     let at_face = if side == 0 { x[a] == 0 } else { x[a] + 1 == grid.n[a] as isize };
                     if at_face {
                         let mut f = x;
                         f[a] += side as isize;
                         let coef = 2.0 * eps[a][grid.at(f[0], f[1], f[2])] / (grid.h[a] * grid.h[a]);
-                        self.b[c] += coef * (pressure - self.p_ref);
+                        self.b[c] += coef * pressure;
                     }
                 }
             }
@@ -113,7 +132,8 @@ impl Projection {
         let h = grid.h.iter().copied().fold(f64::INFINITY, f64::min);
         let tol = RELATIVE_TOLERANCE * (rho * scale / (dt * h)).max(max_abs(&self.b));
         let stats = self.pcg.solve(&self.poisson, &mut self.b, p, tol, MAX_ITERATIONS);
-        correct(grid, bc, rho, dt, self.p_ref, p, u);
+        let p_ref = self.p_ref;
+        correct(grid, bc, rho, dt, &|pb| if outlets { pb - p_ref } else { 0.0 }, p, u);
         self.last = stats;
         stats
     }
@@ -143,8 +163,17 @@ pub fn divergence(grid: &Grid, eps: &[Vec<f64>; 3], u: &[Vec<f64>; 3], out: &mut
     });
 }
 
-/// u −= (dt/rho) G p on every face the pressure acts on (interior, periodic, outlet).
-fn correct(grid: &Grid, bc: &Boundaries, rho: f64, dt: f64, p_ref: f64, p: &[f64], u: &mut [Vec<f64>; 3]) {
+/// u −= (dt/rho) G p on every face the pressure acts on (interior, periodic, outlet);
+/// `outlet(p_b)` is the value the solve held at an outlet of pressure p_b.
+fn correct(
+    grid: &Grid,
+    bc: &Boundaries,
+    rho: f64,
+    dt: f64,
+    outlet: &dyn Fn(f64) -> f64,
+    p: &[f64],
+    u: &mut [Vec<f64>; 3],
+) {
     let k = dt / rho;
     for (a, ua) in u.iter_mut().enumerate() {
         let n = grid.n[a] as isize;
@@ -160,7 +189,7 @@ fn correct(grid: &Grid, bc: &Boundaries, rho: f64, dt: f64, p_ref: f64, p: &[f64
                 below[a] = n - 1;
                 ua[f] -= k * (p[c] - p[grid.cell(below)]) / h;
             } else if let Face::Outlet { pressure } = bc.faces[a][0] {
-                ua[f] -= k * (p[c] - (pressure - p_ref)) / (0.5 * h);
+                ua[f] -= k * (p[c] - outlet(pressure)) / (0.5 * h);
             }
             // the +a face of the last cell
             if x[a] == n - 1 {
@@ -170,7 +199,7 @@ fn correct(grid: &Grid, bc: &Boundaries, rho: f64, dt: f64, p_ref: f64, p: &[f64
                 if grid.periodic[a] {
                     ua[q] = ua[q - grid.n[a] * grid.stride[a]]; // face n is face 0
                 } else if let Face::Outlet { pressure } = bc.faces[a][1] {
-                    ua[q] -= k * ((pressure - p_ref) - p[c]) / (0.5 * h);
+                    ua[q] -= k * (outlet(pressure) - p[c]) / (0.5 * h);
                 }
             }
         });

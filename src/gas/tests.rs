@@ -222,3 +222,136 @@ fn one_and_two_threads_give_the_same_bits() {
     assert_eq!(a.len(), b.len());
     assert!(a == b, "state differs between 1 and 2 threads");
 }
+
+// ---------------------------------------------------------------------------------------
+// Coupling with particles.
+
+use super::drag::DragLaw;
+use crate::particles::{ParticleInit, Particles};
+use glam::DVec3;
+
+fn particle(radius: f64, density: f64, position: DVec3, velocity: DVec3) -> ParticleInit {
+    ParticleInit { species: 0, radius, density, position, velocity, omega: DVec3::ZERO, flags: 0 }
+}
+
+/// A deterministic pseudo-random number in [0, 1).
+fn rand01(s: &mut u64) -> f64 {
+    *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    (*s >> 11) as f64 / (1u64 << 53) as f64
+}
+
+#[test]
+fn drag_exchange_conserves_momentum_for_every_law() {
+    // 60 particles, some within a cell of the no-slip walls (weights folded there)
+    for law in [DragLaw::WenYu, DragLaw::Ergun, DragLaw::Gidaspow, DragLaw::Bvk] {
+        let cfg = config(
+            [0.0; 3],
+            [0.04, 0.04, 0.04],
+            [8, 8, 8],
+            [[Face::Periodic, Face::Periodic], [Face::Periodic, Face::Periodic], [Face::NoSlip, Face::NoSlip]],
+        );
+        let mut gas = GasStage::new(cfg);
+        gas.set_velocity(|c, x| if c == 0 { 0.3 * (x[2] / 0.04) } else { 0.0 });
+        let mut ps = Particles::default();
+        let mut s = 11u64;
+        for _ in 0..60 {
+            let x = DVec3::new(rand01(&mut s), rand01(&mut s), rand01(&mut s)) * 0.04;
+            let v = DVec3::new(rand01(&mut s) - 0.5, rand01(&mut s) - 0.5, rand01(&mut s) - 0.5);
+            ps.push(&particle(1e-3 * (1.0 + rand01(&mut s)), 2500.0, x, v));
+        }
+        let mut force = vec![DVec3::ZERO; ps.len()];
+        let stats = gas.couple(&ps, law, 1e-3, &mut force);
+        assert!(stats.converged, "{stats:?}");
+        let (g, p) = (gas.exchange.to_gas, gas.exchange.to_particles);
+        let imbalance = (g + p).length() / p.length();
+        println!("{law:?}: to gas {g:?}, to particles {p:?}, imbalance {imbalance:.1e}");
+        assert!(p.length() > 1e-9, "no exchange at all");
+        assert!(imbalance < 1e-12, "momentum not conserved: {imbalance:e}");
+        assert!(gas.relative_divergence() < 1e-10);
+    }
+}
+
+#[test]
+fn storage_order_does_not_change_the_coupled_step() {
+    let run = |reverse: bool| {
+        let cfg = config(
+            [0.0; 3],
+            [0.04, 0.04, 0.04],
+            [8, 8, 8],
+            [[Face::Periodic, Face::Periodic], [Face::Periodic, Face::Periodic], [Face::NoSlip, Face::NoSlip]],
+        );
+        let mut gas = GasStage::new(cfg);
+        let mut inits = Vec::new();
+        let mut s = 5u64;
+        for _ in 0..40 {
+            let x = DVec3::new(rand01(&mut s), rand01(&mut s), rand01(&mut s)) * 0.04;
+            inits.push(particle(1.5e-3, 2500.0, x, DVec3::new(rand01(&mut s), 0.0, -0.2)));
+        }
+        let mut ps = Particles::default();
+        for p in &inits {
+            ps.push(p);
+        }
+        if reverse {
+            let perm: Vec<u32> = (0..ps.len() as u32).rev().collect();
+            ps.permute(&perm);
+        }
+        let mut force = vec![DVec3::ZERO; ps.len()];
+        gas.couple(&ps, DragLaw::Gidaspow, 1e-3, &mut force);
+        let mut by_id = vec![DVec3::ZERO; ps.len()];
+        for (i, &id) in ps.id.iter().enumerate() {
+            by_id[id as usize] = force[i];
+        }
+        (gas.state_bits(), by_id)
+    };
+    let (a, b) = (run(false), run(true));
+    assert!(a.0 == b.0, "gas state depends on the particles' storage order");
+    assert!(a.1 == b.1, "particle forces depend on the storage order");
+}
+
+/// MFIX's DEM06: one 100 µm sphere (rho 2000) in a 0.4 m/s air upflow settles at
+/// −0.0574 m/s (slip 0.4574 m/s, Schiller–Naumann drag, buoyancy from the gas pressure
+/// gradient). A column of one cell in x and y: continuity keeps the gas at 0.4 m/s. The
+/// particle sees the gas velocity after the implicit drag update (that keeps the exchange
+/// conservative), slowed by the factor 1/(1 + a), a = dt beta/(rho eps V_cell): a 1 cm²
+/// column keeps a ≈ 2e-4, a 0.1% larger slip.
+#[test]
+fn dem06_single_particle_reaches_its_terminal_velocity() {
+    let mut cfg = config(
+        [0.0; 3],
+        [0.01, 0.01, 0.04],
+        [1, 1, 40],
+        [
+            [Face::Periodic, Face::Periodic],
+            [Face::Periodic, Face::Periodic],
+            [Face::Inlet { velocity: [0.0, 0.0, 0.4], ramp: 0.0 }, Face::Outlet { pressure: 101_325.0 }],
+        ],
+    );
+    cfg.gravity = [0.0, 0.0, -9.81];
+    cfg.velocity = [0.0, 0.0, 0.4];
+    let mut gas = GasStage::new(cfg);
+    let mut ps = Particles::default();
+    ps.push(&particle(50e-6, 2000.0, DVec3::new(0.005, 0.005, 0.035), DVec3::ZERO));
+    let (dt_dem, g) = (1e-5, DVec3::new(0.0, 0.0, -9.81));
+    let mut force = vec![DVec3::ZERO];
+    let mut t = 0.0;
+    while t < 0.4 {
+        // the DEM step is fixed: the fluid step is a whole number of DEM steps within the limit
+        let nsub = ((gas.max_dt() / dt_dem).floor() as u64).max(1);
+        let s = gas.couple(&ps, DragLaw::WenYu, nsub as f64 * dt_dem, &mut force);
+        assert!(s.converged, "{s:?}");
+        for _ in 0..nsub {
+            // symplectic Euler, drag held fixed over the substeps
+            ps.vel[0] += dt_dem * (force[0] * ps.inv_mass[0] + g);
+            ps.pos[0] += dt_dem * ps.vel[0];
+        }
+        t += nsub as f64 * dt_dem;
+    }
+    let v = ps.vel[0].z;
+    let err = (v - -0.0574).abs() / 0.0574;
+    println!(
+        "DEM06: settling velocity {v:.5} m/s after {t:.3} s ({} gas steps), {:.2}% from −0.0574",
+        gas.steps(),
+        100.0 * err
+    );
+    assert!(err < 0.01, "terminal velocity {v}");
+}

@@ -1,0 +1,257 @@
+//! Two-way coupling with the particles, in MFIX-Exa's order for one fluid step:
+//!
+//! 1. particle volume deposited to the cell centres (trilinear), eps_g = 1 − eps_s;
+//! 2. gas velocity, void fraction and local Sauter mean diameter interpolated to each
+//!    particle (the same trilinear weights), its drag coefficient beta_p = V_p f;
+//! 3. the gas step (advection, viscosity, gravity, projections);
+//! 4. drag, implicit in the gas velocity, u = (u* + dt B v_p/(rho eps V)) / (1 + dt B/(rho
+//!    eps V)) face by face with B = Σ_p w_pf beta_p, then a projection of that change;
+//! 5. the force on each particle, F = beta_p (Σ_f w_pf u_f − v_p) − V_p grad p, held fixed
+//!    over the DEM substeps that follow.
+//!
+//! Steps 4 and 5 use the same weights w_pf and the same updated u_f, and Σ_f w_pf = 1 (the
+//! weights of points outside the advanced faces are folded onto the nearest advanced face),
+//! so the gas gains exactly the momentum the particles lose to drag. Sums over particles run
+//! in stable-id order, so the result depends neither on storage order nor on threads.
+
+use super::drag::{DragInput, DragLaw};
+use super::grid::{Grid, CELL};
+use super::pressure::SolveStats;
+use super::GasStage;
+use crate::particles::Particles;
+use glam::DVec3;
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// The smallest void fraction the gas is given (a deposition spike where particles pack
+/// closer than a cell resolves must not close a cell).
+pub const EPS_FLOOR: f64 = 0.1;
+
+/// Scratch and diagnostics of the exchange (sized on first use, then reused).
+#[derive(Clone, Debug, Default)]
+pub struct Exchange {
+    /// Storage index of each stable id.
+    order: Vec<usize>,
+    /// Particle volume and volume / diameter per cell (compact).
+    vol: Vec<f64>,
+    vol_over_d: Vec<f64>,
+    /// Drag coefficient beta_p (kg/s) per particle and the gas velocity its drag sees
+    /// (storage order).
+    beta: Vec<f64>,
+    ug: Vec<DVec3>,
+    /// Σ w beta and Σ w beta v_c per face of each component (padded).
+    b: [Vec<f64>; 3],
+    bv: [Vec<f64>; 3],
+    /// Pressure of the drag projection (relative, on top of the step's).
+    pub(super) p_drag: Vec<f64>,
+    /// Face pressure gradient of the total pressure (padded).
+    grad: [Vec<f64>; 3],
+    /// Momentum (kg m/s) the gas gained through drag in the last exchange, measured on the
+    /// face velocities, and the momentum the particles gained from drag, summed over them.
+    pub to_gas: DVec3,
+    pub to_particles: DVec3,
+}
+
+/// Trilinear weights of point x on the grid of component c (`CELL`: the cell centres),
+/// folded onto the index ranges `keep` (periodic axes wrap). The 8 weights sum to 1.
+fn weights(g: &Grid, c: usize, keep: &[Range<isize>; 3], x: DVec3) -> [(usize, f64); 8] {
+    let mut idx = [[0isize; 2]; 3];
+    let mut t = [0.0; 3];
+    for a in 0..3 {
+        let s = (x[a] - g.lo[a]) / g.h[a] - if a == c { 0.0 } else { 0.5 };
+        let i0 = s.floor();
+        t[a] = s - i0;
+        for (k, i) in [i0 as isize, i0 as isize + 1].into_iter().enumerate() {
+            let n = g.n[a] as isize;
+            idx[a][k] = if g.periodic[a] { i.rem_euclid(n) } else { i.clamp(keep[a].start, keep[a].end - 1) };
+        }
+    }
+    let mut out = [(0, 0.0); 8];
+    for (m, o) in out.iter_mut().enumerate() {
+        let b = [m & 1, (m >> 1) & 1, (m >> 2) & 1];
+        let w = (0..3).map(|a| if b[a] == 1 { t[a] } else { 1.0 - t[a] }).product();
+        *o = (g.at(idx[0][b[0]], idx[1][b[1]], idx[2][b[2]]), w);
+    }
+    out
+}
+
+fn volume(r: f64) -> f64 {
+    4.0 / 3.0 * std::f64::consts::PI * r * r * r
+}
+
+impl GasStage {
+    /// One coupled fluid step of length dt (see the module text): updates the gas and writes
+    /// the gas force on each particle (storage order) into `force`.
+    pub fn couple(&mut self, particles: &Particles, law: DragLaw, dt: f64, force: &mut [DVec3]) -> SolveStats {
+        let n = particles.len();
+        assert_eq!(force.len(), n);
+        self.deposit_volume(particles);
+        self.drag_coefficients(particles, law);
+        self.step(dt);
+        let stats = self.implicit_drag(particles, dt);
+        self.particle_forces(particles, force);
+        stats
+    }
+
+    /// Step 1: eps_g from the deposited particle volume.
+    fn deposit_volume(&mut self, particles: &Particles) {
+        let g = self.cfg.grid.clone();
+        let x = &mut self.exchange;
+        let cells = g.cells();
+        x.order.resize(particles.len(), 0);
+        for (i, &id) in particles.id.iter().enumerate() {
+            x.order[id as usize] = i;
+        }
+        x.vol.clear();
+        x.vol.resize(cells, 0.0);
+        x.vol_over_d.clear();
+        x.vol_over_d.resize(cells, 0.0);
+        let keep = [0, 1, 2].map(|a| 0..g.n[a] as isize);
+        for &i in &x.order {
+            let (r, v) = (particles.radius[i], volume(particles.radius[i]));
+            for (p, w) in weights(&g, CELL, &keep, particles.pos[i]) {
+                let c = g.cell(g.coord(p));
+                x.vol[c] += w * v;
+                x.vol_over_d[c] += w * v / (2.0 * r);
+            }
+        }
+        let cell_volume = g.cell_volume();
+        for k in 0..g.n[2] as isize {
+            for j in 0..g.n[1] as isize {
+                for i in 0..g.n[0] as isize {
+                    let c = g.cell([i, j, k]);
+                    self.eps[g.at(i, j, k)] = (1.0 - x.vol[c] / cell_volume).max(EPS_FLOOR);
+                }
+            }
+        }
+        self.eps_changed();
+    }
+
+    /// Step 2: beta_p from the gas around each particle at the start of the step.
+    fn drag_coefficients(&mut self, particles: &Particles, law: DragLaw) {
+        let g = &self.cfg.grid;
+        let (rho, mu) = (self.cfg.density, self.cfg.viscosity);
+        let cells = [0, 1, 2].map(|a| 0..g.n[a] as isize);
+        let x = &mut self.exchange;
+        x.beta.resize(particles.len(), 0.0);
+        let (u, eps, vol, vod, active) = (&self.u, &self.eps, &x.vol, &x.vol_over_d, &self.active);
+        x.beta.par_iter_mut().enumerate().for_each(|(i, beta)| {
+            let pos = particles.pos[i];
+            let ug = DVec3::from_array(
+                [0, 1, 2].map(|c| weights(g, c, &active[c], pos).iter().map(|&(p, w)| w * u[c][p]).sum()),
+            );
+            let (mut e, mut sauter) = (0.0, 0.0);
+            for (p, w) in weights(g, CELL, &cells, pos) {
+                let c = g.cell(g.coord(p));
+                e += w * eps[p];
+                sauter += w * if vod[c] > 0.0 { vol[c] / vod[c] } else { 0.0 };
+            }
+            let d = 2.0 * particles.radius[i];
+            let q = DragInput { eps: e, rho, mu, slip: (ug - particles.vel[i]).length(), d, d_sauter: sauter.max(0.0) };
+            *beta = volume(particles.radius[i]) * law.f(&q);
+        });
+    }
+
+    /// Step 4: drag on the gas, implicit, then the projection of that change.
+    fn implicit_drag(&mut self, particles: &Particles, dt: f64) -> SolveStats {
+        let g = &self.cfg.grid;
+        let x = &mut self.exchange;
+        for c in 0..3 {
+            x.b[c].clear();
+            x.b[c].resize(g.len(), 0.0);
+            x.bv[c].clear();
+            x.bv[c].resize(g.len(), 0.0);
+            for &i in &x.order {
+                let (beta, v) = (x.beta[i], particles.vel[i][c]);
+                for (p, w) in weights(g, c, &self.active[c], particles.pos[i]) {
+                    x.b[c][p] += w * beta;
+                    x.bv[c][p] += w * beta * v;
+                }
+            }
+        }
+        let (rho, vol) = (self.cfg.density, g.cell_volume());
+        let mut gained = DVec3::ZERO;
+        for c in 0..3 {
+            let [ri, rj, rk] = self.active[c].clone();
+            for k in rk {
+                for j in rj.clone() {
+                    for i in ri.clone() {
+                        let p = g.at(i, j, k);
+                        if x.b[c][p] == 0.0 {
+                            continue;
+                        }
+                        // eps rho V du/dt = Σ w beta (v_p − u), backward Euler in u
+                        let m = rho * self.eps_face[c][p] * vol;
+                        let u_new = (self.u[c][p] + dt * x.bv[c][p] / m) / (1.0 + dt * x.b[c][p] / m);
+                        gained[c] += m * (u_new - self.u[c][p]);
+                        self.u[c][p] = u_new;
+                    }
+                }
+            }
+        }
+        x.to_gas = gained;
+        // the gas velocity each particle's drag sees: the same u_f and weights
+        x.ug.resize(particles.len(), DVec3::ZERO);
+        let (u, active) = (&self.u, &self.active);
+        x.ug.par_iter_mut().enumerate().for_each(|(i, ug)| {
+            let pos = particles.pos[i];
+            *ug = DVec3::from_array(
+                [0, 1, 2].map(|c| weights(g, c, &active[c], pos).iter().map(|&(p, w)| w * u[c][p]).sum()),
+            );
+        });
+        x.to_particles =
+            x.order.iter().map(|&i| dt * x.beta[i] * (x.ug[i] - particles.vel[i])).fold(DVec3::ZERO, |a, b| a + b);
+        x.p_drag.resize(g.cells(), 0.0);
+        self.projection.project(g, &self.cfg.boundaries, &self.eps_face, rho, dt, &mut self.u, &mut x.p_drag, false)
+    }
+
+    /// Step 5: F = beta_p (u_g@p − v_p) − V_p grad p, with u_g@p as the drag step saw it.
+    fn particle_forces(&mut self, particles: &Particles, force: &mut [DVec3]) {
+        let g = &self.cfg.grid;
+        let x = &mut self.exchange;
+        // face gradient of the total pressure (relative; the reference level has none)
+        for c in 0..3 {
+            x.grad[c].clear();
+            x.grad[c].resize(g.len(), 0.0);
+        }
+        let total = |q: [isize; 3]| self.p[g.cell(q)] + x.p_drag[g.cell(q)];
+        for (c, grad) in x.grad.iter_mut().enumerate() {
+            let [ri, rj, rk] = self.active[c].clone();
+            for k in rk {
+                for j in rj.clone() {
+                    for i in ri.clone() {
+                        let q = [i, j, k];
+                        let mut below = q;
+                        below[c] -= 1;
+                        let n = g.n[c] as isize;
+                        let h = g.h[c];
+                        grad[g.at(i, j, k)] = if q[c] > 0 && q[c] < n {
+                            (total(q) - total(below)) / h
+                        } else if g.periodic[c] {
+                            below[c] = n - 1;
+                            (total(q) - total(below)) / h
+                        } else {
+                            // an outlet face: the boundary value half a cell out
+                            let pb = self.cfg.boundaries.faces[c][usize::from(q[c] == n)].outlet_pressure()
+                                - self.projection.reference();
+                            if q[c] == 0 {
+                                (total(q) - pb) / (0.5 * h)
+                            } else {
+                                below[c] = n - 1;
+                                (pb - total(below)) / (0.5 * h)
+                            }
+                        };
+                    }
+                }
+            }
+        }
+        let (grad, beta, ug) = (&x.grad, &x.beta, &x.ug);
+        force.par_iter_mut().enumerate().for_each(|(i, f)| {
+            let pos = particles.pos[i];
+            let gp = DVec3::from_array(
+                [0, 1, 2].map(|c| weights(g, c, &self.active[c], pos).iter().map(|&(p, w)| w * grad[c][p]).sum()),
+            );
+            *f = beta[i] * (ug[i] - particles.vel[i]) - volume(particles.radius[i]) * gp;
+        });
+    }
+}
