@@ -148,6 +148,12 @@ impl Guard {
         Self { max_overlap_ratio: config.max_overlap_ratio, energy, finite: true }
     }
 
+    /// Stops watching the energy (something outside the particles, such as the gas, does
+    /// work on them).
+    pub fn forget_energy(&mut self) {
+        self.energy = None;
+    }
+
     /// Whether the force evaluation at `step` is to measure the energy.
     pub fn samples_energy(&self, step: u64) -> bool {
         self.energy.is_some() && step % ENERGY_EVERY == 0

@@ -3,7 +3,7 @@
 use crate::contact::{ContactLaw, ContactStage, ContactStats, ContactTiming, ForceWindow};
 use crate::domain::Domain;
 use crate::error::RunError;
-use crate::gas::GasStage;
+use crate::gas::couple::GasCoupling;
 use crate::guard::{self, Enclosure, Guard, Trip};
 use crate::integrate::{self, Half, Integrator, Motion};
 use crate::material::MaterialTable;
@@ -62,8 +62,8 @@ pub struct Simulation {
     pub steps: u64,
     pub time: f64,
     pub counters: RunCounters,
-    /// The gas phase, only when the scene has one (not yet coupled to the particles).
-    pub gas: Option<GasStage>,
+    /// The gas phase and its coupling, only when the scene has one ([`Self::set_gas`]).
+    pub gas: Option<GasCoupling>,
     neighbor: Box<dyn NeighborSearch>,
     list: NeighborList,
     rebuild: RebuildTracker,
@@ -123,6 +123,14 @@ impl Simulation {
             prescribed,
             drifts: 0,
         }
+    }
+
+    /// Adds the gas phase: a coupled fluid step before the forces every few DEM steps (timed
+    /// as the gas stage). The gas does work on the particles, so the guard stops watching
+    /// their energy.
+    pub fn set_gas(&mut self, gas: GasCoupling) {
+        self.guard.forget_energy();
+        self.gas = Some(gas);
     }
 
     /// The binning controller's report, when the neighbor search has one.
@@ -223,6 +231,14 @@ impl Simulation {
         }
         if self.config.verify_neighbors {
             self.verify_list(due)?;
+        }
+        if let Some(gas) = &mut self.gas {
+            let (p, c, step, dt) = (&self.particles, &mut self.contacts, self.steps, self.config.dt);
+            self.timers.time(Stage::Gas, || {
+                if let Some(force) = gas.before_forces(p, step, dt) {
+                    c.set_external(force);
+                }
+            });
         }
         let window = self.force_window();
         let kick = then.and_then(|h| self.pass(h));

@@ -7,17 +7,20 @@ use std::time::{Duration, Instant};
 pub enum Stage {
     Neighbor,
     Contact,
+    /// The gas phase and its coupling to the particles (only with a `[gas]` table).
+    Gas,
     Integrate,
     Output,
 }
 
 impl Stage {
-    pub const ALL: [Stage; 4] = [Stage::Neighbor, Stage::Contact, Stage::Integrate, Stage::Output];
+    pub const ALL: [Stage; 5] = [Stage::Neighbor, Stage::Contact, Stage::Gas, Stage::Integrate, Stage::Output];
 
     pub fn name(self) -> &'static str {
         match self {
             Stage::Neighbor => "neighbor",
             Stage::Contact => "contact",
+            Stage::Gas => "gas",
             Stage::Integrate => "integrate",
             Stage::Output => "output",
         }
@@ -27,7 +30,7 @@ impl Stage {
 /// Accumulated time per stage.
 #[derive(Clone, Debug, Default)]
 pub struct StageTimers {
-    total: [Duration; 4],
+    total: [Duration; 5],
 }
 
 impl StageTimers {

@@ -226,6 +226,9 @@ pub struct ContactStage {
     /// (a parallel reduction's tree depends on the thread count, and so would its sums).
     pair_chunks: Vec<PairSums>,
     gather_chunks: Vec<GatherSums>,
+    /// A force on each particle from outside the contacts (the gas: drag and pressure
+    /// gradient, held over the DEM substeps of a fluid step), in storage order; empty: none.
+    external: Vec<DVec3>,
     pub stats: ContactStats,
 }
 
@@ -248,6 +251,7 @@ impl ContactStage {
             n_walls,
             pair_chunks: Vec::new(),
             gather_chunks: Vec::new(),
+            external: Vec::new(),
             stats: ContactStats::default(),
         }
     }
@@ -313,6 +317,10 @@ impl ContactStage {
 
     /// Reorders per-particle state (wall history) with the particles: new k = old perm[k].
     pub fn permute(&mut self, perm: &[u32]) {
+        if !self.external.is_empty() {
+            let old = std::mem::take(&mut self.external);
+            self.external = perm.iter().map(|&k| old[k as usize]).collect();
+        }
         if self.wall_history.is_empty() || self.n_walls == 0 {
             return;
         }
@@ -320,6 +328,13 @@ impl ContactStage {
         let old = std::mem::take(&mut self.wall_history);
         self.wall_history =
             perm.iter().flat_map(|&k| old[k as usize * nw..(k as usize + 1) * nw].iter().copied()).collect();
+    }
+
+    /// Sets the external force on each particle (storage order), added to its contact forces
+    /// until replaced.
+    pub fn set_external(&mut self, force: &[DVec3]) {
+        self.external.clear();
+        self.external.extend_from_slice(force);
     }
 
     /// Computes contact forces and torques into `p.force` / `p.torque` (overwriting them), and
@@ -527,7 +542,7 @@ impl ContactStage {
         } else {
             (0..n_chunks).map(|_| <&mut [DVec3]>::default()).collect()
         };
-        let forces = &self.forces;
+        let (forces, external) = (&self.forces, &self.external);
         let (radius, inv_mass, inv_inertia, species) = (&p.radius, &p.inv_mass, &p.inv_inertia, &p.species);
         p.force
             .par_chunks_mut(CHUNK)
@@ -605,6 +620,9 @@ impl ContactStage {
                         } else if !wh.is_empty() {
                             wh[o * nw + w] = DVec3::ZERO;
                         }
+                    }
+                    if !external.is_empty() {
+                        f += external[i];
                     }
                     fs[o] = f;
                     ts[o] = t;

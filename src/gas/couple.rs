@@ -255,3 +255,42 @@ impl GasStage {
         });
     }
 }
+
+/// The gas as a stage of the step loop: one coupled fluid step every `nsub` DEM steps, with
+/// nsub = max(1, floor(dt_gas / dt_DEM)) and dt_fluid = nsub dt_DEM. The DEM step stays the
+/// scene's (it is fixed by the contacts); MFIX-Exa instead shrinks the DEM step to
+/// dt_fluid / ceil(dt_fluid / dt_DEM), which would make dt vary from step to step here.
+#[derive(Clone, Debug)]
+pub struct GasCoupling {
+    pub gas: GasStage,
+    pub law: DragLaw,
+    /// The gas force on each particle (storage order), for the next `nsub` DEM steps.
+    force: Vec<DVec3>,
+    /// The DEM step at which the next fluid step is due.
+    due: u64,
+    /// Fluid steps taken and DEM substeps of the last one.
+    pub fluid_steps: u64,
+    pub nsub: u64,
+    /// The last pressure solve's statistics.
+    pub last: SolveStats,
+}
+
+impl GasCoupling {
+    pub fn new(gas: GasStage, law: DragLaw) -> Self {
+        GasCoupling { gas, law, force: Vec::new(), due: 0, fluid_steps: 0, nsub: 0, last: SolveStats::default() }
+    }
+
+    /// Before the forces of DEM step `step` (of length `dt`): the fluid step, when it is due.
+    /// Returns the new particle forces when it ran.
+    pub fn before_forces(&mut self, particles: &Particles, step: u64, dt: f64) -> Option<&[DVec3]> {
+        if step < self.due {
+            return None;
+        }
+        self.nsub = ((self.gas.max_dt() / dt).floor() as u64).max(1);
+        self.force.resize(particles.len(), DVec3::ZERO);
+        self.last = self.gas.couple(particles, self.law, self.nsub as f64 * dt, &mut self.force);
+        self.due = step + self.nsub;
+        self.fluid_steps += 1;
+        Some(&self.force)
+    }
+}

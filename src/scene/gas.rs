@@ -8,6 +8,7 @@
 //! cell_size = 0.01       # m, or cells = [nx, ny, nz]
 //! cfl = 0.9              # optional
 //! velocity = [0, 0, 0]   # optional initial velocity
+//! drag = "gidaspow"      # or "wen-yu", "ergun", "bvk"
 //! [gas.boundary]         # every non-periodic face; periodic axes follow the domain
 //! z_lo = { kind = "inlet", velocity = [0.0, 0.0, 0.4], ramp = 0.1 }
 //! z_hi = { kind = "outlet", pressure = 101325.0 }
@@ -19,6 +20,7 @@ use super::spec::{error_at, fields};
 use crate::domain::Domain;
 use crate::error::SceneError;
 use crate::gas::boundary::{Boundaries, Face};
+use crate::gas::drag::DragLaw;
 use crate::gas::grid::Grid;
 use crate::gas::GasConfig;
 use glam::DVec3;
@@ -45,8 +47,21 @@ pub struct GasSpec {
     /// Initial velocity (m/s), uniform.
     #[serde(default)]
     pub velocity: [f64; 3],
+    /// The drag law (default `gidaspow`, MFIX-Exa's blend).
+    #[serde(default)]
+    pub drag: DragName,
     #[serde(default)]
     pub boundary: BoundarySpec,
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum DragName {
+    WenYu,
+    Ergun,
+    #[default]
+    Gidaspow,
+    Bvk,
 }
 
 fn default_cfl() -> f64 {
@@ -129,8 +144,9 @@ impl<'de> Deserialize<'de> for FaceSpec {
 
 const AXES: [char; 3] = ['x', 'y', 'z'];
 
-/// Validates the table against the domain and builds the solver's configuration.
-pub fn build(g: &GasSpec, domain: &Domain, gravity: DVec3) -> Result<GasConfig, SceneError> {
+/// Validates the table against the domain and builds the solver's configuration and the
+/// drag law of the coupling.
+pub fn build(g: &GasSpec, domain: &Domain, gravity: DVec3) -> Result<(GasConfig, DragLaw), SceneError> {
     if !(g.density.is_finite() && g.density > 0.0) {
         return Err(SceneError::new("gas.density", format!("must be a positive density (kg/m³), got {}", g.density)));
     }
@@ -217,7 +233,13 @@ pub fn build(g: &GasSpec, domain: &Domain, gravity: DVec3) -> Result<GasConfig, 
         ));
     }
     let (lo, hi) = (domain.lo.to_array(), domain.hi.to_array());
-    Ok(GasConfig {
+    let law = match g.drag {
+        DragName::WenYu => DragLaw::WenYu,
+        DragName::Ergun => DragLaw::Ergun,
+        DragName::Gidaspow => DragLaw::Gidaspow,
+        DragName::Bvk => DragLaw::Bvk,
+    };
+    let config = GasConfig {
         grid: Grid::new(lo, hi, n, domain.periodic),
         boundaries,
         density: g.density,
@@ -225,7 +247,8 @@ pub fn build(g: &GasSpec, domain: &Domain, gravity: DVec3) -> Result<GasConfig, 
         cfl: g.cfl,
         gravity: gravity.to_array(),
         velocity: g.velocity,
-    })
+    };
+    Ok((config, law))
 }
 
 /// One face's condition, checked: an inlet must blow into the domain.
@@ -323,7 +346,8 @@ z_hi = { kind = "outlet", pressure = 101325.0 }
     fn a_gas_table_builds_the_stage_it_describes() {
         let b = built(&format!("{BASE}{GAS}"));
         let gas = b.sim.gas.as_ref().expect("a gas stage");
-        let c = gas.config();
+        assert_eq!(gas.law, DragLaw::Gidaspow);
+        let c = gas.gas.config();
         assert_eq!(c.grid.n, [8, 4, 16]);
         assert_eq!(c.boundaries.faces[1], [Face::Periodic, Face::Periodic]);
         assert_eq!(c.boundaries.faces[0], [Face::NoSlip, Face::FreeSlip]);

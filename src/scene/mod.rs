@@ -9,6 +9,7 @@ use crate::contact::{ContactLaw, ContactTiming, Tangential, TorqueArms};
 use crate::controller::{Controlled, ControllerConfig};
 use crate::domain::Domain;
 use crate::error::SceneError;
+use crate::gas::couple::GasCoupling;
 use crate::gas::GasStage;
 use crate::integrate::Integrator;
 use crate::material::{effective_mass, MaterialTable, PairMaterial};
@@ -178,6 +179,12 @@ impl Scene {
         let rotations = build_motions(&s.species)?;
         let walls = build_walls(&s.walls, &species)?;
         let gas = s.gas.as_ref().map(|g| gas::build(g, &domain, gravity)).transpose()?;
+        if gas.is_some() && s.output.checkpoint_interval > 0 {
+            return Err(SceneError::new(
+                "output.checkpoint_interval",
+                "checkpoints do not hold the gas state yet: a run with a [gas] table cannot write them (set 0)",
+            ));
+        }
         let materials = build_materials(&s.contact, &species, &walls)?;
         let lammps = s.contact.model == ContactModelName::LammpsGranular;
         let law = ContactLaw {
@@ -376,7 +383,9 @@ impl Scene {
         let wall_list = walls.into_iter().map(|w| w.wall).collect();
         let mut sim = Simulation::new(particles, domain, wall_list, materials, config, search, prescribed);
         // built only when the scene has a [gas] table
-        sim.gas = gas.map(GasStage::new);
+        if let Some((config, law)) = gas {
+            sim.set_gas(GasCoupling::new(GasStage::new(config), law));
+        }
         Ok(Built { sim, plan, report })
     }
 }

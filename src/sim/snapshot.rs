@@ -37,7 +37,7 @@ pub struct SimState {
     pub candidate_tests: u64,
     pub last_build: BuildStats,
     /// Seconds per stage, in the order of [`Stage::ALL`].
-    pub stage_seconds: [f64; 4],
+    pub stage_seconds: [f64; 5],
     /// The stability guard's energy baseline, where it watches the energy.
     pub guard: Option<EnergyHistory>,
     /// The neighbor search's own state (a controller's binnings), with the search's name.
