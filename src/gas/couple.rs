@@ -4,8 +4,10 @@
 //! 2. gas velocity, void fraction and local Sauter mean diameter interpolated to each
 //!    particle (the same trilinear weights), its drag coefficient beta_p = V_p f;
 //! 3. the gas step (advection, viscosity, gravity, projections);
-//! 4. drag, implicit in the gas velocity, u = (u* + dt B v_p/(rho eps V)) / (1 + dt B/(rho
-//!    eps V)) face by face with B = Σ_p w_pf beta_p, then a projection of that change;
+//! 4. drag, implicit in the gas velocity, u = (u* + dt B v̄/(rho eps V)) / (1 + dt B/(rho
+//!    eps V)) face by face with B = Σ_p w_pf beta_p and B v̄ = Σ_p w_pf beta_p v_p, inside a
+//!    projection whose pressure correction is damped by the same factor (MFIX-Exa's
+//!    approach: otherwise a dense bed's pressure drop is lost to the damping);
 //! 5. the force on each particle, F = beta_p (Σ_f w_pf u_f − v_p) − V_p grad p, held fixed
 //!    over the DEM substeps that follow.
 //!
@@ -17,6 +19,7 @@
 use super::drag::{DragInput, DragLaw};
 use super::grid::{Grid, CELL};
 use super::pressure::SolveStats;
+use super::project::Projection;
 use super::GasStage;
 use crate::particles::Particles;
 use glam::DVec3;
@@ -42,12 +45,15 @@ pub struct Exchange {
     /// Σ w beta and Σ w beta v_c per face of each component (padded).
     b: [Vec<f64>; 3],
     bv: [Vec<f64>; 3],
-    /// Pressure of the drag projection (relative, on top of the step's).
+    /// Per-face 1/(1 + a) of the implicit drag, the projection that carries it and its
+    /// pressure (relative, on top of the step's).
+    factor: [Vec<f64>; 3],
+    projection: Option<Projection>,
     pub(super) p_drag: Vec<f64>,
     /// Face pressure gradient of the total pressure (padded).
     grad: [Vec<f64>; 3],
-    /// Momentum (kg m/s) the gas gained through drag in the last exchange, measured on the
-    /// face velocities, and the momentum the particles gained from drag, summed over them.
+    /// Momentum (kg m/s) the gas gained through drag in the last exchange, summed over its
+    /// faces, and the momentum the particles gained from drag, summed over them.
     pub to_gas: DVec3,
     pub to_particles: DVec3,
 }
@@ -152,7 +158,9 @@ impl GasStage {
         });
     }
 
-    /// Step 4: drag on the gas, implicit, then the projection of that change.
+    /// Step 4: drag on the gas, implicit and inside the projection: with a = dt B/(rho eps V)
+    /// per face, u = (u' + a v̄ − (dt/rho) G p_d)/(1 + a), div(eps u) = 0. The drag impulse on
+    /// the gas is then dt (B v̄ − B u) with the final u, which the particles see too.
     fn implicit_drag(&mut self, particles: &Particles, dt: f64) -> SolveStats {
         let g = &self.cfg.grid;
         let x = &mut self.exchange;
@@ -161,6 +169,8 @@ impl GasStage {
             x.b[c].resize(g.len(), 0.0);
             x.bv[c].clear();
             x.bv[c].resize(g.len(), 0.0);
+            x.factor[c].clear();
+            x.factor[c].resize(g.len(), 1.0);
             for &i in &x.order {
                 let (beta, v) = (x.beta[i], particles.vel[i][c]);
                 for (p, w) in weights(g, c, &self.active[c], particles.pos[i]) {
@@ -170,7 +180,6 @@ impl GasStage {
             }
         }
         let (rho, vol) = (self.cfg.density, g.cell_volume());
-        let mut gained = DVec3::ZERO;
         for c in 0..3 {
             let [ri, rj, rk] = self.active[c].clone();
             for k in rk {
@@ -182,14 +191,29 @@ impl GasStage {
                         }
                         // eps rho V du/dt = Σ w beta (v_p − u), backward Euler in u
                         let m = rho * self.eps_face[c][p] * vol;
-                        let u_new = (self.u[c][p] + dt * x.bv[c][p] / m) / (1.0 + dt * x.b[c][p] / m);
-                        gained[c] += m * (u_new - self.u[c][p]);
-                        self.u[c][p] = u_new;
+                        let a = dt * x.b[c][p] / m;
+                        self.u[c][p] = (self.u[c][p] + dt * x.bv[c][p] / m) / (1.0 + a);
+                        x.factor[c][p] = 1.0 / (1.0 + a);
                     }
                 }
             }
         }
-        x.to_gas = gained;
+        let bc = &self.cfg.boundaries;
+        bc.wrap_faces(g, &mut x.factor); // face n of a periodic axis is face 0
+        let proj = x.projection.get_or_insert_with(|| Projection::new(g, bc, &self.eps_face));
+        proj.update_damped(g, bc, &self.eps_face, &x.factor);
+        x.p_drag.resize(g.cells(), 0.0);
+        let stats = proj.project(g, bc, &self.eps_face, rho, dt, &mut self.u, &mut x.p_drag, false);
+        // the drag impulse on the gas, face by face, with the final velocity
+        let mut to_gas = DVec3::ZERO;
+        for c in 0..3 {
+            for (p, &b) in x.b[c].iter().enumerate() {
+                if b != 0.0 {
+                    to_gas[c] += dt * (x.bv[c][p] - b * self.u[c][p]);
+                }
+            }
+        }
+        x.to_gas = to_gas;
         // the gas velocity each particle's drag sees: the same u_f and weights
         x.ug.resize(particles.len(), DVec3::ZERO);
         let (u, active) = (&self.u, &self.active);
@@ -201,8 +225,7 @@ impl GasStage {
         });
         x.to_particles =
             x.order.iter().map(|&i| dt * x.beta[i] * (x.ug[i] - particles.vel[i])).fold(DVec3::ZERO, |a, b| a + b);
-        x.p_drag.resize(g.cells(), 0.0);
-        self.projection.project(g, &self.cfg.boundaries, &self.eps_face, rho, dt, &mut self.u, &mut x.p_drag, false)
+        stats
     }
 
     /// Step 5: F = beta_p (u_g@p − v_p) − V_p grad p, with u_g@p as the drag step saw it.

@@ -32,6 +32,10 @@ pub struct Projection {
     b: Vec<f64>,
     /// Face couplings (scratch of the assembly).
     w: [Vec<f64>; 3],
+    /// Per-face factor of the correction, 1/(1 + a) where drag damps the face implicitly
+    /// (1 elsewhere), and eps times it, the matrix coefficient.
+    factor: [Vec<f64>; 3],
+    scaled: [Vec<f64>; 3],
     /// The outlets' pressures relative to the reference, and the reference: solving for
     /// p − p_ref keeps the round-off of a large ambient pressure out of the solve.
     p_ref: f64,
@@ -52,6 +56,8 @@ impl Projection {
             pcg: Pcg::new(cells),
             b: vec![0.0; cells],
             w: [vec![0.0; cells], vec![0.0; cells], vec![0.0; cells]],
+            factor: [vec![1.0; grid.len()], vec![1.0; grid.len()], vec![1.0; grid.len()]],
+            scaled: [grid.field(), grid.field(), grid.field()],
             p_ref: bc.reference_pressure(),
             last: SolveStats::default(),
         };
@@ -61,7 +67,28 @@ impl Projection {
 
     /// Re-assembles the system for a new eps field, in place.
     pub fn update(&mut self, grid: &Grid, bc: &Boundaries, eps: &[Vec<f64>; 3]) {
-        let (w, extra) = (&mut self.w, &mut self.b);
+        for c in 0..3 {
+            self.factor[c].iter_mut().for_each(|f| *f = 1.0);
+            self.scaled[c].copy_from_slice(&eps[c]);
+        }
+        self.assemble(grid, bc);
+    }
+
+    /// Re-assembles for a velocity damped implicitly by drag, u = (u' − (dt/rho) G p)/(1 + a)
+    /// face by face: the correction is scaled by `factor` = 1/(1 + a) and the matrix becomes
+    /// −D (eps factor) G, so that the pressure carries the whole drag in a steady state.
+    pub fn update_damped(&mut self, grid: &Grid, bc: &Boundaries, eps: &[Vec<f64>; 3], factor: &[Vec<f64>; 3]) {
+        for c in 0..3 {
+            self.factor[c].copy_from_slice(&factor[c]);
+            for (s, (e, f)) in self.scaled[c].iter_mut().zip(eps[c].iter().zip(&factor[c])) {
+                *s = e * f;
+            }
+        }
+        self.assemble(grid, bc);
+    }
+
+    fn assemble(&mut self, grid: &Grid, bc: &Boundaries) {
+        let (w, extra, eps) = (&mut self.w, &mut self.b, &self.scaled);
         extra.iter_mut().for_each(|e| *e = 0.0);
         for_cells(grid, |x, c| {
             for a in 0..3 {
@@ -133,7 +160,7 @@ impl Projection {
         let tol = RELATIVE_TOLERANCE * (rho * scale / (dt * h)).max(max_abs(&self.b));
         let stats = self.pcg.solve(&self.poisson, &mut self.b, p, tol, MAX_ITERATIONS);
         let p_ref = self.p_ref;
-        correct(grid, bc, rho, dt, &|pb| if outlets { pb - p_ref } else { 0.0 }, p, u);
+        correct(grid, bc, rho, dt, &self.factor, &|pb| if outlets { pb - p_ref } else { 0.0 }, p, u);
         self.last = stats;
         stats
     }
@@ -170,17 +197,19 @@ fn correct(
     bc: &Boundaries,
     rho: f64,
     dt: f64,
+    factor: &[Vec<f64>; 3],
     outlet: &dyn Fn(f64) -> f64,
     p: &[f64],
     u: &mut [Vec<f64>; 3],
 ) {
-    let k = dt / rho;
     for (a, ua) in u.iter_mut().enumerate() {
         let n = grid.n[a] as isize;
         let h = grid.h[a];
+        let fa = &factor[a];
         for_cells(grid, |x, c| {
             // the −a face of cell x: between cell x − e_a and x
             let f = grid.at(x[0], x[1], x[2]);
+            let k = dt / rho * fa[f];
             let mut below = x;
             below[a] -= 1;
             if x[a] > 0 {
@@ -196,6 +225,7 @@ fn correct(
                 let mut up = x;
                 up[a] += 1;
                 let q = grid.at(up[0], up[1], up[2]);
+                let k = dt / rho * fa[q];
                 if grid.periodic[a] {
                     ua[q] = ua[q - grid.n[a] * grid.stride[a]]; // face n is face 0
                 } else if let Face::Outlet { pressure } = bc.faces[a][1] {

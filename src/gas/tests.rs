@@ -310,10 +310,8 @@ fn storage_order_does_not_change_the_coupled_step() {
 
 /// MFIX's DEM06: one 100 µm sphere (rho 2000) in a 0.4 m/s air upflow settles at
 /// −0.0574 m/s (slip 0.4574 m/s, Schiller–Naumann drag, buoyancy from the gas pressure
-/// gradient). A column of one cell in x and y: continuity keeps the gas at 0.4 m/s. The
-/// particle sees the gas velocity after the implicit drag update (that keeps the exchange
-/// conservative), slowed by the factor 1/(1 + a), a = dt beta/(rho eps V_cell): a 1 cm²
-/// column keeps a ≈ 2e-4, a 0.1% larger slip.
+/// gradient). A column of one cell in x and y: continuity keeps the gas at 0.4 m/s. This
+/// model's own balance, (rho_p − rho) g = 0.75 Cd rho slip²/d, gives −0.05754 m/s.
 #[test]
 fn dem06_single_particle_reaches_its_terminal_velocity() {
     let mut cfg = config(
@@ -354,4 +352,55 @@ fn dem06_single_particle_reaches_its_terminal_velocity() {
         100.0 * err
     );
     assert!(err < 0.01, "terminal velocity {v}");
+}
+
+/// Ergun's packed bed: a fixed lattice of 0.9 mm spheres (eps ≈ 0.62 in the bed) in a 1-cell
+/// column, 5 cm/s superficial; −dp/dz in the bed against 150 eps_s² mu U/(eps³ d²) + 1.75
+/// eps_s rho U²/(eps³ d) at the bed's void fraction.
+#[test]
+fn ergun_packed_bed_pressure_drop() {
+    let (u_sup, d, h) = (0.05, 0.9e-3, 2e-3);
+    let cfg = config(
+        [0.0; 3],
+        [h, h, 0.08],
+        [1, 1, 40],
+        [
+            [Face::Periodic, Face::Periodic],
+            [Face::Periodic, Face::Periodic],
+            [Face::Inlet { velocity: [0.0, 0.0, u_sup], ramp: 0.0 }, Face::Outlet { pressure: 0.0 }],
+        ],
+    );
+    let mut gas = GasStage::new(cfg);
+    let mut ps = Particles::default();
+    for k in 0..40 {
+        for j in 0..2 {
+            for i in 0..2 {
+                let x = DVec3::new(0.5e-3 + 1e-3 * i as f64, 0.5e-3 + 1e-3 * j as f64, 0.0205 + 1e-3 * k as f64);
+                ps.push(&ParticleInit {
+                    flags: crate::particles::flags::FIXED,
+                    ..particle(0.5 * d, 2500.0, x, DVec3::ZERO)
+                });
+            }
+        }
+    }
+    let mut force = vec![DVec3::ZERO; ps.len()];
+    for _ in 0..30 {
+        let dt = gas.max_dt();
+        let s = gas.couple(&ps, DragLaw::Ergun, dt, &mut force);
+        assert!(s.converged, "{s:?}");
+    }
+    // bed interior: cells 14..=26 (z 0.028 .. 0.054) hold a uniform void fraction
+    let eps = gas.void_fraction([0, 0, 20]);
+    for k in 14..=26 {
+        assert!((gas.void_fraction([0, 0, k]) - eps).abs() < 1e-12, "eps not uniform in the bed");
+    }
+    let dpdz = -(gas.pressure([0, 0, 25]) - gas.pressure([0, 0, 15])) / (10.0 * h);
+    let (mu, rho, es) = (1.8e-5, 1.2, 1.0 - eps);
+    let ergun =
+        150.0 * es * es * mu * u_sup / (eps.powi(3) * d * d) + 1.75 * es * rho * u_sup * u_sup / (eps.powi(3) * d);
+    let err = (dpdz - ergun).abs() / ergun;
+    println!("Ergun bed: eps {eps:.4}, -dp/dz {dpdz:.2} Pa/m vs Ergun {ergun:.2} Pa/m ({:.3}%)", 100.0 * err);
+    assert!(err < 0.02, "pressure drop {dpdz} vs {ergun}");
+    let div = gas.relative_divergence();
+    assert!(div < 1e-10, "divergence {div:e}");
 }
