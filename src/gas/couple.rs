@@ -18,7 +18,7 @@
 
 use super::drag::{DragInput, DragLaw};
 use super::grid::{Grid, CELL};
-use super::pressure::SolveStats;
+use super::pressure::{max_abs, Pcg, Poisson, SolveStats};
 use super::project::Projection;
 use super::GasStage;
 use crate::particles::Particles;
@@ -37,6 +37,8 @@ pub struct Exchange {
     order: Vec<usize>,
     /// Particle volume and volume / diameter per cell (compact).
     vol: Vec<f64>,
+    /// The smoothing system I − l² lap (Neumann at every face) and its solver.
+    smoothing: Option<(Poisson, Pcg, Vec<f64>)>,
     vol_over_d: Vec<f64>,
     /// Drag coefficient beta_p (kg/s) per particle and the gas velocity its drag sees
     /// (storage order).
@@ -56,6 +58,21 @@ pub struct Exchange {
     /// faces, and the momentum the particles gained from drag, summed over them.
     pub to_gas: DVec3,
     pub to_particles: DVec3,
+}
+
+impl Exchange {
+    /// One implicit diffusion solve (1 − l² lap) vol' = vol, zero flux through every domain
+    /// face: it spreads the deposit over about l and keeps its total.
+    fn smooth(&mut self, g: &Grid, l: f64) {
+        let cells = g.cells();
+        let (a, pcg, b) = self.smoothing.get_or_insert_with(|| {
+            let w = [0, 1, 2].map(|a| vec![l * l / (g.h[a] * g.h[a]); cells]);
+            (Poisson::new(g.n, g.periodic, &w, &vec![1.0; cells]), Pcg::new(cells), vec![0.0; cells])
+        });
+        b.copy_from_slice(&self.vol);
+        let tol = 1e-13 * max_abs(b);
+        pcg.solve(a, b, &mut self.vol, tol, 10 * cells);
+    }
 }
 
 /// Trilinear weights of point x on the grid of component c (`CELL`: the cell centres),
@@ -120,6 +137,9 @@ impl GasStage {
                 x.vol[c] += w * v;
                 x.vol_over_d[c] += w * v / (2.0 * r);
             }
+        }
+        if self.cfg.smoothing > 0.0 {
+            x.smooth(&g, self.cfg.smoothing);
         }
         let cell_volume = g.cell_volume();
         for k in 0..g.n[2] as isize {

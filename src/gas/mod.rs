@@ -43,6 +43,9 @@ pub struct GasConfig {
     pub gravity: [f64; 3],
     /// The initial velocity, uniform (projected onto the boundary conditions at the start).
     pub velocity: [f64; 3],
+    /// Smoothing length l (m) of the deposited solid fraction: one implicit diffusion solve
+    /// (1 − l² lap) eps_s' = eps_s after the trilinear deposit (MFIX-Exa's option); 0: none.
+    pub smoothing: f64,
 }
 
 /// The gas state and the scratch its step needs (nothing is allocated per step).

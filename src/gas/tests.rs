@@ -14,6 +14,7 @@ fn config(lo: [f64; 3], hi: [f64; 3], n: [usize; 3], faces: [[Face; 2]; 3]) -> G
         cfl: 0.9,
         gravity: [0.0; 3],
         velocity: [0.0; 3],
+        smoothing: 0.0,
     }
 }
 
@@ -403,4 +404,43 @@ fn ergun_packed_bed_pressure_drop() {
     assert!(err < 0.02, "pressure drop {dpdz} vs {ergun}");
     let div = gas.relative_divergence();
     assert!(div < 1e-10, "divergence {div:e}");
+}
+
+#[test]
+fn smoothing_spreads_the_deposit_and_keeps_its_volume() {
+    let solid = |l: f64| {
+        let mut cfg = config(
+            [0.0; 3],
+            [0.04, 0.04, 0.04],
+            [8, 8, 8],
+            [[Face::Periodic, Face::Periodic], [Face::NoSlip, Face::NoSlip], [Face::FreeSlip, Face::FreeSlip]],
+        );
+        cfg.smoothing = l;
+        let mut gas = GasStage::new(cfg);
+        let mut ps = Particles::default();
+        for k in 0..5 {
+            ps.push(&particle(2e-3, 2500.0, DVec3::new(0.011, 0.002 + 0.001 * k as f64, 0.03), DVec3::ZERO));
+        }
+        let mut force = vec![DVec3::ZERO; ps.len()];
+        gas.couple(&ps, DragLaw::Gidaspow, 1e-4, &mut force);
+        let g = gas.grid().clone();
+        let (mut total, mut peak) = (0.0, 0.0f64);
+        for k in 0..8 {
+            for j in 0..8 {
+                for i in 0..8 {
+                    let es = 1.0 - gas.void_fraction([i, j, k]);
+                    total += es * g.cell_volume();
+                    peak = peak.max(es);
+                }
+            }
+        }
+        (total, peak)
+    };
+    let (v0, p0) = solid(0.0);
+    let (v1, p1) = solid(0.01);
+    let want = 5.0 * 4.0 / 3.0 * std::f64::consts::PI * 8e-9;
+    println!("deposit: volume {v0:.6e} / {v1:.6e} (particles {want:.6e}), peak eps_s {p0:.4} -> {p1:.4}");
+    assert!((v0 - want).abs() < 1e-12 * want, "the deposit loses volume: {v0} vs {want}");
+    assert!((v1 - want).abs() < 1e-10 * want, "smoothing changes the volume: {v1} vs {want}");
+    assert!(p1 < 0.5 * p0, "smoothing should lower the peak: {p0} -> {p1}");
 }

@@ -9,6 +9,7 @@
 //! cfl = 0.9              # optional
 //! velocity = [0, 0, 0]   # optional initial velocity
 //! drag = "gidaspow"      # or "wen-yu", "ergun", "bvk"
+//! smoothing = 0.0        # m: diffusion length of the deposited particle volume
 //! [gas.boundary]         # every non-periodic face; periodic axes follow the domain
 //! z_lo = { kind = "inlet", velocity = [0.0, 0.0, 0.4], ramp = 0.1 }
 //! z_hi = { kind = "outlet", pressure = 101325.0 }
@@ -47,6 +48,9 @@ pub struct GasSpec {
     /// Initial velocity (m/s), uniform.
     #[serde(default)]
     pub velocity: [f64; 3],
+    /// Smoothing length (m) of the deposited solid fraction (0: none).
+    #[serde(default)]
+    pub smoothing: f64,
     /// The drag law (default `gidaspow`, MFIX-Exa's blend).
     #[serde(default)]
     pub drag: DragName,
@@ -159,6 +163,12 @@ pub fn build(g: &GasSpec, domain: &Domain, gravity: DVec3) -> Result<(GasConfig,
     if !(g.cfl.is_finite() && g.cfl > 0.0 && g.cfl <= 1.0) {
         return Err(SceneError::new("gas.cfl", format!("must be in (0, 1] (the seed uses 0.9), got {}", g.cfl)));
     }
+    if !(g.smoothing.is_finite() && g.smoothing >= 0.0) {
+        return Err(SceneError::new(
+            "gas.smoothing",
+            format!("must be a length ≥ 0 (m; 0 = no smoothing of the deposited particle volume), got {}", g.smoothing),
+        ));
+    }
     if !g.velocity.iter().all(|v| v.is_finite()) {
         return Err(SceneError::new("gas.velocity", "every component must be a finite number"));
     }
@@ -247,6 +257,7 @@ pub fn build(g: &GasSpec, domain: &Domain, gravity: DVec3) -> Result<(GasConfig,
         cfl: g.cfl,
         gravity: gravity.to_array(),
         velocity: g.velocity,
+        smoothing: g.smoothing,
     };
     Ok((config, law))
 }
