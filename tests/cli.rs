@@ -63,7 +63,7 @@ fn run_writes_summary_series_and_vtk() {
     let stages = s["stage_seconds"].as_object().expect("stage_seconds is an object");
     let mut names: Vec<&str> = stages.keys().map(String::as_str).collect();
     names.sort_unstable();
-    assert_eq!(names, ["contact", "integrate", "neighbor", "output"]);
+    assert_eq!(names, ["contact", "gas", "integrate", "neighbor", "output"]);
     assert!(stages.values().all(|v| v.as_f64().is_some_and(|t| t >= 0.0)));
     let h = hash(&s);
     assert_eq!(h.len(), 16, "state_hash `{h}`");
