@@ -179,6 +179,12 @@ impl Guard {
         }
     }
 
+    /// Stops watching the energy (something outside the particles, such as the gas, does
+    /// work on them).
+    pub fn forget_energy(&mut self) {
+        self.energy = None;
+    }
+
     /// Whether the force evaluation at `step` is to measure the energy.
     pub fn samples_energy(&self, step: u64) -> bool {
         self.energy.is_some() && step % self.energy_every == 0

@@ -1,6 +1,7 @@
 //! Scenes: the TOML format ([`spec`]), validation with precise errors, initial-condition
 //! generators ([`init`]) and the build of a ready-to-run [`Simulation`].
 
+pub mod gas;
 pub mod init;
 pub mod spec;
 
@@ -8,6 +9,8 @@ use crate::contact::{ContactLaw, ContactTiming, Tangential, TorqueArms};
 use crate::controller::{Controlled, ControllerConfig};
 use crate::domain::Domain;
 use crate::error::SceneError;
+use crate::gas::couple::GasCoupling;
+use crate::gas::GasStage;
 use crate::integrate::Integrator;
 use crate::material::{effective_mass, MaterialTable, PairMaterial};
 use crate::neighbor::{self, MultiGrid, NeighborList, NeighborSearch, RebuildPolicy, TypeMap};
@@ -163,6 +166,13 @@ impl Scene {
         let species = build_species(&s.species)?;
         let motions = build_motions(&s.species)?;
         let walls = build_walls(&s.walls, &species)?;
+        let gas = s.gas.as_ref().map(|g| gas::build(g, &domain, gravity)).transpose()?;
+        if gas.is_some() && s.output.checkpoint_interval > 0 {
+            return Err(SceneError::new(
+                "output.checkpoint_interval",
+                "checkpoints do not hold the gas state yet: a run with a [gas] table cannot write them (set 0)",
+            ));
+        }
         let materials = build_materials(&s.contact, &species, &walls)?;
         let lammps = s.contact.model == ContactModelName::LammpsGranular;
         let law = ContactLaw {
@@ -374,7 +384,11 @@ impl Scene {
             free_species: species.iter().filter(|d| !d.fixed).map(|d| (d.index, d.name.clone())).collect(),
         };
         let wall_list = walls.into_iter().map(|w| w.wall).collect();
-        let sim = Simulation::new(particles, domain, wall_list, materials, config, search, prescribed);
+        let mut sim = Simulation::new(particles, domain, wall_list, materials, config, search, prescribed);
+        // built only when the scene has a [gas] table
+        if let Some((config, law)) = gas {
+            sim.set_gas(GasCoupling::new(GasStage::new(config), law));
+        }
         Ok(Built { sim, plan, report })
     }
 }
