@@ -122,6 +122,10 @@ fn main() -> ExitCode {
             };
             built.plan.state |= write_state;
             if let Some(n) = checkpoint_every {
+                if n > 0 && built.sim.gas.is_some() {
+                    let why = "checkpoints do not hold the gas state yet: a run with a [gas] table cannot write them";
+                    return bad_input(&SceneError::new("--checkpoint-every", why));
+                }
                 built.plan.checkpoint_interval = n;
             }
             let resumed = match &restart {
