@@ -130,6 +130,7 @@ def chute(a):
     walls = [('floor', (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)), ('back', (0.0, 0.0, 0.0), (1.0, 0.0, 0.0)),
              ('front', (LX, 0.0, 0.0), (-1.0, 0.0, 0.0)), ('side-lo', (0.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
              ('side-hi', (0.0, ly, 0.0), (0.0, -1.0, 0.0))]
+    overlap_line = f'max_overlap = {a.max_overlap}\n'
     text = f'''# Tridisperse chute (Bhattacharya & McCarthy; seed section 4.2), written by gen.py: theta = {a.theta} deg,
 # depth {ly} m, gate opening at {a.settle} s, packing seed {a.seed}, grains {n['large']} / {n['medium']} / {n['small']} (14 / 7 / 6 mm), wall particles
 # {len(gate)} gate + {len(upright)} upright + {len(ramp)} ramp + {len(dividers)} dividers. See README.md.
@@ -157,11 +158,19 @@ axis = "x"
 edges = {edges}
 region = {{ lo = [0.0, 0.0, 0.0], hi = [{LX}, {ly}, {HINGE_Z - RAMP_LEN * math.sin(t) - 0.1:.4f}] }}
 
-[run]
+{run_tables(a, overlap_line)}'''
+    with open(os.path.join(a.outdir, a.name + '.toml'), 'w') as f:
+        f.write(text)
+    print(f'{a.name}: {sum(n.values())} grains {n}, {len(gate) + len(upright) + len(ramp) + len(dividers)} wall '
+          f'particles')
+
+
+def run_tables(a, extra=''):
+    """The [run], [neighbor] and [output] tables every scene here ends with."""
+    return f'''[run]
 end_time = {a.end_time}
 dt_ratio = {a.dt_ratio}
-max_overlap = {a.max_overlap}
-
+{extra}
 [neighbor]
 method = "multi-grid"
 
@@ -170,10 +179,6 @@ interval = {a.interval}
 vtk = {str(a.vtk).lower()}
 state = true
 '''
-    with open(os.path.join(a.outdir, a.name + '.toml'), 'w') as f:
-        f.write(text)
-    print(f'{a.name}: {sum(n.values())} grains {n}, {len(gate) + len(upright) + len(ramp) + len(dividers)} wall '
-          f'particles')
 
 
 def infinite(a):
@@ -209,18 +214,7 @@ kind = "csv"
 file = "{a.name}-floor.csv"
 
 {grains_block(n, lo, hi, a.seed)}
-[run]
-end_time = {a.end_time}
-dt_ratio = {a.dt_ratio}
-
-[neighbor]
-method = "multi-grid"
-
-[output]
-interval = {a.interval}
-vtk = {str(a.vtk).lower()}
-state = true
-'''
+{run_tables(a)}'''
     with open(os.path.join(a.outdir, a.name + '.toml'), 'w') as f:
         f.write(text)
     print(f'{a.name}: {sum(n.values())} grains {n}, floor {len(floor)}, fill to z = {top:.4f} m')
