@@ -7,7 +7,6 @@ use crate::error::RunError;
 use crate::io::series::{SeriesWriter, StepCsv};
 use crate::io::summary::Summary;
 use crate::io::vtk;
-use crate::probe::BinsReading;
 use crate::progress::Progress;
 use crate::scene::{Built, RunPlan};
 use crate::sim::Simulation;
@@ -38,8 +37,8 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
     };
     let mut probes = Vec::new();
     for probe in &plan.probes {
-        let path = out.join(format!("probe-{}.csv", probe.name));
-        let header = BinsReading::header(&plan.free_species.iter().map(|(_, n)| n.clone()).collect::<Vec<_>>());
+        let path = out.join(format!("probe-{}.csv", probe.name()));
+        let header = probe.header(&plan.free_species);
         probes.push((probe, StepCsv::open(&path, resumed_step, &header).map_err(io_error(&path))?, path));
     }
     match resumed {
@@ -71,7 +70,7 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
             s.row(sim).map_err(io_error(&series_path))?;
         }
         for (probe, csv, path) in &mut probes {
-            let reading = probe.read(&sim.particles, &plan.free_species);
+            let reading = probe.read(sim, &plan.free_species);
             csv.append(|f| reading.write_rows(f, sim.steps, sim.time)).map_err(io_error(path))?;
         }
         sim.timers.add(Stage::Output, t.elapsed());
@@ -198,6 +197,6 @@ pub fn summarize(sim: &Simulation, plan: &RunPlan, wall_seconds: f64, error: Opt
         rotational_energy: sim.particles.rotational_energy(),
         state_hash: sim.state_hash(),
         controller: sim.controller().map(|c| c.report()),
-        probes: plan.probes.iter().map(|p| p.read(&sim.particles, &plan.free_species)).collect(),
+        probes: plan.probes.iter().map(|p| p.read(sim, &plan.free_species)).collect(),
     }
 }

@@ -13,9 +13,9 @@ use std::ops::Range;
 pub enum Face {
     /// Follows the domain: the opposite face's values wrap around.
     Periodic,
-    /// A prescribed velocity (m/s, all three components), reached linearly over `ramp`
-    /// seconds from rest (0: at once). The pressure has a zero normal gradient there.
-    Inlet { velocity: [f64; 3], ramp: f64 },
+    /// A prescribed velocity (m/s, all three components) that follows a schedule in time.
+    /// The pressure has a zero normal gradient there.
+    Inlet(InletSchedule),
     /// A prescribed pressure (Pa); the velocity has a zero normal gradient.
     Outlet { pressure: f64 },
     /// Zero velocity.
@@ -24,15 +24,49 @@ pub enum Face {
     FreeSlip,
 }
 
+/// An inlet's velocity in time: linear between the points `(time, velocity)` (times
+/// ascending), held at the first before it and at the last after it. A fluidized bed's
+/// protocol (settle at one speed, then step up over an interval) and a defluidization curve
+/// (a slow decrease) are schedules; a plain inlet is one point, or a ramp from rest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InletSchedule {
+    pub points: Vec<(f64, [f64; 3])>,
+}
+
+impl InletSchedule {
+    /// `velocity` reached linearly over `ramp` seconds from rest (0: at once): no impulsive
+    /// start.
+    pub fn ramp(velocity: [f64; 3], ramp: f64) -> Self {
+        let points = if ramp > 0.0 { vec![(0.0, [0.0; 3]), (ramp, velocity)] } else { vec![(0.0, velocity)] };
+        Self { points }
+    }
+
+    /// The velocity at time t.
+    pub fn at(&self, t: f64) -> [f64; 3] {
+        let p = &self.points;
+        let k = p.partition_point(|&(tk, _)| tk <= t);
+        if k == 0 {
+            return p[0].1;
+        }
+        if k == p.len() {
+            return p[k - 1].1;
+        }
+        let ((t0, v0), (t1, v1)) = (p[k - 1], p[k]);
+        let s = (t - t0) / (t1 - t0);
+        std::array::from_fn(|c| v0[c] + s * (v1[c] - v0[c]))
+    }
+}
+
 impl Face {
+    /// A constant inlet reached over `ramp` seconds from rest.
+    pub fn inlet(velocity: [f64; 3], ramp: f64) -> Self {
+        Face::Inlet(InletSchedule::ramp(velocity, ramp))
+    }
+
     /// The inlet's velocity at time t (zero for the other kinds).
     pub fn velocity(&self, t: f64) -> [f64; 3] {
-        match *self {
-            Face::Inlet { velocity, ramp } => {
-                // linear ramp from rest: no impulsive start (an instant start is ramp = 0)
-                let s = if ramp > 0.0 { (t / ramp).min(1.0) } else { 1.0 };
-                velocity.map(|v| v * s)
-            }
+        match self {
+            Face::Inlet(schedule) => schedule.at(t),
             _ => [0.0; 3],
         }
     }
@@ -136,7 +170,7 @@ impl Boundaries {
                     let (sign, vb) = match face {
                         _ if c == CELL => (1.0, 0.0),
                         Face::NoSlip => (-1.0, 0.0),
-                        Face::Inlet { .. } => (-1.0, 2.0 * face.velocity(t)[c]),
+                        Face::Inlet(_) => (-1.0, 2.0 * face.velocity(t)[c]),
                         Face::FreeSlip | Face::Outlet { .. } | Face::Periodic => (1.0, 0.0),
                     };
                     for_lines(grid, a, |at| {
@@ -188,7 +222,7 @@ mod tests {
     fn walls() -> Boundaries {
         Boundaries {
             faces: [
-                [Face::Inlet { velocity: [2.0, 1.0, 0.0], ramp: 1.0 }, Face::Outlet { pressure: 5.0 }],
+                [Face::inlet([2.0, 1.0, 0.0], 1.0), Face::Outlet { pressure: 5.0 }],
                 [Face::NoSlip, Face::FreeSlip],
                 [Face::Periodic, Face::Periodic],
             ],
@@ -232,9 +266,20 @@ mod tests {
 
     #[test]
     fn the_inlet_ramps_linearly_then_holds() {
-        let f = Face::Inlet { velocity: [0.0, 0.0, 3.0], ramp: 2.0 };
+        let f = Face::inlet([0.0, 0.0, 3.0], 2.0);
         assert_eq!(f.velocity(0.5), [0.0, 0.0, 0.75]);
         assert_eq!(f.velocity(5.0), [0.0, 0.0, 3.0]);
-        assert_eq!(Face::Inlet { velocity: [1.0; 3], ramp: 0.0 }.velocity(0.0), [1.0; 3]);
+        assert_eq!(Face::inlet([1.0; 3], 0.0).velocity(0.0), [1.0; 3]);
+    }
+
+    #[test]
+    fn a_schedule_holds_steps_up_and_holds_again() {
+        // the Goldschmidt protocol: 0.8 m/s to 1.8 s, up to 1.15 m/s at 2.0 s
+        let s = InletSchedule { points: vec![(0.0, [0.0, 0.0, 0.8]), (1.8, [0.0, 0.0, 0.8]), (2.0, [0.0, 0.0, 1.15])] };
+        assert_eq!(s.at(-1.0), [0.0, 0.0, 0.8]);
+        assert_eq!(s.at(1.0), [0.0, 0.0, 0.8]);
+        assert!((s.at(1.9)[2] - 0.975).abs() < 1e-12);
+        assert_eq!(s.at(2.0), [0.0, 0.0, 1.15]);
+        assert_eq!(s.at(60.0), [0.0, 0.0, 1.15]);
     }
 }

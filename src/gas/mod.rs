@@ -130,6 +130,26 @@ impl GasStage {
                 f[p] = 0.5 * (self.eps[p - s] + self.eps[p]);
             }
         }
+        // an inlet prescribes the superficial velocity (the gas comes from a plenum free of
+        // particles): its faces are all gas, so a bed resting on the distributor receives
+        // the flux U, not eps U
+        for a in 0..3 {
+            for side in 0..2 {
+                if !matches!(self.cfg.boundaries.faces[a][side], boundary::Face::Inlet(_)) {
+                    continue;
+                }
+                let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+                for j in g.padded(c) {
+                    for i in g.padded(b) {
+                        let mut x = [0isize; 3];
+                        x[a] = if side == 0 { 0 } else { g.n[a] as isize };
+                        x[b] = i;
+                        x[c] = j;
+                        self.eps_face[a][g.at(x[0], x[1], x[2])] = 1.0;
+                    }
+                }
+            }
+        }
         self.projection.update(g, &self.cfg.boundaries, &self.eps_face);
     }
 

@@ -30,5 +30,5 @@ pub struct Summary {
     pub controller: Option<crate::controller::ControllerReport>,
     /// Each `[[probe]]`'s reading at the end.
     #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub probes: Vec<crate::probe::BinsReading>,
+    pub probes: Vec<crate::probe::Reading>,
 }

@@ -12,6 +12,8 @@
 //! smoothing = 0.0        # m: diffusion length of the deposited particle volume
 //! [gas.boundary]         # every non-periodic face; periodic axes follow the domain
 //! z_lo = { kind = "inlet", velocity = [0.0, 0.0, 0.4], ramp = 0.1 }
+//! # or a schedule of [time, vx, vy, vz], linear between the points, held outside them:
+//! # z_lo = { kind = "inlet", schedule = [[0.0, 0, 0, 0.8], [1.8, 0, 0, 0.8], [2.0, 0, 0, 1.15]] }
 //! z_hi = { kind = "outlet", pressure = 101325.0 }
 //! x_lo = "no-slip"
 //! x_hi = "free-slip"
@@ -20,7 +22,7 @@
 use super::spec::{error_at, fields};
 use crate::domain::Domain;
 use crate::error::SceneError;
-use crate::gas::boundary::{Boundaries, Face};
+use crate::gas::boundary::{Boundaries, Face, InletSchedule};
 use crate::gas::drag::DragLaw;
 use crate::gas::grid::Grid;
 use crate::gas::GasConfig;
@@ -84,25 +86,26 @@ pub struct BoundarySpec {
     pub z_hi: Option<FaceSpec>,
 }
 
-/// A face condition: `"no-slip"`, `"free-slip"`, or a table with `kind = "inlet"` (velocity,
-/// ramp) or `kind = "outlet"` (pressure).
+/// A face condition: `"no-slip"`, `"free-slip"`, or a table with `kind = "inlet"` (velocity
+/// and ramp, or a schedule) or `kind = "outlet"` (pressure).
 #[derive(Clone, Debug, PartialEq)]
 pub enum FaceSpec {
-    Inlet { velocity: [f64; 3], ramp: f64 },
+    Inlet { velocity: Option<[f64; 3]>, ramp: f64, schedule: Option<Vec<[f64; 4]>> },
     Outlet { pressure: f64 },
     NoSlip,
     FreeSlip,
 }
 
-const KINDS: &str = "\"no-slip\", \"free-slip\", { kind = \"inlet\", velocity = [..], ramp = .. } or { kind = \
-                     \"outlet\", pressure = .. }";
+const KINDS: &str = "\"no-slip\", \"free-slip\", { kind = \"inlet\", velocity = [..], ramp = .. } (or \
+                     schedule = [[t, vx, vy, vz], ..]) or { kind = \"outlet\", pressure = .. }";
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct InletFields {
-    velocity: [f64; 3],
+    velocity: Option<[f64; 3]>,
     #[serde(default)]
     ramp: f64,
+    schedule: Option<Vec<[f64; 4]>>,
 }
 
 #[derive(Deserialize)]
@@ -134,7 +137,7 @@ impl<'de> Deserialize<'de> for FaceSpec {
             }
             "inlet" => {
                 let f: InletFields = fields::<D, _>(t)?;
-                Ok(FaceSpec::Inlet { velocity: f.velocity, ramp: f.ramp })
+                Ok(FaceSpec::Inlet { velocity: f.velocity, ramp: f.ramp, schedule: f.schedule })
             }
             "outlet" => Ok(FaceSpec::Outlet { pressure: fields::<D, OutletFields>(t)?.pressure }),
             "no-slip" | "free-slip" => {
@@ -234,7 +237,7 @@ pub fn build(g: &GasSpec, domain: &Domain, gravity: DVec3) -> Result<(GasConfig,
             };
         }
     }
-    let inlet = faces.iter().flatten().any(|f| matches!(f, Face::Inlet { .. }));
+    let inlet = faces.iter().flatten().any(|f| matches!(f, Face::Inlet(_)));
     let boundaries = Boundaries { faces };
     if inlet && !boundaries.has_outlet() {
         return Err(SceneError::new(
@@ -264,39 +267,101 @@ pub fn build(g: &GasSpec, domain: &Domain, gravity: DVec3) -> Result<(GasConfig,
 
 /// One face's condition, checked: an inlet must blow into the domain.
 fn face(f: &FaceSpec, a: usize, side: usize, key: &str) -> Result<Face, SceneError> {
-    Ok(match *f {
+    Ok(match f {
         FaceSpec::NoSlip => Face::NoSlip,
         FaceSpec::FreeSlip => Face::FreeSlip,
         FaceSpec::Outlet { pressure } => {
             if !pressure.is_finite() {
                 return Err(SceneError::new(format!("{key}.pressure"), "must be a finite pressure (Pa)"));
             }
-            Face::Outlet { pressure }
+            Face::Outlet { pressure: *pressure }
         }
-        FaceSpec::Inlet { velocity, ramp } => {
-            if !velocity.iter().all(|v| v.is_finite()) {
-                return Err(SceneError::new(format!("{key}.velocity"), "every component must be a finite number"));
-            }
-            let inward = if side == 0 { velocity[a] } else { -velocity[a] };
-            if inward <= 0.0 {
-                return Err(SceneError::new(
-                    format!("{key}.velocity"),
-                    format!(
-                        "its {} component {} m/s does not point into the domain: an inlet blows in (an outlet \
-                         lets gas out)",
-                        AXES[a], velocity[a]
-                    ),
-                ));
-            }
-            if !(ramp.is_finite() && ramp >= 0.0) {
-                return Err(SceneError::new(
-                    format!("{key}.ramp"),
-                    format!("must be a time ≥ 0 (s; 0 starts at full speed), got {ramp}"),
-                ));
-            }
-            Face::Inlet { velocity, ramp }
-        }
+        FaceSpec::Inlet { velocity, ramp, schedule } => Face::Inlet(inlet(*velocity, *ramp, schedule, a, side, key)?),
     })
+}
+
+/// An inlet's schedule, checked: a velocity (with its ramp) or a schedule, not both; finite
+/// values, times ascending from 0; never blowing out, and blowing in at some time.
+fn inlet(
+    velocity: Option<[f64; 3]>,
+    ramp: f64,
+    schedule: &Option<Vec<[f64; 4]>>,
+    a: usize,
+    side: usize,
+    key: &str,
+) -> Result<InletSchedule, SceneError> {
+    if !(ramp.is_finite() && ramp >= 0.0) {
+        return Err(SceneError::new(
+            format!("{key}.ramp"),
+            format!("must be a time ≥ 0 (s; 0 starts at full speed), got {ramp}"),
+        ));
+    }
+    let named = schedule.is_some();
+    let at = |k: usize| if named { format!("schedule[{k}]") } else { "velocity".to_string() };
+    let schedule = match (velocity, schedule) {
+        (Some(v), None) => InletSchedule::ramp(v, ramp),
+        (None, Some(points)) if ramp == 0.0 && !points.is_empty() => {
+            InletSchedule { points: points.iter().map(|p| (p[0], [p[1], p[2], p[3]])).collect() }
+        }
+        (None, Some(_)) if ramp != 0.0 => {
+            return Err(SceneError::new(
+                format!("{key}.ramp"),
+                "a schedule says the whole history: drop `ramp` (write the ramp as schedule points)",
+            ))
+        }
+        (None, Some(_)) => {
+            return Err(SceneError::new(
+                format!("{key}.schedule"),
+                "is empty: give at least one point [time, vx, vy, vz]",
+            ))
+        }
+        (Some(_), Some(_)) => {
+            return Err(SceneError::new(
+                format!("{key}.schedule"),
+                "give either `velocity` (with `ramp`) or `schedule`, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(SceneError::new(
+                format!("{key}.velocity"),
+                "missing: an inlet needs `velocity = [vx, vy, vz]` (m/s) or `schedule = [[t, vx, vy, vz], ..]`",
+            ))
+        }
+    };
+    let mut blows = false;
+    for (k, &(t, v)) in schedule.points.iter().enumerate() {
+        if !(t.is_finite() && v.iter().all(|x| x.is_finite())) {
+            return Err(SceneError::new(
+                format!("{key}.{}", at(k)),
+                "every time and component must be a finite number",
+            ));
+        }
+        if k == 0 && t < 0.0 || k > 0 && t <= schedule.points[k - 1].0 {
+            return Err(SceneError::new(
+                format!("{key}.{}", at(k)),
+                format!("times must start at 0 or later and strictly ascend; got {t} s"),
+            ));
+        }
+        let inward = if side == 0 { v[a] } else { -v[a] };
+        if inward < 0.0 {
+            return Err(SceneError::new(
+                format!("{key}.{}", at(k)),
+                format!(
+                    "its {} component {} m/s does not point into the domain: an inlet blows in (an outlet lets \
+                     gas out)",
+                    AXES[a], v[a]
+                ),
+            ));
+        }
+        blows |= inward > 0.0;
+    }
+    if !blows {
+        return Err(SceneError::new(
+            format!("{key}.{}", at(0)),
+            format!("the {} component is never into the domain: an inlet blows in (a wall is \"no-slip\")", AXES[a]),
+        ));
+    }
+    Ok(schedule)
 }
 
 #[cfg(test)]
@@ -362,7 +427,7 @@ z_hi = { kind = "outlet", pressure = 101325.0 }
         assert_eq!(c.grid.n, [8, 4, 16]);
         assert_eq!(c.boundaries.faces[1], [Face::Periodic, Face::Periodic]);
         assert_eq!(c.boundaries.faces[0], [Face::NoSlip, Face::FreeSlip]);
-        assert_eq!(c.boundaries.faces[2][0], Face::Inlet { velocity: [0.0, 0.0, 0.4], ramp: 0.1 });
+        assert_eq!(c.boundaries.faces[2][0], Face::inlet([0.0, 0.0, 0.4], 0.1));
         assert_eq!(c.boundaries.faces[2][1], Face::Outlet { pressure: 101325.0 });
         assert_eq!(c.cfl, 0.9);
     }

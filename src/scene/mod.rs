@@ -16,7 +16,7 @@ use crate::material::{effective_mass, MaterialTable, PairMaterial};
 use crate::neighbor::{self, MultiGrid, NeighborList, NeighborSearch, RebuildPolicy, TypeMap};
 use crate::particles::{ParticleInit, Particles};
 use crate::prescribed::{Prescribed, RigidMotion, Rotation, Translation};
-use crate::probe::BinsProbe;
+use crate::probe::{BinsProbe, PressureProbe, Probe, SegregationProbe};
 use crate::sim::{SimConfig, Simulation};
 use crate::wall::Wall;
 use glam::DVec3;
@@ -67,7 +67,7 @@ pub struct RunPlan {
     /// Write the binning controller's decisions (`decisions.csv`).
     pub decisions: bool,
     /// Measurements at every output step (`probe-<name>.csv`, and the last in the summary).
-    pub probes: Vec<BinsProbe>,
+    pub probes: Vec<Probe>,
     /// The species that are not wall particles (the ones a probe collects), by index.
     pub free_species: Vec<(u16, String)>,
 }
@@ -161,9 +161,9 @@ impl Scene {
         let s = &self.spec;
         check_output(&s.output)?;
         let domain = build_domain(&s.domain)?;
-        let probes = build_probes(&s.probe, &domain)?;
         let gravity = vec3(s.gravity, "gravity")?;
         let species = build_species(&s.species)?;
+        let probes = build_probes(&s.probe, &domain, &species, s.gas.is_some())?;
         let motions = build_motions(&s.species)?;
         let walls = build_walls(&s.walls, &species)?;
         let gas = s.gas.as_ref().map(|g| gas::build(g, &domain, gravity)).transpose()?;
@@ -422,50 +422,134 @@ fn plain_name(n: &str) -> bool {
     !(n.trim().is_empty() || n == "." || n == ".." || n.contains(['/', '\\']) || n.chars().any(char::is_control))
 }
 
-/// The `[[probe]]` tables, checked: plain unique names, ascending edges, a region inside the
-/// domain.
-fn build_probes(list: &[ProbeSpec], domain: &Domain) -> Result<Vec<BinsProbe>, SceneError> {
-    let mut out: Vec<BinsProbe> = Vec::new();
-    for (k, ProbeSpec::Bins { name, axis, edges, region }) in list.iter().enumerate() {
+/// The `[[probe]]` tables, checked: plain unique names; bins with ascending edges and a region
+/// inside the domain; segregation between two free species; pressure planes inside the
+/// domain of a scene with gas.
+fn build_probes(
+    list: &[ProbeSpec],
+    domain: &Domain,
+    species: &[SpeciesDef],
+    gas: bool,
+) -> Result<Vec<Probe>, SceneError> {
+    let mut out: Vec<Probe> = Vec::new();
+    let axis_index = |a: &AxisName| match a {
+        AxisName::X => 0,
+        AxisName::Y => 1,
+        AxisName::Z => 2,
+    };
+    for (k, spec) in list.iter().enumerate() {
         let key = format!("probe[{k}]");
+        let name = match spec {
+            ProbeSpec::Bins { name, .. } | ProbeSpec::Segregation { name, .. } | ProbeSpec::Pressure { name, .. } => {
+                name
+            }
+        };
         if !plain_name(name) {
             return Err(SceneError::new(
                 format!("{key}.name"),
                 format!("`{name}` cannot name the probe's file probe-<name>.csv: use a plain, non-empty name"),
             ));
         }
-        if out.iter().any(|p| &p.name == name) {
+        if out.iter().any(|p| p.name() == name) {
             return Err(SceneError::new(format!("{key}.name"), format!("`{name}` is already the name of a probe")));
         }
-        if edges.len() < 2 {
-            return Err(SceneError::new(
-                format!("{key}.edges"),
-                format!("needs at least two edges (one bin), got {}", edges.len()),
-            ));
-        }
-        if let Some(i) =
-            (1..edges.len()).find(|&i| !(edges[i].is_finite() && edges[i - 1].is_finite() && edges[i] > edges[i - 1]))
-        {
-            return Err(SceneError::new(
-                format!("{key}.edges[{i}]"),
-                format!("edges must be finite and strictly ascending: {} follows {}", edges[i], edges[i - 1]),
-            ));
-        }
-        let (lo, hi) = match region {
-            Some(r) => {
-                check_region(r, domain, &key)?;
-                (DVec3::from(r.lo), DVec3::from(r.hi))
+        out.push(match spec {
+            ProbeSpec::Bins { name, axis, edges, region } => {
+                Probe::Bins(bins_probe(name, axis_index(axis), edges, region, domain, &key)?)
             }
-            None => (domain.lo, domain.hi),
-        };
-        let axis = match axis {
-            AxisName::X => 0,
-            AxisName::Y => 1,
-            AxisName::Z => 2,
-        };
-        out.push(BinsProbe { name: name.clone(), axis, edges: edges.clone(), lo, hi });
+            ProbeSpec::Segregation { name, small, large, axis, datum, s_max } => {
+                let a = axis_index(axis);
+                let free = |n: &str, field: &str| match species.iter().find(|d| d.name == n) {
+                    Some(d) if !d.fixed => Ok(d.index),
+                    Some(_) => Err(SceneError::new(
+                        format!("{key}.{field}"),
+                        format!("`{n}` is a species of wall particles: name a free species"),
+                    )),
+                    None => Err(SceneError::new(
+                        format!("{key}.{field}"),
+                        format!(
+                            "no species is named `{n}` (the scene has {})",
+                            species.iter().map(|d| format!("`{}`", d.name)).collect::<Vec<_>>().join(", ")
+                        ),
+                    )),
+                };
+                let (small, large) = (free(small, "small")?, free(large, "large")?);
+                if small == large {
+                    return Err(SceneError::new(format!("{key}.large"), "must be another species than `small`"));
+                }
+                let datum = datum.unwrap_or(domain.lo[a]);
+                if !datum.is_finite() {
+                    return Err(SceneError::new(format!("{key}.datum"), "must be a finite position (m)"));
+                }
+                if let Some(m) = s_max.filter(|m| !(m.is_finite() && *m > 1.0)) {
+                    return Err(SceneError::new(
+                        format!("{key}.s_max"),
+                        format!("must be above 1 (s = (S − 1)/(S_max − 1)), got {m}"),
+                    ));
+                }
+                Probe::Segregation(SegregationProbe { name: name.clone(), small, large, axis: a, datum, s_max: *s_max })
+            }
+            ProbeSpec::Pressure { name, axis, at } => {
+                let a = axis_index(axis);
+                if !gas {
+                    return Err(SceneError::new(
+                        format!("{key}.kind"),
+                        "a pressure probe reads the gas: the scene has no [gas] table",
+                    ));
+                }
+                if at.is_empty() {
+                    return Err(SceneError::new(format!("{key}.at"), "give at least one plane position (m)"));
+                }
+                if let Some(i) = at.iter().position(|z| !(z.is_finite() && *z >= domain.lo[a] && *z <= domain.hi[a])) {
+                    return Err(SceneError::new(
+                        format!("{key}.at[{i}]"),
+                        format!(
+                            "{} is outside the domain along {} ({} .. {} m)",
+                            at[i],
+                            ["x", "y", "z"][a],
+                            domain.lo[a],
+                            domain.hi[a]
+                        ),
+                    ));
+                }
+                Probe::Pressure(PressureProbe { name: name.clone(), axis: a, at: at.clone() })
+            }
+        });
     }
     Ok(out)
+}
+
+/// A `bins` probe, checked: ascending edges, a region inside the domain.
+fn bins_probe(
+    name: &str,
+    axis: usize,
+    edges: &[f64],
+    region: &Option<RegionSpec>,
+    domain: &Domain,
+    key: &str,
+) -> Result<BinsProbe, SceneError> {
+    if edges.len() < 2 {
+        return Err(SceneError::new(
+            format!("{key}.edges"),
+            format!("needs at least two edges (one bin), got {}", edges.len()),
+        ));
+    }
+    if let Some(i) =
+        (1..edges.len()).find(|&i| !(edges[i].is_finite() && edges[i - 1].is_finite() && edges[i] > edges[i - 1]))
+    {
+        return Err(SceneError::new(
+            format!("{key}.edges[{i}]"),
+            format!("edges must be finite and strictly ascending: {} follows {}", edges[i], edges[i - 1]),
+        ));
+    }
+    let (lo, hi) = match region {
+        Some(r) => {
+            check_region(r, domain, key)?;
+            (DVec3::from(r.lo), DVec3::from(r.hi))
+        }
+        None => (domain.lo, domain.hi),
+    };
+    Ok(BinsProbe { name: name.to_string(), axis, edges: edges.to_vec(), lo, hi })
 }
 
 /// HDF5 output needs a system library, so it is an optional cargo feature: a build without

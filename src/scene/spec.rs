@@ -155,13 +155,18 @@ pub enum MotionSpec {
     Translate { velocity: [f64; 3], start: f64, end: Option<f64>, distance: Option<f64> },
 }
 
-/// A measurement at every output step (`kind = "bins"`).
+/// A measurement at every output step (`kind = "bins" | "segregation" | "pressure"`).
 #[derive(Clone, Debug, PartialEq)]
 pub enum ProbeSpec {
     /// Collection bins: the mass per species (and its fractions) of the free particles whose
     /// centre lies between consecutive `edges` along `axis` and inside `region` (default: the
     /// domain).
     Bins { name: String, axis: AxisName, edges: Vec<f64>, region: Option<RegionSpec> },
+    /// Mean heights of species `small` and `large` above `datum` along `axis` (default z, the
+    /// domain's low face) and the segregation index; `s_max` overrides (2 − x1)/(1 − x1).
+    Segregation { name: String, small: String, large: String, axis: AxisName, datum: Option<f64>, s_max: Option<f64> },
+    /// Cross-section mean gas pressure on the planes `at` along `axis` (default z).
+    Pressure { name: String, axis: AxisName, at: Vec<f64> },
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -585,11 +590,55 @@ struct BinsFields {
     region: Option<RegionSpec>,
 }
 
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SegregationFields {
+    name: String,
+    small: String,
+    large: String,
+    #[serde(default = "z_axis")]
+    axis: AxisName,
+    datum: Option<f64>,
+    s_max: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PressureFields {
+    name: String,
+    #[serde(default = "z_axis")]
+    axis: AxisName,
+    at: Vec<f64>,
+}
+
+fn z_axis() -> AxisName {
+    AxisName::Z
+}
+
 impl<'de> Deserialize<'de> for ProbeSpec {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let (_, t) = tagged(d, "probe", &["bins"])?;
-        let f: BinsFields = fields::<D, _>(t)?;
-        Ok(ProbeSpec::Bins { name: f.name, axis: f.axis, edges: f.edges, region: f.region })
+        let (kind, t) = tagged(d, "probe", &["bins", "segregation", "pressure"])?;
+        Ok(match kind.as_str() {
+            "bins" => {
+                let f: BinsFields = fields::<D, _>(t)?;
+                ProbeSpec::Bins { name: f.name, axis: f.axis, edges: f.edges, region: f.region }
+            }
+            "segregation" => {
+                let f: SegregationFields = fields::<D, _>(t)?;
+                ProbeSpec::Segregation {
+                    name: f.name,
+                    small: f.small,
+                    large: f.large,
+                    axis: f.axis,
+                    datum: f.datum,
+                    s_max: f.s_max,
+                }
+            }
+            _ => {
+                let f: PressureFields = fields::<D, _>(t)?;
+                ProbeSpec::Pressure { name: f.name, axis: f.axis, at: f.at }
+            }
+        })
     }
 }
 

@@ -1,5 +1,4 @@
-//! Probes: what a run measures on its particles at every output step besides the time series.
-//! A `bins` probe is a row of collection bins: the mass of each species whose centres lie in
+//! A `bins` probe: a row of collection bins, the mass of each species whose centres lie in
 //! each interval of `edges` along an axis (within a region), and its mass fractions.
 
 use crate::particles::Particles;
