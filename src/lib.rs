@@ -24,6 +24,7 @@ pub mod particles;
 pub mod prescribed;
 pub mod probe;
 pub mod progress;
+pub mod replicates;
 pub mod run;
 pub mod scene;
 pub mod sim;

@@ -86,6 +86,29 @@ enum Command {
         #[arg(long)]
         repeat: Option<usize>,
     },
+    /// Mean and 95% Student-t interval of a CSV column (a probe's or the time series') across
+    /// replicate runs, at every step they share; with --from, also of each run's average
+    /// over the window [from, to].
+    Replicates {
+        /// One CSV per run (e.g. out/run-r1/probe-segregation.csv out/run-r2/...).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// The column (e.g. `s`).
+        #[arg(long)]
+        column: String,
+        /// Only rows whose column COL holds VALUE (e.g. `bin=3` of a bins probe).
+        #[arg(long, value_name = "COL=VALUE")]
+        r#where: Option<String>,
+        /// Start of the averaging window (s).
+        #[arg(long)]
+        from: Option<f64>,
+        /// End of the averaging window (s; default: the last shared step).
+        #[arg(long)]
+        to: Option<f64>,
+        /// Write the per-step table here (default: standard output).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Validate a scene and print derived quantities (counts, volume fractions, tcoll, dt).
     Check {
         scene: PathBuf,
@@ -306,6 +329,41 @@ fn main() -> ExitCode {
             if let Err(e) = write() {
                 eprintln!("error: cannot write the results in `{}`: {e}", out.display());
                 return ExitCode::from(1);
+            }
+            ExitCode::SUCCESS
+        }
+        Command::Replicates { files, column, r#where, from, to, out } => {
+            let filter = match r#where.as_deref().map(|w| w.split_once('=')) {
+                None => None,
+                Some(Some(f)) => Some(f),
+                Some(None) => return bad_input(&SceneError::new("--where", "must read COL=VALUE, e.g. bin=3")),
+            };
+            let r = match polydem::replicates::Replicates::read(&files, &column, filter) {
+                Ok(r) => r,
+                Err(e) => return bad_input(&e),
+            };
+            if let Some(from) = from {
+                let to = to.unwrap_or(f64::INFINITY);
+                match r.window(from, to) {
+                    Some((means, i)) => eprintln!(
+                        "{column} averaged over t in [{from}, {to}] s, {} runs: {:.4} ± {:.4} (95% t-interval; \
+                         runs: {})",
+                        i.n,
+                        i.mean,
+                        i.half_width,
+                        means.iter().map(|m| format!("{m:.4}")).collect::<Vec<_>>().join(", ")
+                    ),
+                    None => return bad_input(&SceneError::new("--from", "no step the runs share lies in the window")),
+                }
+            }
+            match out {
+                Some(path) => {
+                    if let Err(e) = std::fs::write(&path, r.csv()) {
+                        eprintln!("error: cannot write `{}`: {e}", path.display());
+                        return ExitCode::from(1);
+                    }
+                }
+                None => print!("{}", r.csv()),
             }
             ExitCode::SUCCESS
         }
