@@ -114,12 +114,15 @@ fn cpu_seconds() -> Option<f64> {
 /// Runs one warm-up step and then `steps` timed steps of the scene for each strategy, `repeats` times, interleaved
 /// (strategy a, b, ..., a, b, ...) so that machine noise hits all strategies alike.
 /// An entry `NAME:BINNING` sets its own binning strategy; `binning` is that of the others.
+/// With `from`, every run starts from that checkpoint of the scene (a developed flow, e.g. a
+/// fluidized bed) instead of its initial state.
 pub fn bench(
     scene: &Scene,
     neighbors: &[String],
     binning: Option<&str>,
     steps: u64,
     repeats: usize,
+    from: Option<&std::path::Path>,
 ) -> Result<BenchReport, SceneError> {
     let repeats = repeats.max(1);
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); neighbors.len()];
@@ -134,12 +137,16 @@ pub fn bench(
                 None => (name.as_str(), None),
             };
             let takes_binning = method == "multi-grid" || method == "dynamic";
-            let built = scene.build(&Overrides {
+            let mut built = scene.build(&Overrides {
                 steps: Some(steps),
                 neighbor: Some(method.into()),
                 binning: own.or(binning.filter(|_| takes_binning)).map(String::from),
                 ..Default::default()
             })?;
+            if let Some(path) = from {
+                built.plan.steps = u64::MAX; // the checkpoint's step only starts the timed steps
+                crate::checkpoint::resume(path, &mut built)?;
+            }
             report.get_or_insert(built.report);
             let mut sim = built.sim;
             if prediction.is_none() {
@@ -163,7 +170,7 @@ pub fn bench(
             };
             if best[k].as_ref().is_none_or(|b| per < b.seconds_per_step) {
                 let mut stage_seconds = BTreeMap::new();
-                for s in [Stage::Neighbor, Stage::Contact, Stage::Integrate] {
+                for s in [Stage::Neighbor, Stage::Contact, Stage::Integrate, Stage::Gas] {
                     stage_seconds.insert(s.name().to_string(), sim.timers.seconds(s) / steps.max(1) as f64);
                 }
                 best[k] = Some(BenchResult {

@@ -37,6 +37,11 @@ fn fnv1a_extend(mut h: u64, bytes: &[u8]) -> u64 {
     h
 }
 
+/// `h` continued over more bits (a gas phase's fields after the particles').
+pub fn extend(h: u64, bits: impl IntoIterator<Item = u64>) -> u64 {
+    bits.into_iter().fold(h, |h, b| fnv1a_extend(h, &b.to_le_bytes()))
+}
+
 /// The hash as the 16-digit hex string written to summaries.
 pub fn state_hash_hex(p: &Particles) -> String {
     format!("{:016x}", state_hash(p))

@@ -70,6 +70,10 @@ enum Command {
         /// Also write the results as JSON to this file.
         #[arg(long)]
         json: Option<PathBuf>,
+        /// Start every run from this checkpoint of the scene (a developed flow) instead of its
+        /// initial state.
+        #[arg(long)]
+        from: Option<PathBuf>,
     },
     /// Sweep numerical knobs (dt ratio, integrator, contact timing, skin, neighbor strategy,
     /// rebuild policy) against a tight reference run: wall time and error of a quantity of
@@ -145,10 +149,6 @@ fn main() -> ExitCode {
             };
             built.plan.state |= write_state;
             if let Some(n) = checkpoint_every {
-                if n > 0 && built.sim.gas.is_some() {
-                    let why = "checkpoints do not hold the gas state yet: a run with a [gas] table cannot write them";
-                    return bad_input(&SceneError::new("--checkpoint-every", why));
-                }
                 built.plan.checkpoint_interval = n;
             }
             let resumed = match &restart {
@@ -198,7 +198,7 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Bench { scene, neighbor, binning, steps, threads, repeat, json } => {
+        Command::Bench { scene, neighbor, binning, steps, threads, repeat, json, from } => {
             let pool = match worker_pool(threads) {
                 Ok(p) => p,
                 Err(code) => return code,
@@ -209,13 +209,14 @@ fn main() -> ExitCode {
                 Ok(s) => s,
                 Err(e) => return bad_input(&e),
             };
-            let report = match pool.install(|| polydem::bench::bench(&scene, &names, binning.as_deref(), steps, repeat))
+            let report = match pool
+                .install(|| polydem::bench::bench(&scene, &names, binning.as_deref(), steps, repeat, from.as_deref()))
             {
                 Ok(r) => r,
                 Err(e) => return bad_input(&e),
             };
             println!(
-                "{:<24} {:>9} {:>12} {:>11} {:>10} {:>10} {:>10} {:>10} {:>11} {:>9} {:>8}  state_hash",
+                "{:<24} {:>9} {:>12} {:>11} {:>10} {:>10} {:>10} {:>10} {:>10} {:>11} {:>9} {:>8}  state_hash",
                 "neighbor",
                 "particles",
                 "ms/step",
@@ -224,13 +225,14 @@ fn main() -> ExitCode {
                 "neigh ms",
                 "force ms",
                 "integ ms",
+                "gas ms",
                 "list pairs",
                 "rebuilds",
                 "contacts"
             );
             for r in &report.strategies {
                 println!(
-                    "{:<24} {:>9} {:>12.4} {:>11} {:>10.2} {:>10.4} {:>10.4} {:>10.4} {:>11} {:>9} {:>8}  {}",
+                    "{:<24} {:>9} {:>12.4} {:>11} {:>10.2} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>11} {:>9} {:>8}  {}",
                     r.neighbor,
                     r.particles,
                     r.seconds_per_step * 1e3,
@@ -239,6 +241,7 @@ fn main() -> ExitCode {
                     r.stage_seconds["neighbor"] * 1e3,
                     r.stage_seconds["contact"] * 1e3,
                     r.stage_seconds["integrate"] * 1e3,
+                    r.stage_seconds["gas"] * 1e3,
                     r.neighbor_pairs,
                     r.rebuilds,
                     r.contacts,

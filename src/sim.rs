@@ -371,7 +371,15 @@ impl Simulation {
         self.guard.energy()
     }
 
+    /// The particles' [`crate::hash::state_hash`], continued over the gas fields when there is
+    /// a gas phase.
     pub fn state_hash(&self) -> String {
-        crate::hash::state_hash_hex(&self.particles)
+        match &self.gas {
+            None => crate::hash::state_hash_hex(&self.particles),
+            Some(g) => {
+                let h = crate::hash::extend(crate::hash::state_hash(&self.particles), g.gas.state_bits());
+                format!("{h:016x}")
+            }
+        }
     }
 }

@@ -4,7 +4,7 @@
 //! fractions summing to 1 in every non-empty bin, and the full-size scenes hold the seed's
 //! grain counts.
 
-use polydem::probe::BinsProbe;
+use polydem::probe::{BinsProbe, Probe};
 use polydem::scene::{Built, Overrides, Scene};
 use polydem::sim::Simulation;
 use polydem::DVec3;
@@ -130,7 +130,7 @@ fn bin_mass_fractions_sum_to_one_in_every_non_empty_bin() {
     assert!(non_empty >= 8, "{non_empty} non-empty bins");
     // the scene's own probe: the floor bins, empty while the grains are in the hopper
     let built = build_text(&small_text(), "multi-grid");
-    let bins = &built.plan.probes[0];
+    let Probe::Bins(bins) = &built.plan.probes[0] else { panic!("the chute's probe is a bins probe") };
     assert_eq!((bins.name.as_str(), bins.edges.len()), ("bins", 21));
     assert!(bins.read(&built.sim.particles, &free).mass.iter().flatten().all(|&m| m == 0.0));
 }
@@ -147,6 +147,6 @@ fn full_scenes_hold_the_seed_counts() {
         let mass = |name: &str, d: f64, rho: f64| count(name) as f64 * rho * std::f64::consts::PI / 6.0 * d * d * d;
         let (m2, m1) = (mass("medium", 7e-3, 1148.0), mass("small", 6e-3, 952.0));
         assert!((m2 / m1 - 1.0).abs() < 2e-4, "{m2} {m1}");
-        assert_eq!(built.plan.probes[0].edges.len(), 21);
+        assert!(matches!(&built.plan.probes[0], Probe::Bins(b) if b.edges.len() == 21));
     }
 }

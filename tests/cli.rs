@@ -302,26 +302,3 @@ fn written_state_reads_back_bit_for_bit() {
     let again: Value = serde_json::from_str(&std::fs::read_to_string(second.join("summary.json")).unwrap()).unwrap();
     assert_eq!(again["state_hash"], summary["state_hash"], "the state file lost bits");
 }
-
-/// Checkpoints do not hold the gas state yet: asking for them on the command line with a
-/// `[gas]` scene is refused as bad input (exit 2) before anything is written, as the scene key is.
-#[test]
-fn checkpoints_are_refused_for_a_scene_with_gas() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("x");
-    let dem06 = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/physics/dem06.toml");
-    let res = polydem(&[
-        "run",
-        dem06.to_str().unwrap(),
-        "--steps",
-        "10",
-        "--checkpoint-every",
-        "5",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(res.status.code(), Some(2), "stderr: {}", text(&res.stderr));
-    let err = text(&res.stderr);
-    assert!(err.contains("--checkpoint-every") && err.contains("gas state"), "{err}");
-    assert!(!out.exists(), "nothing may be written");
-}

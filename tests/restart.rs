@@ -242,6 +242,15 @@ fn chute_with_a_translating_gate_and_its_bin_probe() {
     assert_eq!(restarted["probes"], reference["probes"]);
 }
 
+/// A fluidized bed: the gas fields, the pressure solves' starting points and the force the
+/// gas holds on each particle between fluid steps come back from the checkpoint.
+#[test]
+fn goldschmidt_bed_with_gas_and_its_probes() {
+    let scene = fixture("experiments/goldschmidt/goldschmidt-tiny.toml");
+    let (reference, restarted) = check(&Case { scene, flags: vec!["--threads", "1"], every: 700 }, 6);
+    assert_eq!(restarted["probes"], reference["probes"]);
+}
+
 #[test]
 fn damaged_and_foreign_checkpoints_are_refused() {
     let tmp = tempfile::tempdir().unwrap();

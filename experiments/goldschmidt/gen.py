@@ -16,7 +16,7 @@ large.
 - narrow: goldschmidt-{x25,x75}-narrow-r{1,2,3}.toml: a quarter of the width (37.5 mm) with
           a quarter of each count, three packings each (random seeds), a denser random start
           (30% solids) so the bed settles in 0.4 s: 0.8 m/s to 0.4 s, raised to 1.15 m/s
-          over 0.4-0.6 s, held to 1.8 s (what two cores afford in one session).
+          over 0.4-0.6 s, held to 2.5 s (what two cores afford in one session).
 - umf:    umf-small.toml, umf-large.toml: a periodic column (1.5 x 1.5 cm of 1.52 mm beads,
           2 x 2 cm of 2.49 mm beads, about 4 cm of bed) fluidized at 1.6 (2.2) m/s, then the
           inlet lowered linearly to 0 over 2 s; a pressure probe below and above the bed gives
@@ -97,8 +97,8 @@ z_hi = {{ kind = "outlet", pressure = 101325.0 }}
 {side}"""
 
 
-def bed(name, comment, lx, lz, n_small, n_large, solids, schedule, end_time, seed, interval):
-    ly = 0.015
+def bed(name, comment, lx, lz, n_small, n_large, solids, schedule, end_time, seed, interval, cell=CELL, vtk=False):
+    ly = 0.015 if lx > 0.015 else lx
     volume = n_small * V_SMALL + n_large * V_LARGE
     z_fill = volume / (solids * lx * ly)
     return f"""# {comment}
@@ -134,8 +134,8 @@ method = "single-grid"
 
 [output]
 interval = {interval}
-vtk = false
-{gas(schedule, True)}"""
+vtk = {str(vtk).lower()}
+{gas(schedule, True, cell)}"""
 
 
 def umf(name, comment, width, n, species, u_top, seed):
@@ -184,8 +184,15 @@ def main():
                 f"goldschmidt-{tag}-narrow-r{r}",
                 f"Goldschmidt bed, a quarter of the width and of the counts ({ns // 4} small + {nl // 4} large, "
                 f"x1 = {x1:.3f}), packing {r}",
-                0.0375, 0.4, ns // 4, nl // 4, 0.30, [(0.0, 0.8), (0.4, 0.8), (0.6, 1.15)], 1.8, r, 4000,
+                0.0375, 0.4, ns // 4, nl // 4, 0.30, [(0.0, 0.8), (0.4, 0.8), (0.6, 1.15)], 2.5, r, 4000,
             )
+    # for the tests (tests/goldschmidt.rs, the restart harness): a 15 mm square column of 460
+    # beads in the x1 = 0.25 proportion, finer gas cells so that its 0.1 s holds about 50 fluid steps
+    scenes["goldschmidt-tiny.toml"] = bed(
+        "goldschmidt-tiny",
+        "Goldschmidt bed for the tests: 280 small + 180 large beads in a 15 mm square column",
+        0.015, 0.06, 280, 180, 0.30, [(0.0, 0.8), (0.02, 0.8), (0.04, 1.15)], 0.1, 1, 500, cell=0.0025, vtk=True,
+    )
     # ~4 cm of bed at 0.6 solids: 1.5 cm square of 1.52 mm beads, 2 cm square of 2.49 mm beads
     scenes["umf-small.toml"] = umf(
         "umf-small", "Defluidization column of the 1.52 mm beads (measured Umf 0.80 +- 0.02 m/s)",

@@ -5,9 +5,11 @@
 
 Each run fluidizes a periodic column at u_top, then lowers the inlet linearly to 0 (the
 schedule in the scene); the pressure probe gives dp across the bed. Umf is where the packed
-branch, a least-squares fit dp = a U + b U^2 (Ergun's form) to the points below 70% of the
-plateau, reaches the plateau, the mean dp over the last 0.3 s at u_top (a fluidized bed
-carries its weight). Writes umf.csv (U, dp per run), umf-summary.csv and umf.png here.
+branch, a least-squares fit dp = a U + b U^2 (Ergun's form) to the end of the descending branch
+(from U = 0 up to where dp first reaches 80% of the bed's weight per area W/A, buoyancy taken
+off), reaches W/A: a fluidized bed carries its weight, and the measured plateau (the mean dp over the fluidized part of the
+descending branch, 1.15-1.5 times that Umf) is reported beside it as a check. Writes
+umf.csv (U, dp per run), umf-summary.csv and umf.png here.
 """
 import csv
 import os
@@ -18,8 +20,10 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 # the scenes' schedules: (u_top, t_hold_end, t_zero) and the measured Umf (Goldschmidt)
 RUNS = {
-    "umf-small": dict(label="1.52 mm", u_top=1.6, t1=0.6, t2=2.6, measured=(0.80, 0.02)),
-    "umf-large": dict(label="2.49 mm", u_top=2.2, t1=0.6, t2=2.6, measured=(1.25, 0.01)),
+    "umf-small": dict(label="1.52 mm", u_top=1.6, t1=0.6, t2=2.6, measured=(0.80, 0.02), n=2900, r=0.76e-3,
+                      width=0.015),
+    "umf-large": dict(label="2.49 mm", u_top=2.2, t1=0.6, t2=2.6, measured=(1.25, 0.01), n=1200, r=1.245e-3,
+                      width=0.02),
 }
 
 
@@ -27,6 +31,21 @@ def inlet(t, r):
     if t <= r["t1"]:
         return r["u_top"]
     return max(0.0, r["u_top"] * (r["t2"] - t) / (r["t2"] - r["t1"]))
+
+
+def packed_fit(t, u, dp, weight, t1, share):
+    """Ergun-form fit to the packed branch below `share` of W/A and the U where it reaches W/A."""
+    # back from the end of the run (U rising from 0) until dp first reaches share W/A
+    # (earlier points of a slugging bed can read low too)
+    packed = np.zeros(len(t), dtype=bool)
+    for k in range(len(t) - 1, -1, -1):
+        if dp[k] >= share * weight or t[k] <= t1:
+            break
+        packed[k] = u[k] > 0.02
+    A = np.vstack([u[packed], u[packed] ** 2]).T
+    (a, b), *_ = np.linalg.lstsq(A, dp[packed], rcond=None)
+    umf = (-a + np.sqrt(a * a + 4 * b * weight)) / (2 * b) if b > 0 else weight / a
+    return a, b, umf, int(packed.sum())
 
 
 def analyze(folder):
@@ -37,27 +56,30 @@ def analyze(folder):
     t = np.array([float(x["time"]) for x in rows])
     dp = np.array([float(x["dp_0_1"]) for x in rows])
     u = np.array([inlet(x, r) for x in t])
-    hold = (t > r["t1"] - 0.3) & (t <= r["t1"])
-    plateau = dp[hold].mean()
-    packed = (t > r["t1"]) & (dp < 0.7 * plateau) & (u > 0.02)
-    A = np.vstack([u[packed], u[packed] ** 2]).T
-    (a, b), *_ = np.linalg.lstsq(A, dp[packed], rcond=None)
-    umf = (-a + np.sqrt(a * a + 4 * b * plateau)) / (2 * b) if b > 0 else plateau / a
+    weight = r["n"] * 4.0 / 3.0 * np.pi * r["r"] ** 3 * (2525.0 - 1.2) * 9.81 / r["width"] ** 2
+    plateau = weight
+    a, b, umf, npacked = packed_fit(t, u, dp, weight, r["t1"], 0.8)
+    spread = [packed_fit(t, u, dp, weight, r["t1"], share)[2] for share in (0.7, 0.9)]
     m, e = r["measured"]
+    fluid = (t > r["t1"]) & (u > 1.15 * umf) & (u < 1.5 * umf)
+    measured_plateau = dp[fluid].mean()
     return dict(name=name, label=r["label"], t=t, u=u, dp=dp, plateau=plateau, a=a, b=b, umf=umf,
-                measured=m, measured_err=e, error=(umf - m) / m, npacked=int(packed.sum()))
+                measured_plateau=measured_plateau,
+                measured=m, measured_err=e, error=(umf - m) / m, npacked=npacked, spread=spread)
 
 
 def main():
     res = [analyze(f) for f in sys.argv[1:]]
     with open(os.path.join(HERE, "umf-summary.csv"), "w") as f:
-        f.write("run,beads,plateau_pa,fit_a,fit_b,packed_points,umf,measured,relative_error\n")
+        f.write("run,beads,weight_per_area_pa,fluidized_dp_pa,fit_a,fit_b,packed_points,umf,measured,relative_error\n")
         for r in res:
-            f.write(f"{r['name']},{r['label']},{r['plateau']:.2f},{r['a']:.3f},{r['b']:.3f},{r['npacked']},"
+            f.write(f"{r['name']},{r['label']},{r['plateau']:.2f},{r['measured_plateau']:.2f},{r['a']:.3f},{r['b']:.3f},"
+                    f"{r['npacked']},"
                     f"{r['umf']:.4f},{r['measured']},{r['error']:.4f}\n")
             print(f"{r['label']}: Umf = {r['umf']:.3f} m/s (measured {r['measured']} ± {r['measured_err']}; "
-                  f"{100 * r['error']:+.1f}%), plateau {r['plateau']:.1f} Pa, packed fit {r['a']:.1f} U + "
-                  f"{r['b']:.1f} U² on {r['npacked']} points")
+                  f"{100 * r['error']:+.1f}%), W/A {r['plateau']:.1f} Pa, fluidized dp {r['measured_plateau']:.1f} Pa, packed fit {r['a']:.1f} U + "
+                  f"{r['b']:.1f} U² on {r['npacked']} points; fitting below 70% / 90% of W/A instead: "
+                  f"{r['spread'][0]:.3f} / {r['spread'][1]:.3f} m/s")
     with open(os.path.join(HERE, "umf.csv"), "w") as f:
         f.write("run,time,inlet_velocity,dp\n")
         for r in res:
@@ -75,7 +97,7 @@ def main():
         ax.plot(r["u"][down], r["dp"][down], ".", ms=2, label="defluidization (simulated)")
         uu = np.linspace(0, r["umf"], 50)
         ax.plot(uu, r["a"] * uu + r["b"] * uu**2, "k--", lw=1, label="packed-branch fit")
-        ax.axhline(r["plateau"], color="k", lw=0.8, ls=":", label="fluidized plateau")
+        ax.axhline(r["plateau"], color="k", lw=0.8, ls=":", label="bed weight / area")
         ax.axvline(r["umf"], color="C3", lw=1, label=f"Umf = {r['umf']:.3f} m/s")
         ax.axvspan(r["measured"] - r["measured_err"], r["measured"] + r["measured_err"], color="C2", alpha=0.3,
                    label=f"measured {r['measured']} m/s")

@@ -8,7 +8,7 @@ use glam::DVec3;
 pub const MAGIC: &[u8; 8] = b"PDEMCKPT";
 
 /// Bumped whenever the payload layout changes: an older file is refused, never misread.
-pub const VERSION: u32 = 4;
+pub const VERSION: u32 = 5;
 
 /// Magic, version, payload length, checksum.
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;

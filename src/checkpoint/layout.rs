@@ -5,6 +5,8 @@ use super::codec::{codec_struct, Codec, Reader, Writer};
 use super::Checkpoint;
 use crate::contact::{ContactStats, HistoryKey, WallHistoryKey};
 use crate::controller::{ControllerReport, ControllerSnapshot, Decision, Scope};
+use crate::gas::couple::CouplingState;
+use crate::gas::GasState;
 use crate::guard::EnergyHistory;
 use crate::neighbor::BuildStats;
 use crate::particles::Particles;
@@ -32,7 +34,10 @@ codec_struct!(SimState {
     stage_seconds,
     guard,
     search,
+    gas,
 });
+codec_struct!(CouplingState { gas, due, fluid_steps, nsub });
+codec_struct!(GasState { u, p, p_drag, eps, time, steps });
 codec_struct!(Particles { pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, species, flags, id });
 codec_struct!(HistoryKey { id_a, id_b, xi });
 codec_struct!(WallHistoryKey { id, wall, xi });

@@ -79,9 +79,6 @@ pub struct Resumed {
 pub fn resume(path: &Path, built: &mut Built) -> Result<Resumed, SceneError> {
     let refuse = |why: String| SceneError::new("--restart", format!("cannot restart from `{}`: {why}", path.display()));
     let bytes = std::fs::read(path).map_err(|e| refuse(format!("cannot read it: {e}")))?;
-    if built.sim.gas.is_some() {
-        return Err(refuse("checkpoints do not hold the gas state yet, and this scene has a [gas] table".into()));
-    }
     let c = Checkpoint::decode(&bytes).map_err(refuse)?;
     let scene = &built.plan.name;
     if c.fingerprint != built.sim.fingerprint() {

@@ -337,6 +337,11 @@ impl ContactStage {
         self.external.extend_from_slice(force);
     }
 
+    /// The external force on each particle (storage order; empty when none was set).
+    pub fn external(&self) -> &[DVec3] {
+        &self.external
+    }
+
     /// Computes contact forces and torques into `p.force` / `p.torque` (overwriting them), and
     /// when `kick` is given also applies that integration pass to each particle right after
     /// its forces are summed (returning what it saw).

@@ -318,7 +318,29 @@ pub struct GasCoupling {
     pub last: SolveStats,
 }
 
+/// The coupling's part of a checkpoint: the gas, when the next fluid step is due, the counts.
+/// (The force it left on the particles lives in the contact stage's external force.)
+#[derive(Clone, Debug, PartialEq)]
+pub struct CouplingState {
+    pub gas: super::GasState,
+    pub due: u64,
+    pub fluid_steps: u64,
+    pub nsub: u64,
+}
+
 impl GasCoupling {
+    pub fn state(&self) -> CouplingState {
+        CouplingState { gas: self.gas.state(), due: self.due, fluid_steps: self.fluid_steps, nsub: self.nsub }
+    }
+
+    pub fn restore(&mut self, s: CouplingState) -> Result<(), String> {
+        self.gas.restore(s.gas)?;
+        self.due = s.due;
+        self.fluid_steps = s.fluid_steps;
+        self.nsub = s.nsub;
+        Ok(())
+    }
+
     pub fn new(gas: GasStage, law: DragLaw) -> Self {
         GasCoupling { gas, law, force: Vec::new(), due: 0, fluid_steps: 0, nsub: 0, last: SolveStats::default() }
     }

@@ -71,6 +71,18 @@ pub struct GasStage {
     steps: u64,
 }
 
+/// The gas fields of a checkpoint ([`GasStage::state`]): padded velocity components, cell
+/// pressures (the step's and the implicit drag's), the padded void fraction, the clock.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GasState {
+    pub u: Vec<Vec<f64>>,
+    pub p: Vec<f64>,
+    pub p_drag: Vec<f64>,
+    pub eps: Vec<f64>,
+    pub time: f64,
+    pub steps: u64,
+}
+
 impl GasStage {
     pub fn new(cfg: GasConfig) -> Self {
         let g = &cfg.grid;
@@ -321,6 +333,43 @@ impl GasStage {
         } else {
             d
         }
+    }
+
+    /// What a checkpoint keeps: the fields the next fluid steps start from (each pressure
+    /// solve starts from the last pressures, so they are kept too).
+    pub fn state(&self) -> GasState {
+        GasState {
+            u: self.u.to_vec(),
+            p: self.p.clone(),
+            p_drag: self.exchange.p_drag.clone(),
+            eps: self.eps.clone(),
+            time: self.time,
+            steps: self.steps,
+        }
+    }
+
+    /// Continues from `s`, a state of a gas on this grid; the error says what does not fit.
+    pub fn restore(&mut self, s: GasState) -> Result<(), String> {
+        let g = &self.cfg.grid;
+        let fits = s.u.len() == 3
+            && s.u.iter().all(|u| u.len() == g.len())
+            && s.eps.len() == g.len()
+            && s.p.len() == g.cells()
+            && (s.p_drag.is_empty() || s.p_drag.len() == g.cells());
+        let finite = s.u.iter().flatten().chain(&s.p).chain(&s.p_drag).chain(&s.eps).all(|v| v.is_finite());
+        if !(fits && finite) {
+            return Err("malformed: its gas fields do not fit this scene's grid".into());
+        }
+        for (u, v) in self.u.iter_mut().zip(s.u) {
+            *u = v;
+        }
+        self.p = s.p;
+        self.exchange.p_drag = s.p_drag;
+        self.eps = s.eps;
+        self.time = s.time;
+        self.steps = s.steps;
+        self.eps_changed();
+        Ok(())
     }
 
     /// Bitwise fingerprint of the state (velocities and pressure), for determinism checks.

@@ -167,12 +167,6 @@ impl Scene {
         let motions = build_motions(&s.species)?;
         let walls = build_walls(&s.walls, &species)?;
         let gas = s.gas.as_ref().map(|g| gas::build(g, &domain, gravity)).transpose()?;
-        if gas.is_some() && s.output.checkpoint_interval > 0 {
-            return Err(SceneError::new(
-                "output.checkpoint_interval",
-                "checkpoints do not hold the gas state yet: a run with a [gas] table cannot write them (set 0)",
-            ));
-        }
         let materials = build_materials(&s.contact, &species, &walls)?;
         let lammps = s.contact.model == ContactModelName::LammpsGranular;
         let law = ContactLaw {

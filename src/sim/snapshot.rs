@@ -6,11 +6,13 @@
 use super::{RunCounters, Simulation};
 use crate::checkpoint::codec::Writer;
 use crate::contact::{ContactStats, HistoryKey, WallHistoryKey};
+use crate::gas::couple::CouplingState;
 use crate::guard::EnergyHistory;
 use crate::neighbor::BuildStats;
 use crate::particles::Particles;
 use crate::prescribed::{GroupState, Prescribed};
 use crate::timers::{Stage, StageTimers};
+use glam::DVec3;
 use std::time::Duration;
 
 /// The state of a [`Simulation`] after a full step.
@@ -42,6 +44,9 @@ pub struct SimState {
     pub guard: Option<EnergyHistory>,
     /// The neighbor search's own state (a controller's binnings), with the search's name.
     pub search: Option<(String, Vec<u8>)>,
+    /// The gas and the force it holds on each particle (stable-id order; empty before the
+    /// first fluid step), in a scene with gas.
+    pub gas: Option<(CouplingState, Vec<DVec3>)>,
 }
 
 /// A copy of `p` in stable-id order.
@@ -74,6 +79,15 @@ impl Simulation {
             stage_seconds: Stage::ALL.map(|s| self.timers.seconds(s)),
             guard: self.guard.history(),
             search: self.neighbor.snapshot().map(|b| (self.neighbor.name().to_string(), b)),
+            gas: self.gas.as_ref().map(|g| {
+                let f = self.contacts.external();
+                let held = if f.is_empty() {
+                    Vec::new()
+                } else {
+                    self.particles.id_order().into_iter().map(|i| f[i]).collect()
+                };
+                (g.state(), held)
+            }),
         }
     }
 
@@ -115,6 +129,19 @@ impl Simulation {
             && s.wall_history.iter().all(|k| (k.wall as usize) < self.walls.len());
         if !valid {
             return Err("malformed: its particle arrays or histories do not fit this scene".into());
+        }
+        match (&mut self.gas, s.gas) {
+            (Some(gas), Some((state, held))) => {
+                if !(held.is_empty() || held.len() == n) {
+                    return Err("malformed: its gas forces do not fit this scene's particles".into());
+                }
+                gas.restore(state)?;
+                // the particles come back in stable-id order, the held forces too
+                self.contacts.set_external(&held);
+            }
+            (None, None) => {}
+            (Some(_), None) => return Err("it holds no gas state, and this scene has a [gas] table".into()),
+            (None, Some(_)) => return Err("it holds a gas state, and this scene has no [gas] table".into()),
         }
         if let Some((name, bytes)) = &s.search {
             if name == self.neighbor.name() {
@@ -161,6 +188,9 @@ impl Simulation {
         );
         let mut w = Writer::default();
         w.put(&setup).put(&self.config.dt).put(&self.config.gravity).put(&by_id(&self.particles));
+        if let Some(g) = &self.gas {
+            w.put(&format!("{:?}|{:?}", g.gas.config(), g.law));
+        }
         crate::hash::fnv1a(&w.into_inner())
     }
 }

@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""Segregation index s(t) of the Goldschmidt beds: replicates, mean and 95% t-interval.
+
+    python3 analyze.py POLYDEM RUNS_DIR [FROM]
+
+RUNS_DIR holds the runs' output folders goldschmidt-{x25,x75}-narrow-r{1,2,3} (and, if it
+ran, goldschmidt-x25). The intervals come from `polydem replicates` (statrs' Student t):
+per output step (s-<tag>.csv) and of each run's time average over t >= FROM (default 1.0 s,
+0.4 s after the inlet reached 1.15 m/s), written to segregation-summary.csv. Plots s(t) of
+every replicate (grey), the mean and its interval (every 0.1 s) to segregation.png, and the
+full-size run's s(t) and bed pressure drop to full-size.png when it is there.
+"""
+import csv
+import os
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+TAGS = {"x25": "x1 = 0.25 (28000 small : 18000 large, / 4)", "x75": "x1 = 0.75 (83000 small : 6000 large, / 4)"}
+
+
+def rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def main():
+    polydem, runs = sys.argv[1], sys.argv[2]
+    start = float(sys.argv[3]) if len(sys.argv) > 3 else 1.0
+    summary = []
+    curves = {}
+    for tag in TAGS:
+        files = [os.path.join(runs, f"goldschmidt-{tag}-narrow-r{r}", "probe-segregation.csv") for r in (1, 2, 3)]
+        files = [f for f in files if os.path.exists(f)]
+        if len(files) < 2:
+            print(f"{tag}: {len(files)} replicate(s), no interval")
+            continue
+        out = os.path.join(HERE, f"s-{tag}.csv")
+        res = subprocess.run([polydem, "replicates", *files, "--column", "s", "--from", str(start), "--out", out],
+                             capture_output=True, text=True, check=True)
+        line = res.stderr.strip()
+        print(f"{tag}: {line}")
+        table = rows(out)
+        curves[tag] = table
+        mean, half = line.split(": ")[1].split(" (")[0].split(" ± ")
+        summary.append((tag, len(files), float(table[-1]["time"]), start, float(mean), float(half), line))
+    with open(os.path.join(HERE, "segregation-summary.csv"), "w") as f:
+        f.write("composition,replicates,last_time_s,window_from_s,mean_s,half_width_95\n")
+        for tag, n, t_end, t0, m, h, _ in summary:
+            f.write(f"{tag},{n},{t_end:.3f},{t0},{m:.4f},{h:.4f}\n")
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return
+    if curves:
+        fig, axes = plt.subplots(1, len(curves), figsize=(5.5 * len(curves), 4), sharey=True)
+        for ax, (tag, table) in zip(list(axes) if len(curves) > 1 else [axes], curves.items()):
+            t = [float(r["time"]) for r in table]
+            runs_k = [k for k in table[0] if k.startswith("run")]
+            for k in runs_k:
+                ax.plot(t, [float(r[k]) for r in table], color="0.7", lw=0.8)
+            m = [float(r["mean"]) for r in table]
+            ax.plot(t, m, "k", lw=1.5, label=f"mean of {len(runs_k)} packings")
+            every = max(1, int(round(0.1 / (t[1] - t[0]))))
+            sel = list(range(0, len(t), every))
+            ax.errorbar([t[i] for i in sel], [m[i] for i in sel],
+                        yerr=[float(table[i]["half_width_95"]) for i in sel], fmt="none", ecolor="C3", capsize=2,
+                        label="95% t-interval")
+            ax.axvspan(0.4, 0.6, color="C0", alpha=0.15, label="inlet 0.8 → 1.15 m/s")
+            ax.axhline(0, color="k", lw=0.5)
+            ax.set_title(TAGS[tag], fontsize=9)
+            ax.set_xlabel("t (s)")
+            ax.legend(fontsize=7)
+        (axes[0] if len(curves) > 1 else axes).set_ylabel("segregation index s")
+        fig.tight_layout()
+        fig.savefig(os.path.join(HERE, "segregation.png"), dpi=120)
+    full = os.path.join(runs, "goldschmidt-x25", "probe-segregation.csv")
+    if os.path.exists(full):
+        seg = rows(full)
+        dp = rows(os.path.join(runs, "goldschmidt-x25", "probe-pressure.csv"))
+        fig, ax = plt.subplots(1, 2, figsize=(10, 3.5))
+        ax[0].plot([float(r["time"]) for r in seg], [float(r["s"]) for r in seg], "k")
+        ax[0].set_xlabel("t (s)")
+        ax[0].set_ylabel("s")
+        ax[0].set_title("full-size bed, x1 = 0.25 (46000 beads)", fontsize=9)
+        ax[1].plot([float(r["time"]) for r in dp], [float(r["dp_0_1"]) for r in dp], "k")
+        ax[1].set_xlabel("t (s)")
+        ax[1].set_ylabel("dp across the bed (Pa)")
+        for a in ax:
+            a.axvspan(1.8, 2.0, color="C0", alpha=0.15)
+        fig.tight_layout()
+        fig.savefig(os.path.join(HERE, "full-size.png"), dpi=120)
+
+
+if __name__ == "__main__":
+    main()
