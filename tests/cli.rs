@@ -272,6 +272,51 @@ fn bench_reports_every_strategy_and_the_list_ratios() {
     assert!(paper["eq3_predicted"].as_f64().unwrap() > 4.0, "{paper}");
 }
 
+/// `bench --from`: a developed fluidized bed (a checkpoint at step 6000) is timed instead of
+/// the initial pour, the gas stage among the split; the bench of N steps from the checkpoint
+/// ends where the run continued for N + 1 steps from it does (the warm-up step is one of them).
+#[test]
+fn bench_starts_from_a_checkpoint_and_times_the_gas() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/goldschmidt/goldschmidt-tiny.toml");
+    let (scene, run) = (scene.to_str().unwrap(), tmp.path().join("run"));
+    let res = polydem(&["run", scene, "--steps", "6000", "--checkpoint-every", "6000", "--out", run.to_str().unwrap()]);
+    assert_eq!(res.status.code(), Some(0), "stderr: {}", text(&res.stderr));
+    let checkpoint = run.join("checkpoint.bin");
+    let json = tmp.path().join("bench.json");
+    let res = polydem(&[
+        "bench",
+        scene,
+        "--steps",
+        "1500",
+        "--repeat",
+        "1",
+        "--from",
+        checkpoint.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert_eq!(res.status.code(), Some(0), "stderr: {}", text(&res.stderr));
+    assert!(text(&res.stdout).contains("gas ms"), "{}", text(&res.stdout));
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let s = &report["strategies"][0];
+    assert!(s["stage_seconds"]["gas"].as_f64().unwrap() > 0.0, "{s}");
+    let more = tmp.path().join("more");
+    let res = polydem(&[
+        "run",
+        scene,
+        "--restart",
+        checkpoint.to_str().unwrap(),
+        "--steps",
+        "7501",
+        "--out",
+        more.to_str().unwrap(),
+    ]);
+    assert_eq!(res.status.code(), Some(0), "stderr: {}", text(&res.stderr));
+    let continued: Value = serde_json::from_str(&std::fs::read_to_string(more.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["state_hash"], continued["state_hash"]);
+}
+
 #[test]
 fn written_state_reads_back_bit_for_bit() {
     let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/lammps/l4_N3k.toml");
