@@ -14,7 +14,8 @@ use crate::timers::Stage;
 use std::path::Path;
 use std::time::Instant;
 
-/// Runs `built` and writes `out/summary.json`, `out/series.csv`, `out/vtk/*.vtk`, every
+/// Runs `built` and writes `out/summary.json`, `out/series.csv`, `out/vtk/*.vtk` (and with
+/// gas `out/gas/*.vtk`), every
 /// `output.checkpoint_interval` steps `out/checkpoint.bin` and, with `output.state`,
 /// `out/state.csv`; per `[[probe]]`, `out/probe-<name>.csv` at every output; with `output.hdf5`, `out/hdf5/*.h5` and `out/particles.xmf`; with a
 /// binning controller, `out/decisions.csv`. `resumed`: `built` was restored from a checkpoint
@@ -26,6 +27,12 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
     let vtk_dir = out.join("vtk");
     if plan.vtk {
         std::fs::create_dir_all(&vtk_dir).map_err(io_error(&vtk_dir))?;
+    }
+    // the gas fields, a series of their own beside the particles'
+    let gas_dir = out.join("gas");
+    let gas_vtk = plan.vtk && sim.gas.is_some();
+    if gas_vtk {
+        std::fs::create_dir_all(&gas_dir).map_err(io_error(&gas_dir))?;
     }
     let series_path = out.join("series.csv");
     let checkpoint_path = out.join(checkpoint::FILE_NAME);
@@ -42,7 +49,10 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
         probes.push((probe, StepCsv::open(&path, resumed_step, &header).map_err(io_error(&path))?, path));
     }
     match resumed {
-        Some(r) => remove_vtk_after(&vtk_dir, &plan.name, r.step).map_err(io_error(&vtk_dir))?,
+        Some(r) => {
+            remove_vtk_after(&vtk_dir, &plan.name, r.step).map_err(io_error(&vtk_dir))?;
+            remove_vtk_after(&gas_dir, &plan.name, r.step).map_err(io_error(&gas_dir))?;
+        }
         // a checkpoint left by an earlier run in this folder does not belong to this one
         None => match std::fs::remove_file(&checkpoint_path) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io_error(&checkpoint_path)(e)),
@@ -61,6 +71,10 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
         if plan.vtk {
             let path = vtk_dir.join(vtk_name(&plan.name, sim.steps));
             vtk::write_particles(&path, &sim.particles, sim.steps, sim.time).map_err(io_error(&path))?;
+        }
+        if let (true, Some(gas)) = (gas_vtk, &sim.gas) {
+            let path = gas_dir.join(vtk_name(&plan.name, sim.steps));
+            vtk::write_gas(&path, &gas.gas, sim.steps, sim.time).map_err(io_error(&path))?;
         }
         #[cfg(feature = "hdf5")]
         if let Some(h) = hdf5.as_mut() {

@@ -137,8 +137,9 @@ fn series(out: &Path) -> Vec<String> {
     text.lines().map(keep).collect()
 }
 
-fn vtk_files(out: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(out.join("vtk"))
+/// The files of `out/dir` (`vtk`: the particles, `gas`: the gas fields), sorted by name.
+fn vtk_files(out: &Path, dir: &str) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(out.join(dir))
         .unwrap()
         .map(|e| {
             let e = e.unwrap();
@@ -180,9 +181,12 @@ fn check(case: &Case, seed: u64) -> (Value, Value) {
         files
     };
     assert!(probes(&b) == probes(&a), "probe CSV files differ");
-    let (va, vb) = (vtk_files(&a), vtk_files(&b));
-    assert_eq!(vb.iter().map(|f| &f.0).collect::<Vec<_>>(), va.iter().map(|f| &f.0).collect::<Vec<_>>());
-    assert!(va == vb, "VTK files differ");
+    let dirs: &[&str] = if a.join("gas").exists() { &["vtk", "gas"] } else { &["vtk"] };
+    for dir in dirs {
+        let (va, vb) = (vtk_files(&a, dir), vtk_files(&b, dir));
+        assert_eq!(vb.iter().map(|f| &f.0).collect::<Vec<_>>(), va.iter().map(|f| &f.0).collect::<Vec<_>>());
+        assert!(!va.is_empty() && va == vb, "{dir}/ VTK files differ (or there are none)");
+    }
     eprintln!(
         "{} {:?}: {KILLS} kills, restarted at steps {restarts:?}, state_hash {} ({} rebuilds uninterrupted, {} \
          restarted)",

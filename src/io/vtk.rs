@@ -1,6 +1,8 @@
-//! Legacy VTK (binary) polydata snapshots of the particles, one file per output step;
-//! ParaView groups `name_000123.vtk` files into a time series.
+//! Legacy VTK (binary) snapshots, one file per output step: the particles as polydata and
+//! the gas as structured points (cell data); ParaView groups `name_000123.vtk` files of one
+//! folder into a time series.
 
+use crate::gas::GasStage;
 use crate::particles::Particles;
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -42,6 +44,41 @@ pub fn write_particles(path: &Path, p: &Particles, step: u64, time: f64) -> std:
             for c in field[i].to_array() {
                 w.write_all(&c.to_be_bytes())?;
             }
+        }
+    }
+    writeln!(w)?;
+    w.flush()
+}
+
+/// Writes the gas on its cells: void fraction, pressure (Pa) and the velocity at the cell
+/// centre (the mean of the two faces of each component), x fastest.
+pub fn write_gas(path: &Path, gas: &GasStage, step: u64, time: f64) -> std::io::Result<()> {
+    let g = gas.grid();
+    let [nx, ny, nz] = g.n.map(|n| n as isize);
+    let mut w = BufWriter::new(std::fs::File::create(path)?);
+    write!(
+        w,
+        "# vtk DataFile Version 3.0\npolydem gas step {step} time {time:e}\nBINARY\nDATASET STRUCTURED_POINTS\n"
+    )?;
+    writeln!(w, "DIMENSIONS {} {} {}", nx + 1, ny + 1, nz + 1)?;
+    writeln!(w, "ORIGIN {:e} {:e} {:e}", g.lo[0], g.lo[1], g.lo[2])?;
+    writeln!(w, "SPACING {:e} {:e} {:e}", g.h[0], g.h[1], g.h[2])?;
+    writeln!(w, "CELL_DATA {}", g.cells())?;
+    let cells = || (0..nz).flat_map(move |k| (0..ny).flat_map(move |j| (0..nx).map(move |i| [i, j, k])));
+    for (name, value) in [("void_fraction", 0), ("pressure", 1)] {
+        writeln!(w, "SCALARS {name} double 1\nLOOKUP_TABLE default")?;
+        for x in cells() {
+            let v = if value == 0 { gas.void_fraction(x) } else { gas.pressure(x) };
+            w.write_all(&v.to_be_bytes())?;
+        }
+        writeln!(w)?;
+    }
+    writeln!(w, "VECTORS velocity double")?;
+    for x in cells() {
+        for c in 0..3 {
+            let mut up = x;
+            up[c] += 1;
+            w.write_all(&(0.5 * (gas.velocity(c, x) + gas.velocity(c, up))).to_be_bytes())?;
         }
     }
     writeln!(w)?;
