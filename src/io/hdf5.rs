@@ -12,8 +12,8 @@
 //! order: `position`, `velocity`, `angular_velocity` (N×3 f64), `radius` (f64), `species`
 //! (i32), `id` (u32) and `type` (i32): the particle's size class, its type in the binning
 //! controller's current global binning (whose radius edges are the dataset's attribute
-//! `binning_edges`) or, without a controller, its species. The gas phase will add its own
-//! group beside `/particles`.
+//! `binning_edges`) or, without a controller, its species. The gas fields go to VTK
+//! (`out/gas/`, [`crate::io::vtk::write_gas`]).
 
 use crate::error::RunError;
 use crate::io::xdmf::{Field, Step, TimeSeries};
