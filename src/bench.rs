@@ -47,8 +47,8 @@ pub struct BenchReport {
     pub strategies: Vec<BenchResult>,
     /// N_SG / N_MG for each cutoff rule that was run with both grids.
     pub list_ratios: Vec<ListRatio>,
-    /// List entries of the paper's rules predicted from the initial state (generalized
-    /// Appendix A, per box and homogeneous).
+    /// List entries of the paper's rules predicted from the starting state, the scene's initial
+    /// state or the `--from` checkpoint (generalized Appendix A, per box and homogeneous).
     pub litmus_prediction: Option<LitmusPrediction>,
 }
 

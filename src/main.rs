@@ -276,7 +276,7 @@ fn main() -> ExitCode {
             }
             if let Some(p) = &report.litmus_prediction {
                 println!(
-                    "paper rule, generalized Appendix A from the initial state: per box ({} boxes) N_SG {:.4e}, N_MG \
+                    "paper rule, generalized Appendix A from the starting state: per box ({} boxes) N_SG {:.4e}, N_MG \
                      {:.4e}, ratio {:.3}; homogeneous N_SG {:.4e}, N_MG {:.4e}, ratio {:.3}",
                     p.boxes,
                     p.single_grid,

@@ -7,7 +7,8 @@ RUNS_DIR holds the runs' output folders goldschmidt-{x25,x75}-narrow-r{1,2,3} (a
 ran, goldschmidt-x25). The intervals come from `polydem replicates` (statrs' Student t):
 per output step (s-<tag>.csv) and of each run's time average over t >= FROM (default 1.0 s,
 0.4 s after the inlet reached 1.15 m/s), written to segregation-summary.csv. Plots s(t) of
-every replicate (grey), the mean and its interval (every 0.1 s) to segregation.png, and the
+every replicate (grey, as far as each ran), the mean and its interval over the steps all
+reached (every 0.1 s) to segregation.png, and the
 full-size run's s(t) and bed pressure drop to full-size.png when it is there.
 """
 import csv
@@ -36,14 +37,17 @@ def main():
             print(f"{tag}: {len(files)} replicate(s), no interval")
             continue
         out = os.path.join(HERE, f"s-{tag}.csv")
-        res = subprocess.run([polydem, "replicates", *files, "--column", "s", "--from", str(start), "--out", out],
-                             capture_output=True, text=True, check=True)
+        cmd = [polydem, "replicates", *files, "--column", "s", "--out", out]
+        res = subprocess.run(cmd + ["--from", str(start)], capture_output=True, text=True)
         line = res.stderr.strip()
         print(f"{tag}: {line}")
+        if res.returncode != 0:  # the runs have not all reached the window yet: the curves only
+            subprocess.run(cmd, check=True)
         table = rows(out)
-        curves[tag] = table
-        mean, half = line.split(": ")[1].split(" (")[0].split(" ± ")
-        summary.append((tag, len(files), float(table[-1]["time"]), start, float(mean), float(half), line))
+        curves[tag] = (table, [rows(f) for f in files])
+        if res.returncode == 0:
+            mean, half = line.split(": ")[1].split(" (")[0].split(" ± ")
+            summary.append((tag, len(files), float(table[-1]["time"]), start, float(mean), float(half), line))
     with open(os.path.join(HERE, "segregation-summary.csv"), "w") as f:
         f.write("composition,replicates,last_time_s,window_from_s,mean_s,half_width_95\n")
         for tag, n, t_end, t0, m, h, _ in summary:
@@ -56,13 +60,13 @@ def main():
         return
     if curves:
         fig, axes = plt.subplots(1, len(curves), figsize=(5.5 * len(curves), 4), sharey=True)
-        for ax, (tag, table) in zip(list(axes) if len(curves) > 1 else [axes], curves.items()):
+        for ax, (tag, (table, each)) in zip(list(axes) if len(curves) > 1 else [axes], curves.items()):
             t = [float(r["time"]) for r in table]
-            runs_k = [k for k in table[0] if k.startswith("run")]
-            for k in runs_k:
-                ax.plot(t, [float(r[k]) for r in table], color="0.7", lw=0.8)
+            for k, run in enumerate(each):  # every replicate as far as it ran
+                ax.plot([float(r["time"]) for r in run], [float(r["s"]) for r in run], color="0.7", lw=0.8,
+                        label="each packing" if k == 0 else None)
             m = [float(r["mean"]) for r in table]
-            ax.plot(t, m, "k", lw=1.5, label=f"mean of {len(runs_k)} packings")
+            ax.plot(t, m, "k", lw=1.5, label=f"mean of {len(each)} packings (shared steps)")
             every = max(1, int(round(0.1 / (t[1] - t[0]))))
             sel = list(range(0, len(t), every))
             ax.errorbar([t[i] for i in sel], [m[i] for i in sel],
