@@ -5,8 +5,9 @@
 
 RUNS_DIR holds the runs' output folders goldschmidt-{x25,x75}-narrow-r{1,2,3} (and, if it
 ran, goldschmidt-x25). The intervals come from `polydem replicates` (statrs' Student t):
-per output step (s-<tag>.csv) and of each run's time average over t >= FROM (default 1.0 s,
-0.4 s after the inlet reached 1.15 m/s), written to segregation-summary.csv. Plots s(t) of
+per output step (s-<tag>.csv) and of each run's time average over FROM <= t <= the last time
+every run of both compositions reached (FROM default 1.0 s, 0.4 s after the inlet reached
+1.15 m/s), written to segregation-summary.csv. Plots s(t) of
 every replicate (grey, as far as each ran), the mean and its interval over the steps all
 reached (every 0.1 s) to segregation.png, and the
 full-size run's s(t) and bed pressure drop to full-size.png when it is there.
@@ -30,15 +31,19 @@ def main():
     start = float(sys.argv[3]) if len(sys.argv) > 3 else 1.0
     summary = []
     curves = {}
+    found = {}
     for tag in TAGS:
         files = [os.path.join(runs, f"goldschmidt-{tag}-narrow-r{r}", "probe-segregation.csv") for r in (1, 2, 3)]
-        files = [f for f in files if os.path.exists(f)]
+        found[tag] = [f for f in files if os.path.exists(f)]
+    # one window for both compositions: up to the last time every run reached
+    end = min(float(rows(f)[-1]["time"]) for fs in found.values() for f in fs)
+    for tag, files in found.items():
         if len(files) < 2:
             print(f"{tag}: {len(files)} replicate(s), no interval")
             continue
         out = os.path.join(HERE, f"s-{tag}.csv")
         cmd = [polydem, "replicates", *files, "--column", "s", "--out", out]
-        res = subprocess.run(cmd + ["--from", str(start)], capture_output=True, text=True)
+        res = subprocess.run(cmd + ["--from", str(start), "--to", str(end)], capture_output=True, text=True)
         line = res.stderr.strip()
         print(f"{tag}: {line}")
         if res.returncode != 0:  # the runs have not all reached the window yet: the curves only
@@ -47,9 +52,9 @@ def main():
         curves[tag] = (table, [rows(f) for f in files])
         if res.returncode == 0:
             mean, half = line.split(": ")[1].split(" (")[0].split(" ± ")
-            summary.append((tag, len(files), float(table[-1]["time"]), start, float(mean), float(half), line))
+            summary.append((tag, len(files), end, start, float(mean), float(half), line))
     with open(os.path.join(HERE, "segregation-summary.csv"), "w") as f:
-        f.write("composition,replicates,last_time_s,window_from_s,mean_s,half_width_95\n")
+        f.write("composition,replicates,window_to_s,window_from_s,mean_s,half_width_95\n")
         for tag, n, t_end, t0, m, h, _ in summary:
             f.write(f"{tag},{n},{t_end:.3f},{t0},{m:.4f},{h:.4f}\n")
     try:
