@@ -97,10 +97,9 @@ z_hi = {{ kind = "outlet", pressure = 101325.0 }}
 {side}"""
 
 
-def bed(name, comment, lx, lz, n_small, n_large, solids, schedule, end_time, seed, interval, cell=CELL, vtk=False):
-    ly = 0.015 if lx > 0.015 else lx
-    volume = n_small * V_SMALL + n_large * V_LARGE
-    z_fill = volume / (solids * lx * ly)
+def header(name, comment, hi, periodic):
+    """The scene's opening lines: what wrote it, its name, gravity and domain."""
+    flags = ", ".join("true" if p else "false" for p in periodic)
     return f"""# {comment}
 # Written by experiments/goldschmidt/gen.py: edit that, not this file.
 name = "{name}"
@@ -108,9 +107,16 @@ gravity = [0.0, 0.0, -9.81]
 
 [domain]
 lo = [0.0, 0.0, 0.0]
-hi = [{lx}, {ly}, {lz}]
-periodic = [false, false, false]
+hi = [{hi[0]}, {hi[1]}, {hi[2]}]
+periodic = [{flags}]
+"""
 
+
+def bed(name, comment, lx, lz, n_small, n_large, solids, schedule, end_time, seed, interval, cell=CELL, vtk=False):
+    ly = 0.015 if lx > 0.015 else lx
+    volume = n_small * V_SMALL + n_large * V_LARGE
+    z_fill = volume / (solids * lx * ly)
+    return f"""{header(name, comment, (lx, ly, lz), (False, False, False))}
 {material()}{walls(lx, ly, lz)}
 # large beads placed first (random sequential addition), then the small ones around them
 {random_block("large", lx, ly, z_fill, n_large, 2 * seed - 1)}{random_block("small", lx, ly, z_fill, n_small, 2 * seed)}
@@ -140,16 +146,7 @@ vtk = {str(vtk).lower()}
 
 def umf(name, comment, width, n, species, u_top, seed):
     lz = 0.12
-    return f"""# {comment}
-# Written by experiments/goldschmidt/gen.py: edit that, not this file.
-name = "{name}"
-gravity = [0.0, 0.0, -9.81]
-
-[domain]
-lo = [0.0, 0.0, 0.0]
-hi = [{width}, {width}, {lz}]
-periodic = [true, true, false]
-
+    return f"""{header(name, comment, (width, width, lz), (True, True, False))}
 {material((species,))}{walls(width, width, lz, sides=False)}{random_block(species, width, width, 0.09, n, seed)}
 [[probe]]
 kind = "pressure"
