@@ -30,6 +30,16 @@ fn without_the_feature_the_key_is_refused_by_name() {
 mod with_hdf5 {
     use super::*;
     use polydem::run::run;
+    use std::sync::{Mutex, MutexGuard};
+
+    /// Held for the whole of every test here: HDF5 opens its files without `O_CLOEXEC`, so a
+    /// child (`h5dump`, `python3`) spawned while another test's run holds a file open inherits
+    /// that file's lock, and the run's next open of it fails with EAGAIN (`unable to lock
+    /// file`) until the child exits: seen in CI.
+    fn one_at_a_time() -> MutexGuard<'static, ()> {
+        static FILES: Mutex<()> = Mutex::new(());
+        FILES.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
 
     /// The final state as `state.csv` wrote it, one row of numbers per particle in id order
     /// (the species column dropped).
@@ -61,6 +71,7 @@ mod with_hdf5 {
 
     #[test]
     fn writes_every_step_and_the_last_is_the_final_state_bit_for_bit() {
+        let _files = one_at_a_time();
         let built = tiny_box("hdf5 = true\nstate = true", "").build(&Overrides::default()).unwrap();
         let n = built.sim.particles.len();
         let tmp = tempfile::tempdir().unwrap();
@@ -133,6 +144,7 @@ mod with_hdf5 {
 
     #[test]
     fn with_a_binning_controller_the_type_is_the_size_class() {
+        let _files = one_at_a_time();
         // glass (species 0) is 0.8 mm, sand (species 1) 0.4-0.6 mm: the edge at 0.7 mm makes
         // sand type 0 and glass type 1
         let scene = tiny_box("hdf5 = true", "\n[neighbor.controller]\nedges = [7.0e-4]\n");
@@ -153,6 +165,7 @@ mod with_hdf5 {
     /// `.xmf`, byte for byte, as the run that never stopped.
     #[test]
     fn a_restarted_run_appends_to_the_series_of_the_run_it_continues() {
+        let _files = one_at_a_time();
         let scene = || tiny_box("hdf5 = true\ncheckpoint_interval = 20", "");
         let steps = |n| Overrides { steps: Some(n), ..Default::default() };
         let whole = tempfile::tempdir().unwrap();
