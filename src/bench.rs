@@ -38,6 +38,26 @@ pub struct BenchResult {
     pub state_hash: String,
     /// The binning controller's account (its overhead, regrids, boxes), when there is one.
     pub controller: Option<ControllerReport>,
+    /// One list build from the final state timed alone (builds repeated for at least
+    /// [`BUILD_TIMING_SECONDS`] a repetition; least wall and CPU over the repetitions): the
+    /// search's own cost, which the step time dilutes by the builds' share of it.
+    pub build_seconds: f64,
+    pub build_cpu_seconds: Option<f64>,
+    /// Candidate pair tests of one such build.
+    pub build_candidate_tests: u64,
+}
+
+/// How long the list builds timed alone after each repetition's steps run (long enough for
+/// the CPU clock, which some kernels advance by whole scheduler ticks, to resolve one build
+/// to about 2%).
+pub const BUILD_TIMING_SECONDS: f64 = 0.2;
+
+/// The lesser of two optional times (either alone when the other is missing).
+fn least(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
 }
 
 /// Everything one `bench` run measured.
@@ -128,6 +148,7 @@ pub fn bench(
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); neighbors.len()];
     let mut best: Vec<Option<BenchResult>> = vec![None; neighbors.len()];
     let mut cpus: Vec<Option<f64>> = vec![None; neighbors.len()];
+    let mut builds: Vec<(f64, Option<f64>)> = vec![(f64::INFINITY, None); neighbors.len()];
     let mut report = None;
     let mut prediction = None;
     for _ in 0..repeats {
@@ -164,10 +185,18 @@ pub fn bench(
             let per = wall / steps.max(1) as f64;
             let cpu = cpu0.zip(cpu_seconds()).map(|(a, b)| (b - a) / steps.max(1) as f64);
             times[k].push(per);
-            cpus[k] = match (cpus[k], cpu) {
-                (Some(a), Some(b)) => Some(f64::min(a, b)),
-                (a, b) => a.or(b),
-            };
+            cpus[k] = least(cpus[k], cpu);
+            let state_hash = sim.state_hash();
+            let (start, cpu0) = (Instant::now(), cpu_seconds());
+            let mut scratch = crate::neighbor::NeighborList::default();
+            let (mut build, mut n_builds) = (sim.build_list_into(&mut scratch), 1u32);
+            while start.elapsed().as_secs_f64() < BUILD_TIMING_SECONDS || n_builds < 3 {
+                build = sim.build_list_into(&mut scratch);
+                n_builds += 1;
+            }
+            let wall = start.elapsed().as_secs_f64() / f64::from(n_builds);
+            let cpu = cpu0.zip(cpu_seconds()).map(|(a, b)| (b - a) / f64::from(n_builds));
+            builds[k] = (builds[k].0.min(wall), least(builds[k].1, cpu));
             if best[k].as_ref().is_none_or(|b| per < b.seconds_per_step) {
                 let mut stage_seconds = BTreeMap::new();
                 for s in [Stage::Neighbor, Stage::Contact, Stage::Integrate, Stage::Gas] {
@@ -188,8 +217,11 @@ pub fn bench(
                     candidate_tests: sim.counters.candidate_tests - tests0,
                     rebuilds: sim.rebuilds() - rebuilds0,
                     contacts: sim.contacts(),
-                    state_hash: sim.state_hash(),
+                    state_hash,
                     controller: sim.controller().map(|c| c.report()),
+                    build_seconds: 0.0,
+                    build_cpu_seconds: None,
+                    build_candidate_tests: build.candidate_tests,
                 });
             }
         }
@@ -198,11 +230,13 @@ pub fn bench(
         .into_iter()
         .zip(times)
         .zip(cpus)
-        .map(|((b, mut t), cpu)| {
+        .zip(builds)
+        .map(|(((b, mut t), cpu), (build_wall, build_cpu))| {
             let mut b = b.expect("every strategy ran at least once");
             t.sort_by(f64::total_cmp);
             b.median_seconds_per_step = t[t.len() / 2];
             b.cpu_seconds_per_step = cpu;
+            (b.build_seconds, b.build_cpu_seconds) = (build_wall, build_cpu);
             b
         })
         .collect();

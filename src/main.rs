@@ -248,6 +248,21 @@ fn main() -> ExitCode {
                     r.state_hash
                 );
             }
+            let single = report.strategies.iter().find(|r| r.neighbor == "single-grid");
+            for r in &report.strategies {
+                let over = single.and_then(|s| Some(s.build_cpu_seconds? / r.build_cpu_seconds?));
+                println!(
+                    "one list build alone (from the final state, best of {} x {} s of builds): {}: {:.4} ms, cpu {} \
+                     ms, {} candidate tests{}",
+                    r.repeats,
+                    polydem::bench::BUILD_TIMING_SECONDS,
+                    r.neighbor,
+                    r.build_seconds * 1e3,
+                    r.build_cpu_seconds.map_or_else(|| "-".into(), |c| format!("{:.4}", c * 1e3)),
+                    r.build_candidate_tests,
+                    over.map_or(String::new(), |x| format!(", {x:.2}x single-grid's cpu"))
+                );
+            }
             for r in &report.strategies {
                 if let Some(c) = &r.controller {
                     let run_s = r.seconds_per_step * r.steps as f64;

@@ -308,6 +308,13 @@ impl Simulation {
         self.timers.add(Stage::Neighbor, t.elapsed());
     }
 
+    /// Builds the list of the current state into `scratch`, for `bench` to time the search
+    /// alone (the step time dilutes it by the builds' share); changes no particle, pair or
+    /// list in use.
+    pub fn build_list_into(&mut self, scratch: &mut NeighborList) -> BuildStats {
+        self.neighbor.build(&self.particles, &self.domain, self.config.skin, scratch)
+    }
+
     /// Debug mode: every pair within r_i + r_j + skin must be in a freshly built list, every
     /// touching pair in the list in use.
     fn verify_list(&self, rebuilt: bool) -> Result<(), RunError> {

@@ -14,16 +14,28 @@ use polydem::DVec3;
 use proptest::prelude::*;
 
 fn particles(cloud: &[(f64, f64, f64, f64)], lo: DVec3, len: DVec3, species: impl Fn(f64) -> u16) -> Particles {
+    with_fixed(cloud, lo, len, species, |_, _| false)
+}
+
+/// As [`particles`], particle k of species s fixed where `fixed(k, s)`.
+fn with_fixed(
+    cloud: &[(f64, f64, f64, f64)],
+    lo: DVec3,
+    len: DVec3,
+    species: impl Fn(f64) -> u16,
+    fixed: impl Fn(usize, u16) -> bool,
+) -> Particles {
     let mut p = Particles::default();
-    for &(x, y, z, r) in cloud {
+    for (k, &(x, y, z, r)) in cloud.iter().enumerate() {
+        let s = species(r);
         p.push(&ParticleInit {
-            species: species(r),
+            species: s,
             radius: r,
             density: 1000.0,
             position: lo + DVec3::new(x, y, z) * len,
             velocity: DVec3::ZERO,
             omega: DVec3::ZERO,
-            flags: 0,
+            flags: if fixed(k, s) { polydem::particles::flags::FIXED } else { 0 },
         });
     }
     p
@@ -60,6 +72,8 @@ proptest! {
         skin_frac in 0.0f64..1.0,
         periodic in prop::array::uniform3(any::<bool>()),
         box_factor in prop::array::uniform3(2.05f64..6.0),
+        fill in prop::array::uniform3(0.05f64..1.0),
+        walls in 0u8..3,
         shuffle in any::<u64>(),
     ) {
         let r_max = 1.0e-3;
@@ -68,15 +82,23 @@ proptest! {
         let cutoff = 2.0 * r_max + skin;
         let len = DVec3::new(box_factor[0], box_factor[1], box_factor[2]) * cutoff;
         let lo = DVec3::new(-0.3, 0.1, 2.0) * cutoff;
-        // radii log-uniform in [r_min, r_max]; every fourth particle placed on a cell or box edge
+        // radii log-uniform in [r_min, r_max]; every fourth particle placed on a cell or box edge;
+        // the particles fill a corner of the domain (`fill` of each side: grids over their
+        // bounding box, queries from outside it)
         let cloud: Vec<_> = unit.iter().enumerate().map(|(k, &(x, y, z, u))| {
             let r = r_min * ratio.powf(u);
             let x = if k % 4 == 0 { (x * 4.0).round() / 4.0 } else { x };
-            (x.min(0.999_999), y, z, r)
+            (x.min(0.999_999) * fill[0], y * fill[1], z * fill[2], r)
         }).collect();
-        // three species by radius band (the last band also takes a few of the smallest)
+        // three species by radius band (the last band also takes a few of the smallest); fixed
+        // particles: none, the whole smallest band (a wall type), or every third particle
         let band = |r: f64| ((r / r_min).ln() / ratio.ln().max(1e-12) * 2.999).floor() as u16;
-        let mut p = particles(&cloud, lo, len, band);
+        let fixed = |k: usize, s: u16| match walls {
+            0 => false,
+            1 => s == 0,
+            _ => k % 3 == 0,
+        };
+        let mut p = with_fixed(&cloud, lo, len, band, fixed);
         let domain = Domain::new(lo, lo + len, periodic);
         // an arbitrary storage order: the list must not depend on it
         let n = p.len();

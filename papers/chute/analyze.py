@@ -159,17 +159,24 @@ def bagnold_fit(z, u, h):
     return coef[0], coef[1], r2
 
 
+def run_scene(d):
+    """The scene file of the run directory out-<theta>-s<seed> (written beside it by gen.py)."""
+    theta, seed = run_key(d)
+    return os.path.join(os.path.dirname(os.path.normpath(d)), f'inf-{theta}-s{seed}.toml')
+
+
 def infinite(a):
-    """Mean heights per species (above the floor) over time, their ratios at the end with a spread
-    over the last --window seconds, the mean streamwise speed over time and the velocity profile."""
+    """Per run: mean heights per species (above the floor) over time, their ratios averaged over the
+    last --window seconds, the mean streamwise speed and its growth over the last --steady-window
+    seconds, the velocity profile at the end with Bagnold and linear fits. Per angle: the mean and
+    95% t-interval of each run's figures over the packings (replicates)."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     rows, series, profiles = [], [], []
     for d in sorted(a.runs, key=run_key):
         theta, seed = run_key(d)
-        scene = glob.glob(os.path.join(os.path.dirname(os.path.normpath(d)), f'inf-{theta}-s{seed}.toml'))[0]
-        names = species_names(scene)
+        names = species_names(run_scene(d))
         snaps = [read_vtk(p) for p in sorted(glob.glob(os.path.join(d, 'vtk', '*.vtk')))]
         ratios = []
         for s in snaps:
@@ -182,10 +189,9 @@ def infinite(a):
         ratios = np.array(ratios)
         end = ratios[:, 0][-1]
         late = ratios[ratios[:, 0] >= end - a.window - 1e-9]
-        r32, c32 = t_interval(late[:, 1])
-        r21, c21 = t_interval(late[:, 2])
-        # steadiness: the mean speed's growth over the window, as a share of its value
-        slope = np.polyfit(late[:, 0], late[:, 3], 1)[0] if len(late) > 1 else float('nan')
+        steady = ratios[ratios[:, 0] >= end - a.steady_window - 1e-9]
+        # steadiness: the mean speed's growth over the steady window (m/s per s)
+        slope = np.polyfit(steady[:, 0], steady[:, 3], 1)[0] if len(steady) > 1 else float('nan')
         last = snaps[-1]
         free = np.array([names[k] in GRAINS for k in last['species']])
         z = last['pos'][free, 2] - FLOOR_TOP
@@ -204,42 +210,66 @@ def infinite(a):
             profiles.append({'theta': theta, 'seed': seed, 'time': last['time'], 'z': zc, 'ux': uc, 'count': n,
                              'bagnold_fit': float(slip + amp * bagnold_shape(zc, depth))})
         rows.append({'theta': theta, 'seed': seed, 'time': end, 'window_s': a.window, 'snapshots': len(late),
-                     'y3_over_y2': r32, 'y3_over_y2_ci95': c32, 'y2_over_y1': r21, 'y2_over_y1_ci95': c21,
-                     'ux_mean': ratios[-1, 3], 'ux_growth_per_s': slope,
+                     'y3_over_y2': late[:, 1].mean(), 'y2_over_y1': late[:, 2].mean(),
+                     'ux_mean': ratios[-1, 3], 'ux_growth_per_s': slope, 'steady_window_s': a.steady_window,
                      'depth': depth, 'bagnold_slip': slip, 'bagnold_amplitude': amp, 'bagnold_r2': r2,
                      'linear_r2': r2_lin})
-        print(f'theta {theta}: t = {end:.3f} s, y3/y2 = {r32:.4f} +- {c32:.4f}, y2/y1 = {r21:.4f} +- {c21:.4f}, '
-              f'<ux> = {ratios[-1, 3]:.4f} m/s growing {slope:.4f} m/s per s; depth {depth:.4f} m, Bagnold '
-              f'slip {slip:.4f} + {amp:.4f} m/s x shape, R2 {r2:.4f} (linear profile: R2 {r2_lin:.4f})')
-    for name, table in (('infinite_ratios.csv', rows), ('infinite_series.csv', series),
+        r = rows[-1]
+        print(f"theta {theta} seed {seed}: t = {end:.3f} s, y3/y2 = {r['y3_over_y2']:.4f}, y2/y1 = "
+              f"{r['y2_over_y1']:.4f}, <ux> = {r['ux_mean']:.4f} m/s growing {slope:.4f} m/s per s; depth "
+              f"{depth:.4f} m, Bagnold R2 {r2:.4f} (linear profile: R2 {r2_lin:.4f})")
+    # replicates: one figure per run, mean and t-interval over the runs of an angle
+    reps = []
+    for theta in sorted({r['theta'] for r in rows}):
+        rs = [r for r in rows if r['theta'] == theta]
+        rep = {'theta': theta, 'runs': len(rs), 'seeds': ' '.join(str(r['seed']) for r in rs),
+               'time': min(r['time'] for r in rs)}
+        for key in ('y3_over_y2', 'y2_over_y1', 'ux_mean', 'ux_growth_per_s', 'bagnold_r2', 'linear_r2'):
+            m, c = t_interval([r[key] for r in rs])
+            rep[key], rep[key + '_ci95'] = m, c
+        reps.append(rep)
+        print(f"theta {theta} ({len(rs)} runs, t = {rep['time']:.2f} s): y3/y2 = {rep['y3_over_y2']:.4f} +- "
+              f"{rep['y3_over_y2_ci95']:.4f}, y2/y1 = {rep['y2_over_y1']:.4f} +- {rep['y2_over_y1_ci95']:.4f}, "
+              f"<ux> = {rep['ux_mean']:.3f} +- {rep['ux_mean_ci95']:.3f} m/s, growth {rep['ux_growth_per_s']:.3f} "
+              f"+- {rep['ux_growth_per_s_ci95']:.3f} m/s^2, Bagnold R2 {rep['bagnold_r2']:.3f}, linear R2 "
+              f"{rep['linear_r2']:.3f}")
+    os.makedirs(a.out, exist_ok=True)
+    for name, table in (('infinite_runs.csv', rows), ('infinite_ratios.csv', reps), ('infinite_series.csv', series),
                         ('infinite_profiles.csv', profiles)):
         with open(os.path.join(a.out, name), 'w', newline='') as f:
             w = csv.DictWriter(f, fieldnames=list(table[0]))
             w.writeheader()
             w.writerows(table)
-    fig, ax = plt.subplots(1, 3, figsize=(15, 4))
-    th = [r['theta'] for r in rows]
-    ax[0].errorbar(th, [r['y3_over_y2'] for r in rows], yerr=[r['y3_over_y2_ci95'] for r in rows], fmt='o-',
+    fig, ax = plt.subplots(1, 3, figsize=(16, 4.5))
+    th = [r['theta'] for r in reps]
+    ax[0].errorbar(th, [r['y3_over_y2'] for r in reps], yerr=[r['y3_over_y2_ci95'] for r in reps], fmt='o-',
                    capsize=3, label='y3/y2 (large/medium)')
-    ax[0].errorbar(th, [r['y2_over_y1'] for r in rows], yerr=[r['y2_over_y1_ci95'] for r in rows], fmt='s-',
+    ax[0].errorbar(th, [r['y2_over_y1'] for r in reps], yerr=[r['y2_over_y1_ci95'] for r in reps], fmt='s-',
                    capsize=3, label='y2/y1 (medium/small)')
     ax[0].axhline(1.0, color='gray', lw=0.5)
     ax[0].set_xlabel('theta (deg)')
-    ax[0].set_ylabel('mean-height ratio')
+    ax[0].set_ylabel('mean-height ratio (mean, 95% t over packings)')
     ax[0].legend()
-    for r in rows:
-        s = [x for x in series if x['theta'] == r['theta']]
-        ax[1].plot([x['time'] for x in s], [x['ux_mean'] for x in s], label=f"{r['theta']} deg")
-        p = [x for x in profiles if x['theta'] == r['theta']]
-        line, = ax[2].plot([x['ux'] for x in p], [x['z'] for x in p], 'o', ms=3, label=f"{r['theta']} deg")
-        ax[2].plot([x['bagnold_fit'] for x in p], [x['z'] for x in p], '-', color=line.get_color(), lw=1)
+    colors = plt.rcParams['axes.prop_cycle'].by_key()['color']
+    for k, r in enumerate(reps):
+        col = colors[k % len(colors)]
+        for seed in sorted({x['seed'] for x in series if x['theta'] == r['theta']}):
+            s = [x for x in series if x['theta'] == r['theta'] and x['seed'] == seed]
+            ax[1].plot([x['time'] for x in s], [x['ux_mean'] for x in s], color=col, lw=1,
+                       label=f"{r['theta']} deg" if seed == min(x['seed'] for x in series if x['theta'] == r['theta'])
+                       else None)
+        first = min(x['seed'] for x in profiles if x['theta'] == r['theta'])
+        p = [x for x in profiles if x['theta'] == r['theta'] and x['seed'] == first]
+        ax[2].plot([x['ux'] for x in p], [x['z'] for x in p], 'o', ms=3, color=col, label=f"{r['theta']} deg")
+        ax[2].plot([x['bagnold_fit'] for x in p], [x['z'] for x in p], '-', color=col, lw=1)
     ax[1].set_xlabel('t (s)')
     ax[1].set_ylabel('mean streamwise speed (m/s)')
-    ax[1].legend()
+    ax[1].set_yscale('symlog', linthresh=0.01)
+    ax[1].legend(fontsize=7)
     ax[2].set_xlabel('u_x (m/s)')
     ax[2].set_ylabel('height above the floor (m)')
-    ax[2].set_title('profiles at the end; lines: Bagnold fits (with slip)')
-    ax[2].legend()
+    ax[2].set_title('profiles at the end (first packing); lines: Bagnold fits')
+    ax[2].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(a.out, 'infinite_chute.png'), dpi=120)
 
@@ -274,8 +304,8 @@ def snapshot(a):
 
 def bench_table(a):
     """CPU (and wall) time per step per strategy from `polydem bench --json` files, with the CPU-time
-    speedups over the size-aware single grid and the seed's single grid, and whether every strategy
-    ended on the same state_hash."""
+    speedups over the size-aware single grid and the seed's single grid, the CPU time of one list build
+    alone and its speedup, and whether every strategy ended on the same state_hash."""
     rows = []
     for path in a.files:
         with open(path) as f:
@@ -292,6 +322,10 @@ def bench_table(a):
                          'list_pairs': s['neighbor_pairs'], 'rebuilds': s['rebuilds'], 'contacts': s['contacts'],
                          'cpu_speedup_over_single_grid': base / cpu[name],
                          'cpu_speedup_over_single_grid_paper': paper / cpu[name],
+                         'build_cpu_ms': 1e3 * (s.get('build_cpu_seconds') or float('nan')),
+                         'build_candidate_tests': s.get('build_candidate_tests', 0),
+                         'build_speedup_over_single_grid': (r['single-grid'].get('build_cpu_seconds') or float('nan'))
+                         / (s.get('build_cpu_seconds') or float('nan')),
                          'state_hash': s['state_hash'],
                          'same_state_as_single_grid': s['state_hash'] == r['single-grid']['state_hash']})
     with open(os.path.join(a.out, 'bench.csv'), 'w', newline='') as f:
@@ -302,7 +336,8 @@ def bench_table(a):
         print(f"{r['case']:<24} {r['neighbor']:<18} cpu {r['cpu_ms_per_step_best']:7.3f} ms (wall "
               f"{r['wall_ms_per_step_best']:7.3f})  pairs {r['list_pairs']:>7}  rebuilds {r['rebuilds']:>3}  "
               f"x{r['cpu_speedup_over_single_grid']:.2f} vs SG  x{r['cpu_speedup_over_single_grid_paper']:.2f} vs "
-              f"SG-paper  same={r['same_state_as_single_grid']}")
+              f"SG-paper  build {r['build_cpu_ms']:.3f} ms x{r['build_speedup_over_single_grid']:.2f}  "
+              f"same={r['same_state_as_single_grid']}")
 
 
 def main():
@@ -315,6 +350,8 @@ def main():
     i = sub.add_parser('infinite')
     i.add_argument('runs', nargs='+')
     i.add_argument('--window', type=float, default=0.2, help='seconds before the end the ratios are averaged over')
+    i.add_argument('--steady-window', type=float, default=0.2,
+                   help='seconds before the end over which the mean speed growth is fitted')
     i.add_argument('--out', default=HERE)
     s = sub.add_parser('snapshot')
     s.add_argument('vtk')

@@ -41,6 +41,43 @@ impl CellGrid {
         }
     }
 
+    /// [`Self::new`] over the bounding box of the positions `members` picks (all when
+    /// `None`) on walled axes, the whole period on periodic ones: a grid needs cells only
+    /// where its particles are (a chute's grains fill a sliver of its box). A query from
+    /// outside the box is clamped into the edge cell, whose stencil still holds every member
+    /// within one cell of the query.
+    pub fn around(domain: &Domain, pos: &[DVec3], members: Option<&[u32]>, min_cell: f64) -> Self {
+        let (mut lo, mut hi) = (DVec3::INFINITY, DVec3::NEG_INFINITY);
+        let mut grow = |x: DVec3| {
+            lo = lo.min(x);
+            hi = hi.max(x);
+        };
+        let n = match members {
+            Some(m) => {
+                m.iter().for_each(|&i| grow(pos[i as usize]));
+                m.len()
+            }
+            None => {
+                pos.iter().copied().for_each(&mut grow);
+                pos.len()
+            }
+        };
+        if n == 0 {
+            return Self::with_budget(domain, min_cell, 1); // one cell: nothing to find there
+        }
+        let axis = |a: usize| {
+            if domain.periodic[a] {
+                (domain.lo[a], domain.hi[a])
+            } else {
+                // at least one cell wide: a plane of particles still gets a finite cell
+                (lo[a], hi[a].max(lo[a] + min_cell))
+            }
+        };
+        let [(x0, x1), (y0, y1), (z0, z1)] = [0, 1, 2].map(axis);
+        let bbox = Domain::new(DVec3::new(x0, y0, z0), DVec3::new(x1, y1, z1), domain.periodic);
+        Self::new(&bbox, min_cell, n)
+    }
+
     pub fn n_cells(&self) -> usize {
         self.dims.iter().product()
     }
@@ -51,6 +88,20 @@ impl CellGrid {
     pub fn coords(&self, x: DVec3) -> [usize; 3] {
         let r = (x - self.lo) * self.inv_size;
         [0, 1, 2].map(|a| (r[a].max(0.0) as usize).min(self.dims[a] - 1))
+    }
+
+    /// [`Self::coords`] of a query, or `None` when it lies more than a cell outside the grid
+    /// on a walled axis: no member can then be within a cell of it (a grid over its members'
+    /// bounding box skips queries from far away instead of scanning its edge cells).
+    #[inline(always)]
+    pub fn reach(&self, x: DVec3) -> Option<[usize; 3]> {
+        let r = (x - self.lo) * self.inv_size;
+        let beyond = |a: usize| !self.periodic[a] && (r[a] < -1.0 || r[a] >= self.dims[a] as f64 + 1.0);
+        if beyond(0) || beyond(1) || beyond(2) {
+            None
+        } else {
+            Some(self.coords(x))
+        }
     }
 
     #[inline(always)]
@@ -150,7 +201,7 @@ impl DenseBins {
 }
 
 /// The 3×3×3 stencil of a cell as ranges of a sorted bin array (`start` of its dense bins).
-#[derive(Default)]
+#[derive(Debug, Default)]
 pub struct StencilRuns {
     pub runs: [(u32, u32); 27],
     pub len: usize,

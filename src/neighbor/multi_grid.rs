@@ -3,12 +3,18 @@
 //! pair of types is searched once, from the smaller type on the larger type's grid (a small
 //! particle then visits only 27 large cells, a large particle never visits a fine grid).
 //! Same-type pairs use the forward half stencil of the type's grid, as the single grid does.
+//!
+//! A type of fixed particles only (wall particles, which never pair with each other) searches
+//! nothing: every moving particle searches its grid instead, whose cells are widened to the
+//! largest cutoff a moving partner can have. A wall of thousands of particles then costs one
+//! binning, not thousands of stencil walks over every grain grid.
 
 use super::bins::{CellGrid, DenseBins, StencilRuns};
 use super::{can_interact, BuildStats, CutoffRule, NeighborList, NeighborSearch};
 use crate::contact::CHUNK;
 use crate::domain::Domain;
 use crate::particles::Particles;
+use glam::DVec3;
 use rayon::prelude::*;
 
 /// How particles are assigned to types.
@@ -37,6 +43,12 @@ struct TypeGrid {
     grid: CellGrid,
     bins: DenseBins,
     members: Vec<u32>,
+    /// Positions, radii and ids of the members in bin order (`bins.sorted`): the pair loop
+    /// reads them in sequence, where the particle arrays hold a type's cell scattered among
+    /// the other types' particles.
+    pos: Vec<DVec3>,
+    radius_of: Vec<f64>,
+    id: Vec<u32>,
 }
 
 /// Grids per type; pairs found from the smaller type's side.
@@ -51,7 +63,16 @@ pub struct MultiGrid {
     type_of: Vec<u16>,
     /// Each particle's position in its own type's sorted bin array.
     sorted_rank: Vec<u32>,
-    chunks: Vec<Vec<(u32, u32)>>,
+    /// The search order: type after type (in `order`), each in its own grid's cell order, so
+    /// consecutive particles share their cells on every grid and reuse its stencil runs.
+    visit: Vec<u32>,
+    /// Per type: whether it holds a particle that moves (one without is a wall type).
+    mobile: Vec<bool>,
+    /// The non-empty types of fixed particles only, which moving particles search.
+    walls: Vec<usize>,
+    /// Per chunk of `visit`: the pairs found and, per grid, the stencil runs last filled with
+    /// the key of the cell they are for.
+    chunks: Vec<(Vec<(u32, u32)>, Vec<(u64, StencilRuns)>)>,
 }
 
 impl MultiGrid {
@@ -63,6 +84,9 @@ impl MultiGrid {
             order: Vec::new(),
             type_of: Vec::new(),
             sorted_rank: Vec::new(),
+            visit: Vec::new(),
+            mobile: Vec::new(),
+            walls: Vec::new(),
             chunks: Vec::new(),
         }
     }
@@ -103,6 +127,9 @@ impl MultiGrid {
                 grid: CellGrid::new(domain, domain.length().max_element(), 1),
                 bins: DenseBins::default(),
                 members: Vec::new(),
+                pos: Vec::new(),
+                radius_of: Vec::new(),
+                id: Vec::new(),
             });
         }
         for g in &mut self.grids {
@@ -111,16 +138,29 @@ impl MultiGrid {
         for i in 0..n {
             self.grids[self.type_of[i] as usize].members.push(i as u32);
         }
+        self.mobile.clear();
+        self.mobile.extend(self.grids.iter().map(|g| g.members.iter().any(|&i| p.inv_mass[i as usize] > 0.0)));
+        // the largest moving radius: a wall type's cells must hold its cutoff with any mover
+        let r_moving = (0..n).filter(|&i| p.inv_mass[i] > 0.0).map(|i| p.radius[i]).fold(0.0, f64::max);
+        let r_moving_type = (0..n_types).filter(|&t| self.mobile[t]).map(|t| radius[t]).fold(0.0, f64::max);
         for (t, g) in self.grids.iter_mut().enumerate() {
             g.radius = radius[t];
-            let cell = match self.rule {
-                CutoffRule::SizeAware => 2.0 * g.radius + skin,
-                CutoffRule::Paper => (2.0 * g.radius + skin).max(3.0 * g.radius),
+            let wall = !self.mobile[t] && !g.members.is_empty();
+            let cell = match (self.rule, wall) {
+                (CutoffRule::SizeAware, false) => 2.0 * g.radius + skin,
+                (CutoffRule::Paper, false) => (2.0 * g.radius + skin).max(3.0 * g.radius),
+                (CutoffRule::SizeAware, true) => g.radius + r_moving + skin,
+                (CutoffRule::Paper, true) => (g.radius + r_moving + skin).max(1.5 * (g.radius + r_moving_type)),
             };
-            g.grid = CellGrid::new(domain, cell, g.members.len());
-            if !g.members.is_empty() {
-                g.bins.fill(&g.grid, &p.pos, Some(&g.members));
-            }
+            g.grid = CellGrid::around(domain, &p.pos, Some(&g.members), cell);
+            g.bins.fill(&g.grid, &p.pos, Some(&g.members));
+            let sorted = &g.bins.sorted;
+            g.pos.clear();
+            g.pos.extend(sorted.iter().map(|&i| p.pos[i as usize]));
+            g.radius_of.clear();
+            g.radius_of.extend(sorted.iter().map(|&i| p.radius[i as usize]));
+            g.id.clear();
+            g.id.extend(sorted.iter().map(|&i| p.id[i as usize]));
         }
         self.sorted_rank.clear();
         self.sorted_rank.resize(n, 0);
@@ -129,9 +169,15 @@ impl MultiGrid {
                 self.sorted_rank[i as usize] = k as u32;
             }
         }
-        self.order = (0..n_types).filter(|&t| !self.grids[t].members.is_empty()).collect();
+        let searching = |t: usize| self.mobile[t];
+        self.walls = (0..n_types).filter(|&t| !searching(t) && !self.grids[t].members.is_empty()).collect();
+        self.order = (0..n_types).filter(|&t| searching(t)).collect();
         let g = &self.grids;
         self.order.sort_by(|&a, &b| g[a].radius.total_cmp(&g[b].radius).then(a.cmp(&b)));
+        self.visit.clear();
+        for &t in &self.order {
+            self.visit.extend_from_slice(&self.grids[t].bins.sorted);
+        }
     }
 }
 
@@ -150,23 +196,27 @@ impl NeighborSearch for MultiGrid {
         for (k, &t) in self.order.iter().enumerate() {
             rank[t] = k;
         }
-        let n_chunks = n.div_ceil(CHUNK);
-        self.chunks.resize_with(n_chunks, Vec::new);
+        let searchers = self.visit.len();
+        let n_chunks = searchers.div_ceil(CHUNK);
+        self.chunks.resize_with(n_chunks, Default::default);
         let (grids, order, type_of, rule) = (&self.grids, &self.order, &self.type_of, self.rule);
-        let sorted_rank = &self.sorted_rank;
+        let (sorted_rank, visit, walls) = (&self.sorted_rank, &self.visit, &self.walls);
         let tests: u64 = self
             .chunks
             .par_iter_mut()
             .enumerate()
             .with_min_len(crate::contact::block_len(n_chunks))
-            .map(|(c, pairs)| {
+            .map(|(c, (pairs, cache))| {
                 pairs.clear();
+                cache.clear();
+                cache.resize_with(grids.len(), || (u64::MAX, StencilRuns::default()));
                 let mut tests = 0u64;
-                let mut runs = StencilRuns::default();
-                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                for &i in &visit[c * CHUNK..((c + 1) * CHUNK).min(searchers)] {
+                    let i = i as usize;
                     let s = type_of[i] as usize;
                     let (xi, ri, idi) = (p.pos[i], p.radius[i], p.id[i]);
-                    for &l in &order[rank[s]..] {
+                    let wall_grids: &[usize] = if p.inv_mass[i] == 0.0 { &[] } else { walls };
+                    for &l in order[rank[s]..].iter().chain(wall_grids) {
                         let tg = &grids[l];
                         let paper_cut = match rule {
                             CutoffRule::SizeAware => 0.0,
@@ -176,23 +226,32 @@ impl NeighborSearch for MultiGrid {
                         // forward half stencil (each pair once). Otherwise all 27 cells, and for
                         // the same type only partners with a greater id.
                         let half = l == s && tg.grid.half_stencil_ok();
-                        let own_rest = if half {
-                            runs.fill_forward(&tg.grid, &tg.bins.start, tg.grid.coords(xi));
-                            (sorted_rank[i] + 1, tg.bins.start[tg.bins.cell_of[i] as usize + 1])
-                        } else {
-                            runs.fill(&tg.grid, &tg.bins.start, tg.grid.coords(xi));
-                            (0, 0)
+                        let Some(at) = tg.grid.reach(xi) else {
+                            continue; // beyond the grid's members by more than a cell
                         };
+                        let cell = tg.grid.linear(at);
+                        let (key, runs) = &mut cache[l];
+                        if *key != (cell as u64) << 1 | half as u64 {
+                            *key = (cell as u64) << 1 | half as u64;
+                            if half {
+                                runs.fill_forward(&tg.grid, &tg.bins.start, at);
+                            } else {
+                                runs.fill(&tg.grid, &tg.bins.start, at);
+                            }
+                        }
+                        let own_rest = if half { (sorted_rank[i] + 1, tg.bins.start[cell + 1]) } else { (0, 0) };
                         for r in std::iter::once(&own_rest).chain(&runs.runs[..runs.len]) {
-                            for &j in &tg.bins.sorted[r.0 as usize..r.1 as usize] {
-                                let j = j as usize;
-                                let idj = p.id[j];
+                            for k in r.0 as usize..r.1 as usize {
+                                let idj = tg.id[k];
                                 let fresh = half || l != s || idj > idi;
                                 tests += fresh as u64;
-                                let cut = (ri + p.radius[j] + skin).max(paper_cut);
-                                let d = domain.min_image(p.pos[j] - xi);
-                                if fresh & (d.length_squared() < cut * cut) && can_interact(p, i, j) {
-                                    pairs.push(if idi < idj { (i as u32, j as u32) } else { (j as u32, i as u32) });
+                                let cut = (ri + tg.radius_of[k] + skin).max(paper_cut);
+                                let d = domain.min_image(tg.pos[k] - xi);
+                                if fresh & (d.length_squared() < cut * cut) {
+                                    let j = tg.bins.sorted[k] as usize;
+                                    if can_interact(p, i, j) {
+                                        pairs.push(if idi < idj { (i as u32, j as u32) } else { (j as u32, i as u32) });
+                                    }
                                 }
                             }
                         }
@@ -201,7 +260,8 @@ impl NeighborSearch for MultiGrid {
                 tests
             })
             .sum();
-        list.assemble_pairs(n, &self.chunks);
+        let found: Vec<&Vec<(u32, u32)>> = self.chunks.iter().map(|c| &c.0).collect();
+        list.assemble_pairs(n, &found);
         BuildStats { candidate_tests: tests, pairs: list.pairs() as u64 }
     }
 }

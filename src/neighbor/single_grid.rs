@@ -40,7 +40,7 @@ impl NeighborSearch for SingleGrid {
             CutoffRule::Paper => 3.0 * r_max,
         };
         let cell = (2.0 * r_max + skin).max(paper_cut);
-        let grid = CellGrid::new(domain, cell, n);
+        let grid = CellGrid::around(domain, &p.pos, None, cell);
         self.bins.fill(&grid, &p.pos, None);
         let n_chunks = n.div_ceil(CHUNK);
         self.chunks.resize_with(n_chunks, Default::default);
