@@ -96,7 +96,7 @@ proptest! {
         let fixed = |k: usize, s: u16| match walls {
             0 => false,
             1 => s == 0,
-            _ => k % 3 == 0,
+            _ => k.is_multiple_of(3),
         };
         let mut p = with_fixed(&cloud, lo, len, band, fixed);
         let domain = Domain::new(lo, lo + len, periodic);

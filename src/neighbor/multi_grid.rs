@@ -70,9 +70,16 @@ pub struct MultiGrid {
     mobile: Vec<bool>,
     /// The non-empty types of fixed particles only, which moving particles search.
     walls: Vec<usize>,
-    /// Per chunk of `visit`: the pairs found and, per grid, the stencil runs last filled with
-    /// the key of the cell they are for.
-    chunks: Vec<(Vec<(u32, u32)>, Vec<(u64, StencilRuns)>)>,
+    chunks: Vec<ChunkScratch>,
+}
+
+/// What one chunk of `visit` keeps from build to build.
+#[derive(Debug, Default)]
+struct ChunkScratch {
+    /// The pairs found.
+    pairs: Vec<(u32, u32)>,
+    /// Per grid: the stencil runs last filled, with the key of the cell they are for.
+    runs: Vec<(u64, StencilRuns)>,
 }
 
 impl MultiGrid {
@@ -206,7 +213,7 @@ impl NeighborSearch for MultiGrid {
             .par_iter_mut()
             .enumerate()
             .with_min_len(crate::contact::block_len(n_chunks))
-            .map(|(c, (pairs, cache))| {
+            .map(|(c, ChunkScratch { pairs, runs: cache })| {
                 pairs.clear();
                 cache.clear();
                 cache.resize_with(grids.len(), || (u64::MAX, StencilRuns::default()));
@@ -260,7 +267,7 @@ impl NeighborSearch for MultiGrid {
                 tests
             })
             .sum();
-        let found: Vec<&Vec<(u32, u32)>> = self.chunks.iter().map(|c| &c.0).collect();
+        let found: Vec<&Vec<(u32, u32)>> = self.chunks.iter().map(|c| &c.pairs).collect();
         list.assemble_pairs(n, &found);
         BuildStats { candidate_tests: tests, pairs: list.pairs() as u64 }
     }
