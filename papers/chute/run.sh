@@ -20,3 +20,23 @@ for s in 1 2 3; do for t in 30 45; do
   nohup nice -n 10 $BIN run $RUNS/mini/mini-$t-s$s.toml --threads 1 --out $RUNS/mini/out-$t-s$s > $RUNS/mini/log-$t-s$s.txt 2>&1 &
 done; done
 wait
+# second series (later session, a quieter machine: 2 runs at a time), same binary settings, VTK every 0.05 s and
+# checkpoints every 0.5 s: packings 2 and 3 at the angles above (1 s; 21 deg: 1.5 s), the band around the onset of
+# steady flow (22, 23, 24 deg, packings 1-3, 2.5 s), 35 deg (packings 1-3, 1 s); then the reduced chute, packings 4, 5
+inf_run() {  # theta seed end
+  python3 $GEN infinite --theta $1 --length 0.1 --seed $2 --end-time $3 --interval 8065 --vtk --outdir $RUNS/inf --name inf-$1-s$2
+  nice -n 10 $BIN run $RUNS/inf/inf-$1-s$2.toml --threads 1 --checkpoint-every 80650 --out $RUNS/inf/out-$1-s$2 \
+      > $RUNS/inf/log-$1-s$2.txt 2>&1
+}
+mini_run() {  # theta seed
+  python3 $GEN chute --theta $1 --seed $2 --scale 0.125 --depth 0.0375 --settle 0.5 --fill-top 1.37 --dt-ratio 10 \
+      --end-time 2.5 --interval 4032 --outdir $RUNS/mini --name mini-$1-s$2
+  nice -n 10 $BIN run $RUNS/mini/mini-$1-s$2.toml --threads 1 --out $RUNS/mini/out-$1-s$2 > $RUNS/mini/log-$1-s$2.txt 2>&1
+}
+export -f inf_run mini_run; export RUNS GEN BIN
+{
+  for t in 21 25 29 33; do end=1.0; [ $t = 21 ] && end=1.5; echo "inf_run $t 2 $end"; echo "inf_run $t 3 $end"; done
+  for s in 1 2 3; do for t in 22 23 24; do echo "inf_run $t $s 2.5"; done; done
+  for s in 1 2 3; do echo "inf_run 35 $s 1.0"; done
+  for s in 4 5; do for t in 30 45; do echo "mini_run $t $s"; done; done
+} | xargs -P 2 -I{} bash -c '{}'

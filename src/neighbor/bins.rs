@@ -301,6 +301,24 @@ mod tests {
     }
 
     #[test]
+    fn a_grid_around_its_members_spans_their_box_and_skips_far_queries() {
+        // a plane of particles at z = 0.5 in a tall walled box, periodic along x
+        let d = Domain::new(DVec3::ZERO, DVec3::new(1.0, 1.0, 10.0), [true, false, false]);
+        let pos: Vec<DVec3> = (0..20).map(|k| DVec3::new(k as f64 / 20.0, 0.2 + 0.01 * k as f64, 0.5)).collect();
+        let g = CellGrid::around(&d, &pos, None, 0.1);
+        // x: the whole period; y: the members' extent; z: one cell, not the 10 m of the box
+        assert_eq!(g.dims, [10, 1, 1]);
+        assert!(g.size.min_element() >= 0.1 - 1e-15 && g.size.is_finite());
+        assert_eq!(g.reach(DVec3::new(0.5, 0.3, 0.55)), Some(g.coords(DVec3::new(0.5, 0.3, 0.55))));
+        // within a cell past the box: the edge cell; farther: no member can be in reach
+        assert!(g.reach(DVec3::new(0.5, 0.3, 0.65)).is_some());
+        assert_eq!(g.reach(DVec3::new(0.5, 0.3, 0.75)), None);
+        assert_eq!(g.reach(DVec3::new(0.5, 0.0, 0.5)), None); // y cells are 0.19 wide
+                                                              // without members: one cell
+        assert_eq!(CellGrid::around(&d, &pos, Some(&[]), 0.1).n_cells(), 1);
+    }
+
+    #[test]
     fn dense_bins_hold_every_particle_once() {
         let d = Domain::new(DVec3::ZERO, DVec3::splat(1.0), [false; 3]);
         let g = CellGrid::new(&d, 0.25, 10);
