@@ -138,8 +138,8 @@ def bins(a):
         print(f'theta {theta}: step {step}, {len(picked)} replicates, collected mass per replicate (kg): '
               f'{ {s: round(m, 4) for s, m in total.items()} }')
     fig.tight_layout()
-    fig.savefig(os.path.join(a.out, 'chute_bins.png'), dpi=120)
-    with open(os.path.join(a.out, 'chute_bins.csv'), 'w', newline='') as f:
+    fig.savefig(os.path.join(a.out, f'{a.name}.png'), dpi=120)
+    with open(os.path.join(a.out, f'{a.name}.csv'), 'w', newline='') as f:
         w = csv.DictWriter(f, fieldnames=list(rows_out[0]))
         w.writeheader()
         w.writerows(rows_out)
@@ -190,6 +190,8 @@ def infinite(a):
         end = ratios[:, 0][-1]
         late = ratios[ratios[:, 0] >= end - a.window - 1e-9]
         steady = ratios[ratios[:, 0] >= end - a.steady_window - 1e-9]
+        # the same window ending at the time every run reached: angles compared at equal times
+        at = ratios[(ratios[:, 0] >= a.common_time - a.window - 1e-9) & (ratios[:, 0] <= a.common_time + 1e-9)]
         # steadiness: the mean speed's growth over the steady window (m/s per s)
         slope = np.polyfit(steady[:, 0], steady[:, 3], 1)[0] if len(steady) > 1 else float('nan')
         last = snaps[-1]
@@ -211,6 +213,8 @@ def infinite(a):
                              'bagnold_fit': float(slip + amp * bagnold_shape(zc, depth))})
         rows.append({'theta': theta, 'seed': seed, 'time': end, 'window_s': a.window, 'snapshots': len(late),
                      'y3_over_y2': late[:, 1].mean(), 'y2_over_y1': late[:, 2].mean(),
+                     'common_time': a.common_time, 'y3_over_y2_at_common': at[:, 1].mean(),
+                     'y2_over_y1_at_common': at[:, 2].mean(),
                      'ux_mean': ratios[-1, 3], 'ux_growth_per_s': slope, 'steady_window_s': a.steady_window,
                      'depth': depth, 'bagnold_slip': slip, 'bagnold_amplitude': amp, 'bagnold_r2': r2,
                      'linear_r2': r2_lin})
@@ -224,7 +228,8 @@ def infinite(a):
         rs = [r for r in rows if r['theta'] == theta]
         rep = {'theta': theta, 'runs': len(rs), 'seeds': ' '.join(str(r['seed']) for r in rs),
                'time': min(r['time'] for r in rs)}
-        for key in ('y3_over_y2', 'y2_over_y1', 'ux_mean', 'ux_growth_per_s', 'bagnold_r2', 'linear_r2'):
+        for key in ('y3_over_y2', 'y2_over_y1', 'y3_over_y2_at_common', 'y2_over_y1_at_common', 'ux_mean',
+                    'ux_growth_per_s', 'bagnold_r2', 'linear_r2'):
             m, c = t_interval([r[key] for r in rs])
             rep[key], rep[key + '_ci95'] = m, c
         reps.append(rep)
@@ -232,7 +237,9 @@ def infinite(a):
               f"{rep['y3_over_y2_ci95']:.4f}, y2/y1 = {rep['y2_over_y1']:.4f} +- {rep['y2_over_y1_ci95']:.4f}, "
               f"<ux> = {rep['ux_mean']:.3f} +- {rep['ux_mean_ci95']:.3f} m/s, growth {rep['ux_growth_per_s']:.3f} "
               f"+- {rep['ux_growth_per_s_ci95']:.3f} m/s^2, Bagnold R2 {rep['bagnold_r2']:.3f}, linear R2 "
-              f"{rep['linear_r2']:.3f}")
+              f"{rep['linear_r2']:.3f}; at t = {a.common_time} s: y3/y2 = {rep['y3_over_y2_at_common']:.4f} +- "
+              f"{rep['y3_over_y2_at_common_ci95']:.4f}, y2/y1 = {rep['y2_over_y1_at_common']:.4f} +- "
+              f"{rep['y2_over_y1_at_common_ci95']:.4f}")
     os.makedirs(a.out, exist_ok=True)
     for name, table in (('infinite_runs.csv', rows), ('infinite_ratios.csv', reps), ('infinite_series.csv', series),
                         ('infinite_profiles.csv', profiles)):
@@ -242,14 +249,15 @@ def infinite(a):
             w.writerows(table)
     fig, ax = plt.subplots(1, 3, figsize=(16, 4.5))
     th = [r['theta'] for r in reps]
-    ax[0].errorbar(th, [r['y3_over_y2'] for r in reps], yerr=[r['y3_over_y2_ci95'] for r in reps], fmt='o-',
-                   capsize=3, label='y3/y2 (large/medium)')
-    ax[0].errorbar(th, [r['y2_over_y1'] for r in reps], yerr=[r['y2_over_y1_ci95'] for r in reps], fmt='s-',
-                   capsize=3, label='y2/y1 (medium/small)')
+    for key, fmt, label in (('y3_over_y2', 'o', 'y3/y2 (large/medium)'), ('y2_over_y1', 's', 'y2/y1 (medium/small)')):
+        line = ax[0].errorbar(th, [r[key + '_at_common'] for r in reps], yerr=[r[key + '_at_common_ci95'] for r in reps],
+                              fmt=fmt + '-', capsize=3, label=f'{label} at t = {a.common_time:g} s')
+        ax[0].errorbar(th, [r[key] for r in reps], yerr=[r[key + '_ci95'] for r in reps], fmt=fmt, mfc='none',
+                       capsize=2, color=line[0].get_color(), alpha=0.6, label=f'{label} at the end of each run')
     ax[0].axhline(1.0, color='gray', lw=0.5)
     ax[0].set_xlabel('theta (deg)')
     ax[0].set_ylabel('mean-height ratio (mean, 95% t over packings)')
-    ax[0].legend()
+    ax[0].legend(fontsize=7)
     colors = plt.rcParams['axes.prop_cycle'].by_key()['color']
     for k, r in enumerate(reps):
         col = colors[k % len(colors)]
@@ -347,9 +355,12 @@ def main():
     b.add_argument('runs', nargs='+')
     b.add_argument('--step', type=int, help='the output step to read (default: the latest all replicates reached)')
     b.add_argument('--out', default=HERE)
+    b.add_argument('--name', default='chute_bins', help='the files written: NAME.csv, NAME.png')
     i = sub.add_parser('infinite')
     i.add_argument('runs', nargs='+')
     i.add_argument('--window', type=float, default=0.2, help='seconds before the end the ratios are averaged over')
+    i.add_argument('--common-time', type=float, default=1.0,
+                   help='the ratios are also averaged over the window ending at this time (every run reached it)')
     i.add_argument('--steady-window', type=float, default=0.2,
                    help='seconds before the end over which the mean speed growth is fitted')
     i.add_argument('--out', default=HERE)

@@ -20,9 +20,10 @@ for s in 1 2 3; do for t in 30 45; do
   nohup nice -n 10 $BIN run $RUNS/mini/mini-$t-s$s.toml --threads 1 --out $RUNS/mini/out-$t-s$s > $RUNS/mini/log-$t-s$s.txt 2>&1 &
 done; done
 wait
-# second series (later session, a quieter machine: 2 runs at a time), same binary settings, VTK every 0.05 s and
-# checkpoints every 0.5 s: packings 2 and 3 at the angles above (1 s; 21 deg: 1.5 s), the band around the onset of
-# steady flow (22, 23, 24 deg, packings 1-3, 2.5 s), 35 deg (packings 1-3, 1 s); then the reduced chute, packings 4, 5
+# second series (stop 13, an otherwise idle VM, 2-7 runs at a time), VTK every 0.05 s and checkpoints every 0.5 s:
+# packings 2 and 3 at the angles above (1 s; 21 deg: 1.5 s), the band around the onset of steady flow (22 deg:
+# packings 1-2, 23 and 24 deg: packings 1-3, 2.5 s; 24 deg then continued from its checkpoints to 4.0 s), 35 deg
+# (packing 1, 1 s); the reduced chute, packings 4 and 5; the full-size chute at 30 and 45 deg (packing 1)
 inf_run() {  # theta seed end
   python3 $GEN infinite --theta $1 --length 0.1 --seed $2 --end-time $3 --interval 8065 --vtk --outdir $RUNS/inf --name inf-$1-s$2
   nice -n 10 $BIN run $RUNS/inf/inf-$1-s$2.toml --threads 1 --checkpoint-every 80650 --out $RUNS/inf/out-$1-s$2 \
@@ -36,7 +37,20 @@ mini_run() {  # theta seed
 export -f inf_run mini_run; export RUNS GEN BIN
 {
   for t in 21 25 29 33; do end=1.0; [ $t = 21 ] && end=1.5; echo "inf_run $t 2 $end"; echo "inf_run $t 3 $end"; done
-  for s in 1 2 3; do for t in 22 23 24; do echo "inf_run $t $s 2.5"; done; done
-  for s in 1 2 3; do echo "inf_run 35 $s 1.0"; done
+  for s in 1 2 3; do for t in 22 23 24; do [ $t$s = 223 ] || echo "inf_run $t $s 2.5"; done; done
+  echo "inf_run 35 1 1.0"
   for s in 4 5; do for t in 30 45; do echo "mini_run $t $s"; done; done
 } | xargs -P 2 -I{} bash -c '{}'
+# 24 deg: from 2.5 s (403 222 steps) on to 4.0 s (645 152 steps), appending to the same outputs
+for s in 1 2 3; do
+  nice -n 10 $BIN run $RUNS/inf/inf-24-s$s.toml --threads 1 --restart $RUNS/inf/out-24-s$s/checkpoint.bin \
+      --steps 645152 --checkpoint-every 80650 > $RUNS/inf/log-24-s$s-ext.txt 2>&1 &
+done
+# the full-size chute (28 320 particles), dt = tcoll/10, checkpoints every 0.25 s
+mkdir -p $RUNS/full
+for t in 30 45; do
+  python3 $GEN chute --theta $t --seed 1 --dt-ratio 10 --interval 4032 --outdir $RUNS/full --name full-$t-s1
+  nice -n 10 $BIN run $RUNS/full/full-$t-s1.toml --threads 1 --checkpoint-every 20161 --out $RUNS/full/out-$t-s1 \
+      > $RUNS/full/log-$t-s1.txt 2>&1 &
+done
+wait
