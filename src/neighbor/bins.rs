@@ -313,8 +313,9 @@ mod tests {
         // within a cell past the box: the edge cell; farther: no member can be in reach
         assert!(g.reach(DVec3::new(0.5, 0.3, 0.65)).is_some());
         assert_eq!(g.reach(DVec3::new(0.5, 0.3, 0.75)), None);
-        assert_eq!(g.reach(DVec3::new(0.5, 0.0, 0.5)), None); // y cells are 0.19 wide
-                                                              // without members: one cell
+        // y: the cells are 0.19 wide, so 0.2 below the box is beyond reach
+        assert_eq!(g.reach(DVec3::new(0.5, 0.0, 0.5)), None);
+        // without members: one cell
         assert_eq!(CellGrid::around(&d, &pos, Some(&[]), 0.1).n_cells(), 1);
     }
 

@@ -176,9 +176,8 @@ impl MultiGrid {
                 self.sorted_rank[i as usize] = k as u32;
             }
         }
-        let searching = |t: usize| self.mobile[t];
-        self.walls = (0..n_types).filter(|&t| !searching(t) && !self.grids[t].members.is_empty()).collect();
-        self.order = (0..n_types).filter(|&t| searching(t)).collect();
+        self.walls = (0..n_types).filter(|&t| !self.mobile[t] && !self.grids[t].members.is_empty()).collect();
+        self.order = (0..n_types).filter(|&t| self.mobile[t]).collect();
         let g = &self.grids;
         self.order.sort_by(|&a, &b| g[a].radius.total_cmp(&g[b].radius).then(a.cmp(&b)));
         self.visit.clear();
