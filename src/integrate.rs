@@ -10,7 +10,7 @@
 //! For the energy guard ([`crate::guard`]) the fused pass can also measure the kinetic energy
 //! at the force sample ([`Kick::sample`]).
 
-use crate::contact::{block_len, CHUNK};
+use crate::chunks::{block_len, CHUNK};
 use crate::domain::Domain;
 use crate::particles::Particles;
 use glam::DVec3;

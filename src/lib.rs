@@ -6,9 +6,12 @@
 //! neighbor, contact and integration stages, each timed.
 
 pub mod accuracy;
+pub mod atomic_file;
 pub mod bench;
 pub mod bucket;
 pub mod checkpoint;
+pub mod chunks;
+pub mod codec;
 pub mod contact;
 pub mod controller;
 pub mod domain;

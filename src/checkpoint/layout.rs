@@ -1,8 +1,8 @@
 //! The payload layout: every stored type as its fields in order. Changing anything here
-//! changes the format: bump [`super::codec::VERSION`].
+//! changes the format: bump [`crate::codec::VERSION`].
 
-use super::codec::{codec_struct, Codec, Reader, Writer};
 use super::Checkpoint;
+use crate::codec::{codec_struct, Codec, Reader, Writer};
 use crate::contact::{ContactStats, HistoryKey, WallHistoryKey};
 use crate::controller::{ControllerReport, ControllerSnapshot, Decision, Scope};
 use crate::gas::couple::CouplingState;

@@ -4,14 +4,13 @@
 //! run that never stopped. No random numbers are drawn during a run (only at scene build), so
 //! there is no generator state to keep.
 
-pub mod codec;
 mod layout;
 
+use crate::atomic_file::{self, Durability};
+use crate::codec::{Reader, Writer};
 use crate::error::SceneError;
 use crate::scene::Built;
 use crate::sim::SimState;
-use codec::{Reader, Writer};
-use std::io::Write;
 use std::path::Path;
 
 /// The checkpoint's file name in the output folder (only the latest is kept).
@@ -47,21 +46,9 @@ impl Checkpoint {
     }
 
     /// Writes `path` so that a kill at any moment leaves either the previous file or the new
-    /// one complete: a temporary file in the same folder, written and synced, renamed over
-    /// `path`, then the folder synced so the rename itself survives a crash.
+    /// one complete, and a machine crash too ([`Durability::Crash`]).
     pub fn write(&self, path: &Path) -> std::io::Result<()> {
-        let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let tmp = dir.join(format!(".{name}.tmp"));
-        {
-            let mut f = std::fs::File::create(&tmp)?;
-            f.write_all(&self.encode())?;
-            f.sync_all()?;
-        }
-        std::fs::rename(&tmp, path)?;
-        #[cfg(unix)]
-        std::fs::File::open(dir)?.sync_all()?;
-        Ok(())
+        atomic_file::write_bytes(path, Durability::Crash, &self.encode())
     }
 }
 

@@ -10,6 +10,7 @@ mod law;
 
 pub use law::{Kinematics, PairForce, Tangential, TorqueArms};
 
+use crate::chunks::{block_len, CHUNK};
 use crate::domain::Domain;
 use crate::integrate::{kick_one, Kick, Motion, MotionSums};
 use crate::material::{effective_mass, MaterialTable, PairMaterial};
@@ -18,16 +19,6 @@ use crate::particles::Particles;
 use crate::wall::Wall;
 use glam::DVec3;
 use rayon::prelude::*;
-
-/// Particles per parallel work item. Fixed, so results never depend on the thread count.
-pub const CHUNK: usize = 1024;
-
-/// Chunks per rayon task for per-particle stages: one contiguous block per thread, so every
-/// stage hands a thread the same particles and they stay in its cache (work stealing over
-/// single chunks made two threads slower than one). Grouping chunks changes no result.
-pub fn block_len(n_chunks: usize) -> usize {
-    n_chunks.div_ceil(rayon::current_num_threads()).max(1)
-}
 
 /// The contact law chosen in the scene.
 #[derive(Clone, Copy, Debug, PartialEq)]

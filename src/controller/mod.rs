@@ -338,13 +338,13 @@ impl NeighborSearch for Controlled {
     }
 
     fn snapshot(&self) -> Option<Vec<u8>> {
-        let mut w = crate::checkpoint::codec::Writer::default();
+        let mut w = crate::codec::Writer::default();
         w.put(&Controlled::snapshot(self));
         Some(w.into_inner())
     }
 
     fn restore(&mut self, state: &[u8], p: &Particles, domain: &Domain, skin: f64) -> Result<(), String> {
-        let mut r = crate::checkpoint::codec::Reader::new(state);
+        let mut r = crate::codec::Reader::new(state);
         let s = r.get()?;
         r.finish()?;
         Controlled::restore(self, s, p, domain, skin)

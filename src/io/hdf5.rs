@@ -15,6 +15,7 @@
 //! `binning_edges`) or, without a controller, its species. The gas fields go to VTK
 //! (`out/gas/`, [`crate::io::vtk::write_gas`]).
 
+use crate::atomic_file::{self, Durability};
 use crate::error::RunError;
 use crate::io::xdmf::{Field, Step, TimeSeries};
 use crate::sim::Simulation;
@@ -79,10 +80,10 @@ impl Hdf5Series {
     pub fn write(&mut self, sim: &Simulation) -> Result<(), RunError> {
         let name = format!("step_{:09}.h5", sim.steps);
         let path = self.dir.join(&name);
-        let tmp = path.with_extension("h5.part");
+        let tmp = atomic_file::temp_path(&path);
         let io = |e| RunError::io(path.display().to_string(), e);
         write_step(&tmp, sim).map_err(|e| io(std::io::Error::other(e)))?;
-        std::fs::rename(&tmp, &path).map_err(io)?;
+        atomic_file::commit(&tmp, &path, Durability::Process).map_err(io)?;
         let step =
             Step { step: sim.steps, file: format!("hdf5/{name}"), time: sim.time, particles: sim.particles.len() };
         self.xdmf.push(step).map_err(|e| RunError::io(self.xdmf.path().display().to_string(), e))

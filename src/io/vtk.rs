@@ -2,17 +2,21 @@
 //! the gas as structured points (cell data); ParaView groups `name_000123.vtk` files of one
 //! folder into a time series.
 
+use crate::atomic_file::{self, Durability};
 use crate::gas::GasStage;
 use crate::particles::Particles;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::Path;
 
 /// Writes every particle in stable-id order: points, radius,
 /// species, id, velocity and angular velocity.
 pub fn write_particles(path: &Path, p: &Particles, step: u64, time: f64) -> std::io::Result<()> {
+    atomic_file::write(path, Durability::Process, |w| particles(w, p, step, time))
+}
+
+fn particles(w: &mut impl Write, p: &Particles, step: u64, time: f64) -> std::io::Result<()> {
     let order = p.id_order();
     let n = order.len();
-    let mut w = BufWriter::new(std::fs::File::create(path)?);
     write!(w, "# vtk DataFile Version 3.0\npolydem step {step} time {time:e}\nBINARY\nDATASET POLYDATA\n")?;
     writeln!(w, "POINTS {n} double")?;
     for &i in &order {
@@ -53,9 +57,12 @@ pub fn write_particles(path: &Path, p: &Particles, step: u64, time: f64) -> std:
 /// Writes the gas on its cells: void fraction, pressure (Pa) and the velocity at the cell
 /// centre (the mean of the two faces of each component), x fastest.
 pub fn write_gas(path: &Path, gas: &GasStage, step: u64, time: f64) -> std::io::Result<()> {
+    atomic_file::write(path, Durability::Process, |w| gas_cells(w, gas, step, time))
+}
+
+fn gas_cells(w: &mut impl Write, gas: &GasStage, step: u64, time: f64) -> std::io::Result<()> {
     let g = gas.grid();
     let [nx, ny, nz] = g.n.map(|n| n as isize);
-    let mut w = BufWriter::new(std::fs::File::create(path)?);
     write!(
         w,
         "# vtk DataFile Version 3.0\npolydem gas step {step} time {time:e}\nBINARY\nDATASET STRUCTURED_POINTS\n"

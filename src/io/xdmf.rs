@@ -4,6 +4,7 @@
 //! temporary file renamed over the old one, so a killed run leaves it naming complete steps
 //! only.
 
+use crate::atomic_file::{self, Durability};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -65,11 +66,9 @@ impl TimeSeries {
             self.steps.pop();
         }
         self.steps.push(step);
-        let tmp = self.path.with_extension("xmf.part");
         let mut xml = String::new();
         self.render(&mut xml).expect("formatting into a String cannot fail");
-        std::fs::write(&tmp, xml)?;
-        std::fs::rename(&tmp, &self.path)
+        atomic_file::write_bytes(&self.path, Durability::Process, xml.as_bytes())
     }
 
     fn render(&self, x: &mut String) -> std::fmt::Result {

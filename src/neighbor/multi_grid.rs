@@ -11,7 +11,7 @@
 
 use super::bins::{CellGrid, DenseBins, StencilRuns};
 use super::{can_interact, BuildStats, CutoffRule, NeighborList, NeighborSearch};
-use crate::contact::CHUNK;
+use crate::chunks::CHUNK;
 use crate::domain::Domain;
 use crate::particles::Particles;
 use glam::DVec3;
@@ -211,7 +211,7 @@ impl NeighborSearch for MultiGrid {
             .chunks
             .par_iter_mut()
             .enumerate()
-            .with_min_len(crate::contact::block_len(n_chunks))
+            .with_min_len(crate::chunks::block_len(n_chunks))
             .map(|(c, ChunkScratch { pairs, runs: cache })| {
                 pairs.clear();
                 cache.clear();

@@ -3,7 +3,7 @@
 
 use super::bins::{CellGrid, DenseBins, StencilRuns};
 use super::{can_interact, BuildStats, CutoffRule, NeighborList, NeighborSearch};
-use crate::contact::CHUNK;
+use crate::chunks::CHUNK;
 use crate::domain::Domain;
 use crate::particles::Particles;
 use rayon::prelude::*;
@@ -51,7 +51,7 @@ impl NeighborSearch for SingleGrid {
                 .pairs
                 .par_iter_mut()
                 .enumerate()
-                .with_min_len(crate::contact::block_len(n_chunks))
+                .with_min_len(crate::chunks::block_len(n_chunks))
                 .map(|(c, pairs)| {
                     let ranks = c * CHUNK..((c + 1) * CHUNK).min(n);
                     forward_pairs(p, domain, &grid, bins, ranks, skin, paper_cut, pairs)
@@ -64,7 +64,7 @@ impl NeighborSearch for SingleGrid {
                 .chunks
                 .par_iter_mut()
                 .enumerate()
-                .with_min_len(crate::contact::block_len(n_chunks))
+                .with_min_len(crate::chunks::block_len(n_chunks))
                 .map(|(c, (counts, nbrs))| {
                     let owners = c * CHUNK..((c + 1) * CHUNK).min(n);
                     pairs_of_owners(p, domain, &grid, bins, owners, skin, paper_cut, counts, nbrs)

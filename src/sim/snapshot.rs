@@ -4,7 +4,7 @@
 //! build changes no results (docs/ARCHITECTURE.md, invariant 1).
 
 use super::{RunCounters, Simulation};
-use crate::checkpoint::codec::Writer;
+use crate::codec::Writer;
 use crate::contact::{ContactStats, HistoryKey, WallHistoryKey};
 use crate::gas::couple::CouplingState;
 use crate::guard::EnergyHistory;

@@ -235,11 +235,11 @@ impl<T: Codec + Copy + Default, const N: usize> Codec for [T; N] {
 /// `Codec` for a struct as its fields in order: `codec_struct!(Type { a, b, c });`.
 macro_rules! codec_struct {
     ($t:ty { $($f:ident),* $(,)? }) => {
-        impl $crate::checkpoint::codec::Codec for $t {
-            fn put(&self, w: &mut $crate::checkpoint::codec::Writer) {
+        impl $crate::codec::Codec for $t {
+            fn put(&self, w: &mut $crate::codec::Writer) {
                 $( w.put(&self.$f); )*
             }
-            fn get(r: &mut $crate::checkpoint::codec::Reader) -> Result<Self, String> {
+            fn get(r: &mut $crate::codec::Reader) -> Result<Self, String> {
                 Ok(Self { $( $f: r.get()? ),* })
             }
         }
