@@ -153,15 +153,12 @@ pub fn bench(
     let mut prediction = None;
     for _ in 0..repeats {
         for (k, name) in neighbors.iter().enumerate() {
-            let (method, own) = match name.split_once(':') {
-                Some((m, b)) => (m, Some(b)),
-                None => (name.as_str(), None),
-            };
-            let takes_binning = method == "multi-grid" || method == "dynamic";
+            // the scene reads an entry's own `:BINNING` (and reports it under `--neighbor`)
+            let takes_binning = ["multi-grid", "dynamic"].contains(&name.as_str());
             let mut built = scene.build(&Overrides {
                 steps: Some(steps),
-                neighbor: Some(method.into()),
-                binning: own.or(binning.filter(|_| takes_binning)).map(String::from),
+                neighbor: Some(name.clone()),
+                binning: binning.filter(|_| takes_binning).map(String::from),
                 ..Default::default()
             })?;
             if let Some(path) = from {

@@ -27,11 +27,12 @@ enum Command {
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
-        /// Neighbor search strategy (overrides neighbor.method): a static one or `dynamic`.
+        /// Neighbor search strategy (overrides neighbor.method): a static one or `dynamic`;
+        /// `multi-grid:BINNING` or `dynamic:BINNING` also picks the binning strategy.
         #[arg(long)]
         neighbor: Option<String>,
         /// Binning strategy of `multi-grid` or `dynamic` (overrides neighbor.binning).
-        #[arg(long)]
+        #[arg(long, long_help = binning_help("overrides neighbor.binning"))]
         binning: Option<String>,
         /// Debug: check the neighbor list against brute force at every step and stop at the
         /// first missed pair (O(N²) per step).
@@ -58,7 +59,7 @@ enum Command {
         #[arg(long, default_value = "single-grid")]
         neighbor: String,
         /// Binning strategy of the `multi-grid` and `dynamic` entries without their own.
-        #[arg(long)]
+        #[arg(long, long_help = binning_help("of the `multi-grid` and `dynamic` entries without their own"))]
         binning: Option<String>,
         #[arg(long, default_value_t = 1000)]
         steps: u64,
@@ -120,6 +121,19 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// `--binning`'s long help: every registered strategy with what it does.
+fn binning_help(role: &str) -> String {
+    let strategies: Vec<String> = polydem_strategies::REGISTRY
+        .iter()
+        .map(|r| {
+            let settings: Vec<&str> = r.params.iter().map(|p| p.name).collect();
+            let reads = if settings.is_empty() { String::new() } else { format!(" [{}]", settings.join(", ")) };
+            format!("  {:<12} {}{reads}", r.name, r.what)
+        })
+        .collect();
+    format!("Binning strategy ({role}), with its settings of [neighbor.controller]:\n{}", strategies.join("\n"))
 }
 
 fn main() -> ExitCode {

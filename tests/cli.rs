@@ -231,6 +231,14 @@ fn bad_flags_exit_2() {
     assert!(text(&res.stderr).contains("`--neighbor`"), "{}", text(&res.stderr));
     assert!(!out.exists());
 
+    // a binning named with the method is reported under the flag that named it
+    for args in [&["run", p, "--out", o][..], &["bench", p, "--steps", "1", "--repeat", "1"]] {
+        let res = polydem(&[args, &["--neighbor", "multi-grid:log4"]].concat());
+        assert_eq!(res.status.code(), Some(2));
+        assert!(text(&res.stderr).contains("`--neighbor`: unknown binning strategy `log4`"), "{}", text(&res.stderr));
+        assert!(!out.exists());
+    }
+
     let res = polydem(&["run", p, "--out", o, "--threads", "0"]);
     assert_eq!(res.status.code(), Some(2));
     assert!(text(&res.stderr).contains("`--threads`"), "{}", text(&res.stderr));

@@ -24,7 +24,7 @@ use crate::neighbor::{
     SingleGrid, TypeMap,
 };
 use crate::particles::Particles;
-use polydem_strategies::{Binning, BinningStrategy, CostModel, Counts, PsdSample, StrategyParams};
+use polydem_strategies::{Binning, BinningStrategy, CostModel, Counts, PsdSample, Registration, Settings};
 use std::collections::VecDeque;
 use std::time::Instant;
 
@@ -37,11 +37,11 @@ pub const DEFAULT_BOX_CUTOFFS: f64 = 8.0;
 const MAX_OBSERVATIONS: usize = 4096;
 
 /// How the controller works.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct ControllerConfig {
-    /// The binning strategy's registry name.
-    pub strategy: String,
-    pub params: StrategyParams,
+    pub strategy: &'static Registration,
+    /// The strategy's checked settings; its `max_types` caps every binning it chooses.
+    pub settings: Settings,
     /// Decide every this many list builds; 0 decides once, at the first build (static).
     pub every: u64,
     /// Regrid a box only when the predicted gain exceeds this fraction of its current cost.
@@ -61,10 +61,10 @@ pub struct ControllerConfig {
 
 impl ControllerConfig {
     /// The dynamic controller running `strategy` per box.
-    pub fn dynamic(strategy: &str) -> Self {
+    pub fn dynamic(strategy: &'static Registration, settings: Settings) -> Self {
         Self {
-            strategy: strategy.into(),
-            params: StrategyParams::default(),
+            strategy,
+            settings,
             every: 10,
             hysteresis: 0.10,
             box_size: None,
@@ -74,9 +74,11 @@ impl ControllerConfig {
         }
     }
 
-    /// One binning for the whole domain, chosen at the first build.
-    pub fn fixed(strategy: &str) -> Self {
-        Self { every: 0, box_size: Some(f64::INFINITY), calibrate: strategy == "optimal", ..Self::dynamic(strategy) }
+    /// One binning for the whole domain, chosen at the first build: calibrated only for a
+    /// strategy that chooses by the cost model.
+    pub fn fixed(strategy: &'static Registration, settings: Settings) -> Self {
+        let calibrate = strategy.reads_cost;
+        Self { every: 0, box_size: Some(f64::INFINITY), calibrate, ..Self::dynamic(strategy, settings) }
     }
 
     pub fn is_dynamic(&self) -> bool {
@@ -166,11 +168,10 @@ pub struct Controlled {
 }
 
 impl Controlled {
-    /// `None` when the strategy name is unknown.
-    pub fn new(config: ControllerConfig) -> Option<Self> {
-        let strategy = polydem_strategies::by_name(&config.strategy, &config.params)?;
-        let report = ControllerReport { strategy: config.strategy.clone(), ..Default::default() };
-        Some(Self {
+    pub fn new(config: ControllerConfig) -> Self {
+        let strategy = (config.strategy.build)(&config.settings);
+        let report = ControllerReport { strategy: config.strategy.name.into(), ..Default::default() };
+        Self {
             config,
             strategy,
             grids: None,
@@ -181,7 +182,7 @@ impl Controlled {
             decisions: Vec::new(),
             report,
             trials: Vec::new(),
-        })
+        }
     }
 
     /// Every decision so far, in order.
@@ -244,9 +245,18 @@ impl Controlled {
             c.particles_binned += halo as f64;
             cost.predict(&c)
         };
+        // the strategy's binning capped at max_types types, whatever it returns: the lowest
+        // edges stay, so the largest types (usually the fewest particles) merge, and every
+        // type stays non-empty
+        let (strategy, max_types) = (&self.strategy, self.config.settings.max_types());
+        let choose = |sample: &PsdSample| {
+            let mut edges = strategy.choose(sample, &cost).edges;
+            edges.truncate(max_types - 1);
+            edges
+        };
         // the binning of the domain as one box, kept unless a new one gains more than h
         let current_uniform = g.uniform.clone().unwrap_or_else(|| g.edges[0].clone());
-        let mut uniform = self.strategy.choose(&s.global, &cost).edges;
+        let mut uniform = choose(&s.global);
         let uniform_cost = |e: &[f64]| s.samples.iter().map(|b| predict(b, e, 0)).sum::<f64>();
         if !first && uniform_cost(&uniform) >= (1.0 - h) * uniform_cost(&current_uniform) {
             uniform = current_uniform;
@@ -257,7 +267,7 @@ impl Controlled {
         let mut boxed_total = 0.0;
         for (b, sample) in s.samples.iter().enumerate() {
             let current = if g.uniform.is_some() { &uniform } else { &g.edges[b] };
-            let chosen = self.strategy.choose(sample, &cost).edges;
+            let chosen = choose(sample);
             let (before, after) = (predict(sample, current, s.halo[b]), predict(sample, &chosen, s.halo[b]));
             let regrid = first || after < (1.0 - h) * before;
             let edges = if regrid { chosen } else { current.clone() };
@@ -393,5 +403,55 @@ impl NeighborSearch for Controlled {
         self.report.build_s += seconds;
         self.builds += 1;
         stats
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::ParticleInit;
+    use glam::DVec3;
+    use polydem_strategies::Value;
+
+    /// A strategy that ignores `max_types`: a type per radius its sample tells apart.
+    struct EveryEdge;
+
+    impl BinningStrategy for EveryEdge {
+        fn choose(&self, sample: &PsdSample, _: &CostModel) -> Binning {
+            sample.binning(sample.candidate_edges())
+        }
+    }
+
+    static EVERY_EDGE: Registration =
+        Registration { name: "every-edge", what: "", params: &[], reads_cost: false, build: |_| Box::new(EveryEdge) };
+
+    #[test]
+    fn the_engine_caps_every_binning_at_max_types() {
+        // six radii a factor 1.5 apart on a lattice wider than the largest diameter
+        let mut p = Particles::default();
+        for k in 0..216 {
+            let at = DVec3::new((k % 6) as f64, (k / 6 % 6) as f64, (k / 36) as f64) * 0.02 + 0.01;
+            let radius = 1e-3 * 1.5f64.powi((k % 5 + k / 6 % 2) as i32);
+            p.push(&ParticleInit {
+                species: 0,
+                radius,
+                density: 2500.0,
+                position: at,
+                velocity: DVec3::ZERO,
+                omega: DVec3::ZERO,
+                flags: 0,
+            });
+        }
+        let domain = Domain::new(DVec3::ZERO, DVec3::splat(0.12), [false; 3]);
+        let configs: [fn(_, _) -> ControllerConfig; 2] = [ControllerConfig::fixed, ControllerConfig::dynamic];
+        for config in configs {
+            let settings = EVERY_EDGE.settings([("max_types", Value::Number(3.0))]).unwrap();
+            let config = ControllerConfig { box_size: Some(0.04), calibrate: false, ..config(&EVERY_EDGE, settings) };
+            let mut c = Controlled::new(config);
+            c.build(&p, &domain, 1e-4, &mut NeighborList::default());
+            // uncapped, the domain would get six types
+            assert_eq!(c.global_binning().map(<[f64]>::len), Some(2));
+            assert!(c.decisions().iter().all(|d| d.edges.len() <= 2), "{:?}", c.decisions());
+        }
     }
 }

@@ -22,7 +22,7 @@ use crate::wall::Wall;
 use glam::DVec3;
 use init::{RadiusLaw, SpeciesDef};
 use spec::*;
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
 
 /// Default Verlet skin in smallest radii. A skin changes speed, never results (rebuilds are
@@ -209,10 +209,15 @@ impl Scene {
         let prescribed = Prescribed::new(&motions, &particles);
 
         // neighbor settings
-        let method = ov.neighbor.clone().unwrap_or_else(|| s.neighbor.method.clone());
+        let named = ov.neighbor.clone().unwrap_or_else(|| s.neighbor.method.clone());
         let key = if ov.neighbor.is_some() { "--neighbor" } else { "neighbor.method" };
-        let binning = ov.binning.clone().or_else(|| s.neighbor.binning.clone());
-        let search = neighbor_search(&method, key, binning.as_deref(), ov.binning.is_some(), &s.neighbor.controller)?;
+        // `METHOD:BINNING` (as `bench` entries are written) names the binning with the method
+        let (method, binning, bkey) = match named.split_once(':') {
+            Some((m, b)) => (m, Some(b.to_string()), key),
+            None if ov.binning.is_some() => (named.as_str(), ov.binning.clone(), "--binning"),
+            None => (named.as_str(), s.neighbor.binning.clone(), "neighbor.binning"),
+        };
+        let search = neighbor_search(method, key, binning.as_deref(), bkey, &s.neighbor.controller)?;
         let r_min = particles.min_radius();
         let r_max = particles.max_radius();
         let skin = match s.neighbor.skin {
@@ -339,7 +344,7 @@ impl Scene {
             skin,
             neighbor: match &binning {
                 Some(b) => format!("{method} (binning {b})"),
-                None => method.clone(),
+                None => method.to_string(),
             },
             rebuild: match rebuild {
                 RebuildPolicy::Displacement => "when a particle has moved half the skin".into(),
@@ -1448,37 +1453,56 @@ fn species_reports(p: &Particles, species: &[SpeciesDef], domain: &Domain) -> Ve
 }
 
 /// The neighbor search a scene asks for: a plain strategy, a multi-grid search with one
-/// binning chosen by a strategy, or the dynamic controller.
+/// binning chosen by a strategy, or the dynamic controller. `bkey` is where the binning was
+/// named; the strategy checks its own settings among `c`'s keys.
 fn neighbor_search(
     method: &str,
     key: &str,
     binning: Option<&str>,
-    binning_from_flag: bool,
+    bkey: &str,
     c: &spec::ControllerSpec,
 ) -> Result<Box<dyn NeighborSearch>, SceneError> {
-    let bkey = if binning_from_flag { "--binning" } else { "neighbor.binning" };
     let ckey = |k: &str| format!("neighbor.controller.{k}");
-    let config = match (method, binning) {
-        ("dynamic", b) => ControllerConfig::dynamic(b.unwrap_or("optimal")),
-        ("multi-grid", Some(b)) => ControllerConfig::fixed(b),
+    let unknown_method = |m: &str| {
+        let known = [neighbor::NAMES, &["dynamic"]].concat().join(", ");
+        SceneError::new(key, format!("unknown neighbor search `{m}` (known: {known})"))
+    };
+    // a key neither the controller nor any binning reads (one some binning reads but the
+    // chosen one does not is refused by the chosen one, which names its own)
+    let binning_keys: BTreeSet<&str> =
+        polydem_strategies::REGISTRY.iter().flat_map(|r| r.settings_read()).map(|p| p.name).collect();
+    if let Some(k) = c.strategy.keys().find(|k| !binning_keys.contains(k.as_str())) {
+        let quoted = |keys: Vec<&str>| keys.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ");
+        let (controller, binnings) =
+            (quoted(spec::CONTROLLER_KEYS.to_vec()), quoted(binning_keys.into_iter().collect()));
+        return Err(SceneError::new(
+            ckey(k),
+            format!("unknown field `{k}`: the controller reads {controller}, and a binning strategy {binnings}"),
+        ));
+    }
+    let (config_of, name): (fn(_, _) -> ControllerConfig, _) = match (method, binning) {
+        ("dynamic", b) => (ControllerConfig::dynamic, b.unwrap_or("optimal")),
+        ("multi-grid", Some(b)) => (ControllerConfig::fixed, b),
         (m, Some(_)) if neighbor::by_name(m).is_some() => {
             return Err(SceneError::new(
                 bkey,
                 format!("a binning applies to `multi-grid` and `dynamic`, not to `{m}`: drop it or change the method"),
             ))
         }
-        (m, None) => {
-            return neighbor::by_name(m).ok_or_else(|| {
-                let known = [neighbor::NAMES, &["dynamic"]].concat().join(", ");
-                SceneError::new(key, format!("unknown neighbor search `{m}` (known: {known})"))
-            })
-        }
-        (m, Some(_)) => {
-            let known = [neighbor::NAMES, &["dynamic"]].concat().join(", ");
-            return Err(SceneError::new(key, format!("unknown neighbor search `{m}` (known: {known})")));
-        }
+        // without a binning its settings go unread, as the controller's keys do
+        (m, None) => return neighbor::by_name(m).ok_or_else(|| unknown_method(m)),
+        (m, Some(_)) => return Err(unknown_method(m)),
     };
-    let mut config = config;
+    let strategy = polydem_strategies::by_name(name).ok_or_else(|| {
+        SceneError::new(
+            bkey,
+            format!("unknown binning strategy `{name}` (known: {})", polydem_strategies::NAMES.join(", ")),
+        )
+    })?;
+    let settings = strategy
+        .settings(c.strategy.iter().map(|(k, v)| (k.as_str(), setting_value(v))))
+        .map_err(|e| SceneError::new(ckey(&e.key), e.message))?;
+    let mut config = config_of(strategy, settings);
     if let Some(e) = c.every {
         if e == 0 {
             return Err(SceneError::new(ckey("every"), "must be at least 1 list build"));
@@ -1493,12 +1517,6 @@ fn neighbor_search(
             ));
         }
         config.hysteresis = h;
-    }
-    if let Some(m) = c.max_types {
-        if !(1..=16).contains(&m) {
-            return Err(SceneError::new(ckey("max_types"), format!("must be between 1 and 16, got {m}")));
-        }
-        config.params.max_types = m;
     }
     if let Some(b) = c.box_size {
         if !(b.is_finite() && b > 0.0) {
@@ -1518,32 +1536,26 @@ fn neighbor_search(
         config.calibrate = cal;
     }
     config.always_per_box = c.grids == Some(spec::GridsName::PerBox);
-    if let Some(e) = &c.edges {
-        if e.iter().any(|x| !(x.is_finite() && *x > 0.0)) || e.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(SceneError::new(ckey("edges"), "must be positive radii (m) in strictly ascending order"));
-        }
-        config.params.edges = e.clone();
-    } else if config.strategy == "fixed" {
-        return Err(SceneError::new(ckey("edges"), "the `fixed` binning needs its radius edges (m), e.g. [2e-4]"));
+    Ok(Box::new(Controlled::new(config)))
+}
+
+/// A `[neighbor.controller]` value as a strategy setting: numbers and lists of numbers, and
+/// anything else by its type (refused by the setting, which says what it wants).
+fn setting_value(v: &toml::Value) -> polydem_strategies::Value {
+    use polydem_strategies::Value;
+    let number = |v: &toml::Value| match v {
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Float(x) => Some(*x),
+        _ => None,
+    };
+    match (v, number(v)) {
+        (_, Some(x)) => Value::Number(x),
+        (toml::Value::Array(a), _) => match a.iter().map(number).collect::<Option<Vec<f64>>>() {
+            Some(xs) => Value::List(xs.into()),
+            None => Value::Other("a list with something other than numbers"),
+        },
+        (toml::Value::String(_), _) => Value::Other("a string"),
+        (toml::Value::Boolean(_), _) => Value::Other("a boolean"),
+        _ => Value::Other("a table or a date"),
     }
-    if let Some(t) = c.litmus_threshold {
-        if !(t.is_finite() && t >= 1.0) {
-            return Err(SceneError::new(ckey("litmus_threshold"), format!("must be at least 1, got {t}")));
-        }
-        config.params.litmus_threshold = t;
-    }
-    if let Some(r) = c.ratio {
-        if !(r.is_finite() && r > 1.0) {
-            return Err(SceneError::new(ckey("ratio"), format!("must be a size ratio above 1, got {r}")));
-        }
-        config.params.ratio = r;
-    }
-    let name = config.strategy.clone();
-    let search = Controlled::new(config).ok_or_else(|| {
-        SceneError::new(
-            bkey,
-            format!("unknown binning strategy `{name}` (known: {})", polydem_strategies::NAMES.join(", ")),
-        )
-    })?;
-    Ok(Box::new(search))
 }

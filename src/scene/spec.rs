@@ -7,6 +7,7 @@
 
 use serde::de::{self, DeserializeOwned, Deserializer};
 use serde::Deserialize;
+use std::collections::BTreeMap;
 
 /// A whole scene as written in the TOML file.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -373,17 +374,14 @@ impl Default for NeighborSpec {
     }
 }
 
-/// Settings of the binning strategies and the dynamic controller (`[neighbor.controller]`);
+/// Settings of the dynamic controller and of the binning strategy (`[neighbor.controller]`);
 /// every key has a default.
 #[derive(Clone, Debug, Default, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
     /// Decide every this many list builds (dynamic; default 10).
     pub every: Option<u64>,
     /// Regrid only for a predicted gain above this fraction (default 0.1).
     pub hysteresis: Option<f64>,
-    /// Most types a binning may have (default 4).
-    pub max_types: Option<usize>,
     /// Box edge (m) of the dynamic controller (default 8 largest cutoffs).
     pub box_size: Option<f64>,
     /// Log bins of each box's radius histogram (default 32).
@@ -391,18 +389,22 @@ pub struct ControllerSpec {
     /// Time a few binnings at the first build to calibrate the cost model (default: dynamic
     /// and `optimal`).
     pub calibrate: Option<bool>,
-    /// Radius edges (m) of the `fixed` strategy, ascending.
-    pub edges: Option<Vec<f64>>,
-    /// Split ratio the `litmus` strategy needs (default 4, the seed's CPU value).
-    pub litmus_threshold: Option<f64>,
-    /// Size ratio between the levels of `geometric` and `equal-count` (default 2).
-    pub ratio: Option<f64>,
     /// Write the controller's decisions to `decisions.csv` in the output folder (default true).
     pub log: Option<bool>,
     /// `auto` (default): per-box grids only where the cost model says they pay for their
     /// halos; `per-box`: always (to study or test them).
     pub grids: Option<GridsName>,
+    /// Every other key (`max_types`, `ratio`, `edges`, ...): the chosen binning strategy's
+    /// settings, checked by the strategy, which refuses those it does not read. Unknown keys
+    /// land here too, so this table has no `deny_unknown_fields`.
+    #[serde(flatten)]
+    pub strategy: BTreeMap<String, toml::Value>,
 }
+
+/// The keys of [`ControllerSpec`]'s own fields, for the message refusing an unknown key
+/// (the flattened `strategy` leaves serde no list to give).
+pub const CONTROLLER_KEYS: &[&str] =
+    &["every", "hysteresis", "box_size", "histogram_bins", "calibrate", "log", "grids"];
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
@@ -719,5 +721,22 @@ impl<'de> Deserialize<'de> for InitSpec {
                 InitSpec::Particles { particles: f.particles }
             }
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn controller_keys_are_the_fields_of_the_controller_table() {
+        // "ControllerSpec { every: None, ..., strategy: {} }"
+        let debug = format!("{:?}", ControllerSpec::default());
+        let fields: Vec<&str> = debug.split([',', '{']).filter_map(|f| f.split_once(':')).map(|f| f.0.trim()).collect();
+        assert_eq!(fields, [CONTROLLER_KEYS, &["strategy"]].concat());
+        // and none of them is a binning's setting, which would never reach the binning
+        for r in polydem_strategies::REGISTRY {
+            assert!(r.settings_read().all(|p| !CONTROLLER_KEYS.contains(&p.name)), "{}", r.name);
+        }
     }
 }

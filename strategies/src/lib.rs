@@ -11,11 +11,13 @@ pub mod cost;
 mod fixtures;
 pub mod litmus;
 pub mod sample;
+pub mod settings;
 pub mod strategy;
 
 pub use cost::{CostModel, Counts};
 pub use sample::{Binning, PsdSample, RadiusBin};
-pub use strategy::{by_name, BinningStrategy, StrategyParams, NAMES};
+pub use settings::{Param, Registration, SettingError, Settings, Unset, Value};
+pub use strategy::{by_name, BinningStrategy, NAMES, REGISTRY};
 
 /// One size class (a particle "type") as seen by a binning strategy.
 #[derive(Clone, Copy, Debug, PartialEq)]

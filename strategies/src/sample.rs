@@ -133,9 +133,13 @@ impl PsdSample {
         self.occupied().skip(1).map(|b| b.lo).collect()
     }
 
-    /// The binning with these edges, sorted and deduplicated, minus those that would leave a type
-    /// of this sample empty (so also those outside its radius range): the form every strategy
-    /// returns, so that the type count is the grid count.
+    /// The tidy binning of these edges (any order; non-finite ones ignored), the form every
+    /// strategy returns, so that its type count is its grid count. Each edge moves down to the
+    /// floor (`lo`) of the first occupied bin whose largest radius reaches it, the boundary the
+    /// model puts there (a bin goes whole to the type of its largest radius). An edge is dropped
+    /// where it would leave a type of this sample empty: at or below the first occupied bin's
+    /// largest radius, above the largest radius sampled, or with no occupied bin between it
+    /// and the edge kept before it.
     pub fn binning(&self, edges: impl IntoIterator<Item = f64>) -> Binning {
         let mut edges: Vec<f64> = edges.into_iter().filter(|e| e.is_finite()).collect();
         edges.sort_by(f64::total_cmp);
@@ -155,10 +159,6 @@ impl PsdSample {
                 kept.push(occupied[upto].lo);
                 below = upto;
             }
-        }
-        if below == keys.len() {
-            // the top type is empty: its lower edge goes, merging it into the non-empty one below
-            kept.pop();
         }
         Binning { edges: kept }
     }

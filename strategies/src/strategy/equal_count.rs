@@ -2,7 +2,16 @@
 //! grid's stencil walks dominate. As many types as `geometric` would make.
 
 use super::{geometric, BinningStrategy};
+use crate::settings::Registration;
 use crate::{Binning, CostModel, PsdSample};
+
+pub(super) const REGISTRATION: Registration = Registration {
+    name: "equal-count",
+    what: "as many types as `geometric`, particles per cell as equal as can be (Ogarko & Luding)",
+    params: &[geometric::RATIO],
+    reads_cost: false,
+    build: |s| Box::new(EqualCount { ratio: s.number(geometric::RATIO.name), max_types: s.max_types() }),
+};
 
 pub struct EqualCount {
     pub ratio: f64,
@@ -10,10 +19,6 @@ pub struct EqualCount {
 }
 
 impl BinningStrategy for EqualCount {
-    fn name(&self) -> &'static str {
-        "equal-count"
-    }
-
     fn choose(&self, sample: &PsdSample, _: &CostModel) -> Binning {
         let types = sample.binning(geometric::levels(sample, self.ratio, self.max_types)).types();
         sample.binning(partition(sample, types))

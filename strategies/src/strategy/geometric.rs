@@ -2,7 +2,26 @@
 //! hierarchy): cell sizes then grow by the same ratio from grid to grid.
 
 use super::BinningStrategy;
+use crate::settings::{Param, Registration, Unset, Value};
 use crate::{Binning, CostModel, PsdSample};
+
+pub(super) const REGISTRATION: Registration = Registration {
+    name: "geometric",
+    what: "levels r_min ratio^k below r_max (MercuryDPM-like), at most max_types types",
+    params: &[RATIO],
+    reads_cost: false,
+    build: |s| Box::new(Geometric { ratio: s.number(RATIO.name), max_types: s.max_types() }),
+};
+
+/// The size ratio between levels, also of the strategies that size their type count by
+/// `geometric`'s.
+pub(super) const RATIO: Param = Param {
+    name: "ratio",
+    what: "size ratio between levels",
+    unset: Unset::Default(Value::Number(2.0)),
+    valid: |v| matches!(v, Value::Number(r) if r.is_finite() && *r > 1.0),
+    must: "must be a size ratio above 1",
+};
 
 pub struct Geometric {
     pub ratio: f64,
@@ -10,10 +29,6 @@ pub struct Geometric {
 }
 
 impl BinningStrategy for Geometric {
-    fn name(&self) -> &'static str {
-        "geometric"
-    }
-
     fn choose(&self, sample: &PsdSample, _: &CostModel) -> Binning {
         sample.binning(levels(sample, self.ratio, self.max_types))
     }

@@ -3,7 +3,22 @@
 
 use super::BinningStrategy;
 use crate::litmus::paper_pairs_multi;
+use crate::settings::{Param, Registration, Unset, Value};
 use crate::{Binning, CostModel, PsdSample};
+
+pub(super) const REGISTRATION: Registration = Registration {
+    name: "litmus",
+    what: "greedy splits while one cuts the paper-rule pair count by more than litmus_threshold (Eq. 3)",
+    params: &[Param {
+        name: "litmus_threshold",
+        what: "factor N_MG(before) / N_MG(after) a split must exceed (the seed's CPU value 4)",
+        unset: Unset::Default(Value::Number(4.0)),
+        valid: |v| matches!(v, Value::Number(t) if t.is_finite() && *t >= 1.0),
+        must: "must be at least 1",
+    }],
+    reads_cost: false,
+    build: |s| Box::new(Litmus { threshold: s.number("litmus_threshold"), max_types: s.max_types() }),
+};
 
 pub struct Litmus {
     pub threshold: f64,
@@ -11,10 +26,6 @@ pub struct Litmus {
 }
 
 impl BinningStrategy for Litmus {
-    fn name(&self) -> &'static str {
-        "litmus"
-    }
-
     fn choose(&self, sample: &PsdSample, _: &CostModel) -> Binning {
         let candidates = sample.candidate_edges();
         let mut b = Binning::single();

@@ -1,13 +1,31 @@
-//! The binning strategies, one per file, and [`by_name`], the registry the engine picks them from.
+//! The binning strategies, one per file, and [`REGISTRY`], the one table the engine picks
+//! them from.
 
-mod equal_count;
-mod fixed;
-mod geometric;
-mod litmus_greedy;
-mod optimal;
-mod per_species;
-mod quantile;
-mod single;
+use crate::settings::Registration;
+use crate::{Binning, CostModel, PsdSample};
+
+/// Declares each strategy's module and lists its `REGISTRATION`, so that a strategy is
+/// registered once, by one line of [`registry!`]'s call.
+macro_rules! registry {
+    ($($module:ident),+ $(,)?) => {
+        $(mod $module;)+
+        /// Every strategy, in the order `--help` lists them.
+        pub static REGISTRY: &[Registration] = &[$($module::REGISTRATION),+];
+        /// The names of [`REGISTRY`], in its order.
+        pub const NAMES: &[&str] = &[$($module::REGISTRATION.name),+];
+    };
+}
+
+registry! {
+    single,
+    per_species,
+    fixed,
+    geometric,
+    equal_count,
+    litmus_greedy,
+    optimal,
+    quantile,
+}
 
 pub use equal_count::EqualCount;
 pub use fixed::Fixed;
@@ -18,68 +36,52 @@ pub use per_species::PerSpecies;
 pub use quantile::Quantile;
 pub use single::Single;
 
-use crate::{Binning, CostModel, PsdSample};
-
 /// Chooses the types of one region from its size distribution.
 pub trait BinningStrategy: Send + Sync {
-    /// The registry name.
-    fn name(&self) -> &'static str;
     /// Strictly ascending edges, every type non-empty for this sample. `cost` is the engine's
     /// current model; only cost-driven strategies read it.
     fn choose(&self, sample: &PsdSample, cost: &CostModel) -> Binning;
 }
 
-/// Everything a strategy may be configured with; each reads its own fields.
-#[derive(Clone, Debug, PartialEq)]
-pub struct StrategyParams {
-    pub max_types: usize,
-    /// The edges of `fixed`.
-    pub edges: Vec<f64>,
-    /// N_MG(before) / N_MG(after) a split must exceed for `litmus` (the seed's CPU value 4).
-    pub litmus_threshold: f64,
-    /// Size ratio between the levels of `geometric` (and the type count of `equal-count`).
-    pub ratio: f64,
-}
-
-impl Default for StrategyParams {
-    fn default() -> Self {
-        StrategyParams { max_types: 4, edges: Vec::new(), litmus_threshold: 4.0, ratio: 2.0 }
-    }
-}
-
-pub const NAMES: &[&str] =
-    &["single", "per-species", "fixed", "geometric", "equal-count", "litmus", "optimal", "quantile"];
-
-/// The registry: a new strategy is one file and one line here (and its name in [`NAMES`]).
-pub fn by_name(name: &str, p: &StrategyParams) -> Option<Box<dyn BinningStrategy>> {
-    Some(match name {
-        "single" => Box::new(Single),
-        "per-species" => Box::new(PerSpecies),
-        "fixed" => Box::new(Fixed { edges: p.edges.clone() }),
-        "geometric" => Box::new(Geometric { ratio: p.ratio, max_types: p.max_types }),
-        "equal-count" => Box::new(EqualCount { ratio: p.ratio, max_types: p.max_types }),
-        "litmus" => Box::new(Litmus { threshold: p.litmus_threshold, max_types: p.max_types }),
-        "optimal" => Box::new(Optimal { ratio: p.ratio, max_types: p.max_types }),
-        "quantile" => Box::new(Quantile { types: p.max_types }),
-        _ => return None,
-    })
+/// The registration of the strategy called `name`.
+pub fn by_name(name: &str) -> Option<&'static Registration> {
+    REGISTRY.iter().find(|r| r.name == name)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::fixtures;
+    use crate::settings::{Settings, Unset, Value, MAX_TYPES};
 
-    fn all(params: &StrategyParams) -> Vec<Box<dyn BinningStrategy>> {
-        NAMES.iter().map(|n| by_name(n, params).expect("registered")).collect()
+    /// The settings of `r` with its defaults, the examples of its required settings and `max_types`.
+    fn settings(r: &Registration, max_types: usize) -> Settings {
+        let mut given = vec![(MAX_TYPES.name, Value::Number(max_types as f64))];
+        for p in r.params {
+            if let Unset::Required { example } = &p.unset {
+                given.push((p.name, example.clone()));
+            }
+        }
+        r.settings(given).unwrap_or_else(|e| panic!("{}: {e:?}", r.name))
+    }
+
+    fn all(max_types: usize) -> Vec<(&'static str, Box<dyn BinningStrategy>)> {
+        REGISTRY.iter().map(|r| (r.name, (r.build)(&settings(r, max_types)))).collect()
     }
 
     #[test]
-    fn registry_matches_names() {
-        for (s, n) in all(&StrategyParams::default()).iter().zip(NAMES) {
-            assert_eq!(s.name(), *n);
+    fn one_registration_per_name_with_valid_defaults() {
+        for (i, r) in REGISTRY.iter().enumerate() {
+            assert!(by_name(r.name).is_some_and(|f| std::ptr::eq(f, r)), "{} is registered twice", r.name);
+            assert_eq!(NAMES[i], r.name);
+            assert!(!r.what.is_empty() && r.params.iter().all(|p| !p.what.is_empty() && !p.must.is_empty()));
+            let names: Vec<&str> = r.settings_read().map(|p| p.name).collect();
+            assert!(names.iter().enumerate().all(|(k, n)| !names[..k].contains(n)), "{}: {names:?}", r.name);
         }
-        assert!(by_name("nope", &StrategyParams::default()).is_none());
+        // the declared defaults and examples are accepted, and build every strategy (a setting
+        // read but not declared panics here)
+        assert_eq!(all(4).len(), REGISTRY.len());
+        assert!(by_name("nope").is_none());
     }
 
     #[test]
@@ -93,13 +95,12 @@ mod tests {
             fixtures::bidisperse(4.0),
             fixtures::lognormal(1),
         ];
-        for max_types in [0, 1, 4, 6] {
-            let params = StrategyParams { max_types, edges: vec![3e-5, 1e-4, 1e-4, 1.5], ..Default::default() };
-            for s in all(&params) {
+        for max_types in [1, 4, 6] {
+            for (name, s) in all(max_types) {
                 for sample in &samples {
                     let b = s.choose(sample, &cost);
-                    assert!(b.edges.windows(2).all(|w| w[0] < w[1]), "{} {b:?}", s.name());
-                    assert_eq!(sample.binning(b.edges.iter().copied()), b, "{} leaves a type empty", s.name());
+                    assert!(b.edges.windows(2).all(|w| w[0] < w[1]), "{name} {b:?}");
+                    assert_eq!(sample.binning(b.edges.iter().copied()), b, "{name} leaves a type empty");
                 }
             }
         }
@@ -108,10 +109,30 @@ mod tests {
     #[test]
     fn monodisperse_gives_one_type_everywhere() {
         let cost = CostModel::default();
-        // fixed's edges lie inside the histogram's range but split no particles
-        let params = StrategyParams { edges: vec![fixtures::R_LARGE / 3.0], ..Default::default() };
-        for s in all(&params) {
-            assert_eq!(s.choose(&fixtures::monodisperse(), &cost).types(), 1, "{}", s.name());
+        for (name, s) in all(4) {
+            assert_eq!(s.choose(&fixtures::monodisperse(), &cost).types(), 1, "{name}");
         }
+    }
+
+    #[test]
+    fn settings_are_checked_by_the_strategy_that_reads_them() {
+        let geometric = by_name("geometric").unwrap();
+        let got = |given: Vec<(&'static str, Value)>| geometric.settings(given).map(|s: Settings| s.number("ratio"));
+        assert_eq!(got(vec![]), Ok(2.0));
+        assert_eq!(got(vec![("ratio", Value::Number(3.0))]), Ok(3.0));
+        let error = |given| got(given).unwrap_err();
+        let bad = error(vec![("ratio", Value::Number(1.0))]);
+        assert_eq!((bad.key.as_str(), bad.message.as_str()), ("ratio", "must be a size ratio above 1, got 1"));
+        assert!(error(vec![("ratio", Value::Other("a string"))]).message.ends_with("got a string"));
+        // another strategy's setting names its reader and what this one reads
+        let other = error(vec![("edges", Value::List(vec![1e-4].into()))]);
+        assert_eq!(other.key, "edges");
+        assert!(other.message.contains("`fixed`") && other.message.contains("`max_types`, `ratio`"), "{other:?}");
+        assert!(error(vec![("boxes", Value::Number(4.0))]).message.starts_with("unknown field `boxes`"));
+        let max = error(vec![("max_types", Value::Number(2.5))]);
+        assert_eq!(max.key, "max_types");
+        let fixed = by_name("fixed").unwrap().settings([]).unwrap_err();
+        assert_eq!(fixed.key, "edges");
+        assert!(fixed.message.contains("needs its radius edges") && fixed.message.contains("edges = [0.0002]"));
     }
 }

@@ -4,9 +4,18 @@
 //! `equal-count`, and `per-species` where that has at most `max_types` types). Deterministic.
 
 use super::{equal_count, geometric, BinningStrategy, EqualCount, Geometric, PerSpecies};
+use crate::settings::Registration;
 use crate::{Binning, CostModel, Counts, PsdSample};
 use argmin::core::{CostFunction, Error, Executor, State};
 use argmin::solver::neldermead::NelderMead;
+
+pub(super) const REGISTRATION: Registration = Registration {
+    name: "optimal",
+    what: "the binning of least predicted cost (Nelder-Mead over the edges)",
+    params: &[geometric::RATIO],
+    reads_cost: true,
+    build: |s| Box::new(Optimal { ratio: s.number(geometric::RATIO.name), max_types: s.max_types() }),
+};
 
 pub struct Optimal {
     /// For the `geometric` and `equal-count` binnings it must not lose to.
@@ -21,10 +30,6 @@ const ITERATIONS: u64 = 60;
 const SPREAD: f64 = 1e-6;
 
 impl BinningStrategy for Optimal {
-    fn name(&self) -> &'static str {
-        "optimal"
-    }
-
     fn choose(&self, sample: &PsdSample, cost: &CostModel) -> Binning {
         let candidates = sample.candidate_edges();
         let (Some(lo), Some(hi)) = (sample.min_radius(), sample.max_radius()) else { return Binning::single() };
@@ -134,11 +139,11 @@ mod tests {
     use super::*;
     use crate::fixtures;
     use crate::strategy::by_name;
-    use crate::StrategyParams;
     use std::time::Instant;
 
     fn rated(sample: &PsdSample, name: &str) -> f64 {
-        let b = by_name(name, &StrategyParams::default()).unwrap().choose(sample, &CostModel::default());
+        let r = by_name(name).unwrap();
+        let b = (r.build)(&r.settings([]).unwrap()).choose(sample, &CostModel::default());
         CostModel::default().predict(&Counts::estimate(sample, &b))
     }
 

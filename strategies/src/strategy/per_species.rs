@@ -1,15 +1,20 @@
 //! The seed's static MGNS: one type per species, species whose radius ranges overlap sharing one.
 
 use super::BinningStrategy;
+use crate::settings::Registration;
 use crate::{Binning, CostModel, PsdSample};
+
+pub(super) const REGISTRATION: Registration = Registration {
+    name: "per-species",
+    what: "one type per species, species whose radius ranges overlap sharing one (the seed's static MGNS)",
+    params: &[],
+    reads_cost: false,
+    build: |_| Box::new(PerSpecies),
+};
 
 pub struct PerSpecies;
 
 impl BinningStrategy for PerSpecies {
-    fn name(&self) -> &'static str {
-        "per-species"
-    }
-
     fn choose(&self, sample: &PsdSample, _: &CostModel) -> Binning {
         let mut ranges: Vec<(f64, f64)> = sample.species.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
         ranges.sort_by(|x, y| x.1.total_cmp(&y.1));

@@ -2,17 +2,22 @@
 //! example of adding a strategy.)
 
 use super::BinningStrategy;
+use crate::settings::Registration;
 use crate::{Binning, CostModel, PsdSample};
+
+pub(super) const REGISTRATION: Registration = Registration {
+    name: "quantile",
+    what: "max_types types of equal particle counts",
+    params: &[],
+    reads_cost: false,
+    build: |s| Box::new(Quantile { types: s.max_types() }),
+};
 
 pub struct Quantile {
     pub types: usize,
 }
 
 impl BinningStrategy for Quantile {
-    fn name(&self) -> &'static str {
-        "quantile"
-    }
-
     fn choose(&self, sample: &PsdSample, _: &CostModel) -> Binning {
         let (total, types) = (sample.count(), self.types.max(1) as f64);
         let mut edges = Vec::new();
