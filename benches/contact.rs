@@ -23,19 +23,21 @@ fn contact(c: &mut Criterion) {
         (0..200).for_each(|_| sim.step().expect("stable"));
         let mut list = NeighborList::default();
         MultiGrid::new(polydem::neighbor::CutoffRule::SizeAware, TypeMap::PerSpecies).build(
-            &sim.particles,
-            &sim.domain,
-            sim.config.skin,
+            sim.particles(),
+            sim.domain(),
+            sim.config().skin,
             &mut list,
         );
-        let dt = sim.config.dt;
+        let dt = sim.config().dt;
         let window =
-            ForceWindow { from: -0.5 * dt, to: 0.5 * dt, margin: 0.0, half: 0.5 * dt, gravity: sim.config.gravity };
-        let mut stage = ContactStage::new(sim.config.law, sim.particles.len(), sim.walls.len());
+            ForceWindow { from: -0.5 * dt, to: 0.5 * dt, margin: 0.0, half: 0.5 * dt, gravity: sim.config().gravity };
+        let mut stage = ContactStage::new(sim.config().law, sim.particles().len(), sim.walls().len());
         let mut group = c.benchmark_group(format!("contact/{label}"));
         group.sample_size(20).measurement_time(Duration::from_secs(5));
-        group.throughput(Throughput::Elements(sim.particles.len() as u64));
-        let p = &mut sim.particles;
+        group.throughput(Throughput::Elements(sim.particles().len() as u64));
+        // the stage runs on its own copy of the data (the simulation keeps its state private)
+        let (mut p, domain, materials, walls) =
+            (sim.particles().clone(), sim.domain().clone(), sim.materials().clone(), sim.walls().to_vec());
         // one worker, the whole measurement inside its pool (as `polydem run --threads 1` runs)
         let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("thread pool");
         group.bench_function("apply/threads=1", |b| {
@@ -43,7 +45,7 @@ fn contact(c: &mut Criterion) {
                 pool.install(|| {
                     let t = Instant::now();
                     for _ in 0..iters {
-                        stage.apply(p, &list, &sim.domain, &sim.materials, &sim.walls, dt, &window, None);
+                        stage.apply(&mut p, &list, &domain, &materials, &walls, dt, &window, None);
                     }
                     t.elapsed()
                 })

@@ -15,7 +15,7 @@ fn build(c: &mut Criterion) {
     ] {
         let scene = Scene::from_file(&root.join(file)).expect("scene loads");
         let sim = scene.build(&Overrides::default()).expect("scene builds").sim;
-        let (p, domain, skin) = (&sim.particles, &sim.domain, sim.config.skin);
+        let (p, domain, skin) = (sim.particles(), sim.domain(), sim.config().skin);
         let mut group = c.benchmark_group(format!("neighbor-build/{label}"));
         group.sample_size(10).measurement_time(Duration::from_secs(5));
         group.throughput(Throughput::Elements(p.len() as u64));

@@ -14,7 +14,7 @@ fn step(c: &mut Criterion) {
     for threads in [1usize, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
         let mut sim = scene.build(&Overrides::default()).expect("the built-in scene builds").sim;
-        group.throughput(Throughput::Elements(sim.particles.len() as u64));
+        group.throughput(Throughput::Elements(sim.particles().len() as u64));
         // settle the initial lattice a little so the list has its steady-state size
         pool.install(|| (0..200).for_each(|_| sim.step().expect("stable")));
         group.bench_function(format!("threads={threads}"), |b| {

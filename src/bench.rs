@@ -2,8 +2,8 @@
 //! initial state, interleaved, reporting time per step, its split and the list statistics.
 
 use crate::controller::litmus::LitmusPrediction;
-use crate::controller::ControllerReport;
 use crate::error::SceneError;
+use crate::neighbor::ControllerReport;
 use crate::scene::{Overrides, Report, Scene};
 use crate::timers::Stage;
 use serde::Serialize;
@@ -171,14 +171,14 @@ pub fn bench(
             report.get_or_insert(built.report);
             let mut sim = built.sim;
             if prediction.is_none() {
-                prediction = Some(crate::controller::litmus::predict(&sim.particles, &sim.domain, sim.config.skin));
+                prediction = Some(crate::controller::litmus::predict(sim.particles(), sim.domain(), sim.config().skin));
             }
             let failed = |e| SceneError::new("bench", format!("the run with `{name}` failed: {e}"));
             // one untimed warm-up step holds the setup (first list build and forces), as
             // LAMMPS's loop time leaves out its setup; what is timed is the steady state
             sim.advance(1).map_err(failed)?;
-            sim.timers = Default::default();
-            let (tests0, rebuilds0) = (sim.counters.candidate_tests, sim.rebuilds());
+            sim.reset_timers();
+            let (tests0, rebuilds0) = (sim.counters().candidate_tests, sim.rebuilds());
             let (start, cpu0) = (Instant::now(), cpu_seconds());
             sim.advance(steps).map_err(failed)?;
             let wall = start.elapsed().as_secs_f64();
@@ -200,25 +200,25 @@ pub fn bench(
             if best[k].as_ref().is_none_or(|b| per < b.seconds_per_step) {
                 let mut stage_seconds = BTreeMap::new();
                 for s in [Stage::Neighbor, Stage::Contact, Stage::Integrate, Stage::Gas] {
-                    stage_seconds.insert(s.name().to_string(), sim.timers.seconds(s) / steps.max(1) as f64);
+                    stage_seconds.insert(s.name().to_string(), sim.timers().seconds(s) / steps.max(1) as f64);
                 }
                 best[k] = Some(BenchResult {
                     neighbor: name.clone(),
-                    particles: sim.particles.len(),
+                    particles: sim.particles().len(),
                     steps,
                     threads: rayon::current_num_threads(),
                     repeats,
                     seconds_per_step: per,
                     median_seconds_per_step: 0.0,
                     cpu_seconds_per_step: None,
-                    ns_per_particle_step: per / sim.particles.len().max(1) as f64 * 1e9,
+                    ns_per_particle_step: per / sim.particles().len().max(1) as f64 * 1e9,
                     stage_seconds,
                     neighbor_pairs: sim.neighbor_pairs(),
-                    candidate_tests: sim.counters.candidate_tests - tests0,
+                    candidate_tests: sim.counters().candidate_tests - tests0,
                     rebuilds: sim.rebuilds() - rebuilds0,
                     contacts: sim.contacts(),
                     state_hash,
-                    controller: sim.controller().map(|c| c.report()),
+                    controller: sim.search_report().map(|r| r.summary),
                     build_seconds: 0.0,
                     build_cpu_seconds: None,
                     build_candidate_tests: build.candidate_tests,

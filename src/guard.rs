@@ -12,11 +12,11 @@
 //! - growth of the total energy where nothing supplies any (every `run.energy_every` steps,
 //!   [`DEFAULT_ENERGY_EVERY`] by default).
 
+use crate::config::SimConfig;
 use crate::contact::{ContactStats, TorqueArms};
 use crate::domain::Domain;
-use crate::material::{effective_mass, PairMaterial};
+use crate::material::{effective_mass, MaterialTable, PairMaterial};
 use crate::particles::Particles;
-use crate::sim::{SimConfig, Simulation};
 use crate::wall::Wall;
 use glam::DVec3;
 
@@ -276,9 +276,19 @@ impl Guard {
     }
 }
 
+/// What a diagnosis reads of a run: its state at the trip and its settings.
+pub struct RunView<'a> {
+    pub particles: &'a Particles,
+    pub domain: &'a Domain,
+    pub walls: &'a [Wall],
+    pub materials: &'a MaterialTable,
+    pub config: &'a SimConfig,
+    pub contact_stats: ContactStats,
+}
+
 /// The diagnosis of `trip` in the simulation's current state: what went wrong, where, and what
 /// to change.
-pub fn diagnose(trip: &Trip, sim: &Simulation) -> String {
+pub fn diagnose(trip: &Trip, sim: &RunView) -> String {
     match *trip {
         Trip::Overlap { ratio, ids } => overlap(sim, ratio, ids),
         Trip::NonFinite => non_finite(sim),
@@ -287,11 +297,11 @@ pub fn diagnose(trip: &Trip, sim: &Simulation) -> String {
     }
 }
 
-fn species(sim: &Simulation, i: usize) -> &str {
+fn species<'a>(sim: &RunView<'a>, i: usize) -> &'a str {
     &sim.config.species[sim.particles.species[i] as usize]
 }
 
-fn index(sim: &Simulation, id: u32) -> usize {
+fn index(sim: &RunView, id: u32) -> usize {
     sim.particles.index_of_id(id).expect("the guard names particles that exist")
 }
 
@@ -301,7 +311,7 @@ fn vec(v: DVec3) -> String {
 
 /// What stiffer contact would stop a pair (effective mass `m_eff`, smaller radius `r`) that
 /// meets at `speed` within the target overlap, and the time step the same dt_ratio then gives.
-fn stiffer(sim: &Simulation, mat: &PairMaterial, m_eff: f64, r: f64, speed: f64, pair: &str) -> String {
+fn stiffer(sim: &RunView, mat: &PairMaterial, m_eff: f64, r: f64, speed: f64, pair: &str) -> String {
     let max = sim.config.max_overlap_ratio;
     let target = TARGET_SHARE * max * r;
     let kn = m_eff * (speed / target).powi(2);
@@ -318,7 +328,7 @@ fn stiffer(sim: &Simulation, mat: &PairMaterial, m_eff: f64, r: f64, speed: f64,
     )
 }
 
-fn overlap(sim: &Simulation, ratio: f64, ids: (u32, u32)) -> String {
+fn overlap(sim: &RunView, ratio: f64, ids: (u32, u32)) -> String {
     let p = &sim.particles;
     let a = index(sim, ids.0);
     let (who, mat, m_eff, r, delta, rate, pair) = if ids.1 == u32::MAX {
@@ -355,7 +365,7 @@ fn overlap(sim: &Simulation, ratio: f64, ids: (u32, u32)) -> String {
     )
 }
 
-fn non_finite(sim: &Simulation) -> String {
+fn non_finite(sim: &RunView) -> String {
     let p = &sim.particles;
     // the state or its squared speeds (the pass checks Σ|v|²)
     let finite = |i: usize| p.pos[i].is_finite() && p.vel[i].length_squared().is_finite() && p.omega[i].is_finite();
@@ -370,7 +380,7 @@ fn non_finite(sim: &Simulation) -> String {
     )
 }
 
-fn escape(sim: &Simulation) -> String {
+fn escape(sim: &RunView) -> String {
     let p = &sim.particles;
     let enclosure = Enclosure::new(&sim.domain, &sim.walls);
     let excess = |i: usize| enclosure.excess(p.pos[i], p.radius[i]);
@@ -410,12 +420,12 @@ fn escape(sim: &Simulation) -> String {
     )
 }
 
-fn energy(sim: &Simulation, now: f64, initial: f64, lowest: f64, lowest_step: u64) -> String {
+fn energy(sim: &RunView, now: f64, initial: f64, lowest: f64, lowest_step: u64) -> String {
     let p = &sim.particles;
     let dt = sim.config.dt;
     let fastest =
         (0..p.len()).max_by(|&x, &y| p.vel[x].length_squared().total_cmp(&p.vel[y].length_squared())).unwrap_or(0);
-    let stats = sim.contact_stats();
+    let stats = sim.contact_stats;
     let overlap = match stats.max_overlap_ids {
         (u32::MAX, _) => "no overlaps".to_string(),
         (a, u32::MAX) => {

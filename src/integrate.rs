@@ -16,8 +16,11 @@ use crate::particles::Particles;
 use glam::DVec3;
 use rayon::prelude::*;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The time integrator (`run.integrator`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Integrator {
+    #[default]
     /// MFIX-Exa: v' = v + dt a(x, v); x' = x + dt v'. First order in velocity, symplectic.
     SymplecticEuler,
     /// Kick–drift–kick velocity Verlet (second order; velocity-dependent forces see the

@@ -12,6 +12,7 @@ pub mod bucket;
 pub mod checkpoint;
 pub mod chunks;
 pub mod codec;
+pub mod config;
 pub mod contact;
 pub mod controller;
 pub mod domain;

@@ -10,7 +10,6 @@ use crate::io::vtk;
 use crate::progress::Progress;
 use crate::scene::{Built, RunPlan};
 use crate::sim::Simulation;
-use crate::timers::Stage;
 use std::path::Path;
 use std::time::Instant;
 
@@ -30,7 +29,7 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
     }
     // the gas fields, a series of their own beside the particles'
     let gas_dir = out.join("gas");
-    let gas_vtk = plan.vtk && sim.gas.is_some();
+    let gas_vtk = plan.vtk && sim.gas().is_some();
     if gas_vtk {
         std::fs::create_dir_all(&gas_dir).map_err(io_error(&gas_dir))?;
     }
@@ -69,12 +68,12 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
     let mut write_output = |sim: &mut Simulation| -> Result<(), RunError> {
         let t = Instant::now();
         if plan.vtk {
-            let path = vtk_dir.join(vtk_name(&plan.name, sim.steps));
-            vtk::write_particles(&path, &sim.particles, sim.steps, sim.time).map_err(io_error(&path))?;
+            let path = vtk_dir.join(vtk_name(&plan.name, sim.steps()));
+            vtk::write_particles(&path, sim.particles(), sim.steps(), sim.time()).map_err(io_error(&path))?;
         }
-        if let (true, Some(gas)) = (gas_vtk, &sim.gas) {
-            let path = gas_dir.join(vtk_name(&plan.name, sim.steps));
-            vtk::write_gas(&path, &gas.gas, sim.steps, sim.time).map_err(io_error(&path))?;
+        if let (true, Some(gas)) = (gas_vtk, sim.gas()) {
+            let path = gas_dir.join(vtk_name(&plan.name, sim.steps()));
+            vtk::write_gas(&path, &gas.gas, sim.steps(), sim.time()).map_err(io_error(&path))?;
         }
         #[cfg(feature = "hdf5")]
         if let Some(h) = hdf5.as_mut() {
@@ -85,9 +84,9 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
         }
         for (probe, csv, path) in &mut probes {
             let reading = probe.read(sim, &plan.free_species);
-            csv.append(|f| reading.write_rows(f, sim.steps, sim.time)).map_err(io_error(path))?;
+            csv.append(|f| reading.write_rows(f, sim.steps(), sim.time())).map_err(io_error(path))?;
         }
-        sim.timers.add(Stage::Output, t.elapsed());
+        sim.add_output_time(t.elapsed());
         Ok(())
     };
     let write_checkpoint = |sim: &mut Simulation, fingerprint: u64| -> Result<(), RunError> {
@@ -95,30 +94,30 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
         let wall_seconds = wall_before + start.elapsed().as_secs_f64();
         let c = Checkpoint { fingerprint, scene: plan.name.clone(), wall_seconds, state: sim.snapshot() };
         c.write(&checkpoint_path).map_err(io_error(&checkpoint_path))?;
-        sim.timers.add(Stage::Output, t.elapsed());
+        sim.add_output_time(t.elapsed());
         Ok(())
     };
-    let progress = Progress::new(sim.steps, plan.steps, sim.particles.len());
+    let progress = Progress::new(sim.steps(), plan.steps, sim.particles().len());
     let mut result = Ok(());
-    while sim.steps < plan.steps {
+    while sim.steps() < plan.steps {
         // advance in one go up to the next output, checkpoint or progress update (the state
         // is a full step's there, and the bits do not depend on where a run is split)
-        let mut next = plan.steps.min(next_multiple(sim.steps, plan.output_interval));
-        next = next.min(next_multiple(sim.steps, plan.checkpoint_interval));
-        if let Some(n) = progress.chunk(sim.steps) {
-            next = next.min(sim.steps + n);
+        let mut next = plan.steps.min(next_multiple(sim.steps(), plan.output_interval));
+        next = next.min(next_multiple(sim.steps(), plan.checkpoint_interval));
+        if let Some(n) = progress.chunk(sim.steps()) {
+            next = next.min(sim.steps() + n);
         }
-        if let Err(e) = sim.advance(next - sim.steps) {
+        if let Err(e) = sim.advance(next - sim.steps()) {
             result = Err(e);
             break;
         }
-        progress.update(sim.steps, sim.time);
-        let end = sim.steps == plan.steps;
-        if end || is_multiple(sim.steps, plan.output_interval) {
+        progress.update(sim.steps(), sim.time());
+        let end = sim.steps() == plan.steps;
+        if end || is_multiple(sim.steps(), plan.output_interval) {
             write_output(&mut sim)?;
         }
         // after the outputs, so that a restart keeps the series row of its own step
-        if let Some(f) = fingerprint.filter(|_| end || is_multiple(sim.steps, plan.checkpoint_interval)) {
+        if let Some(f) = fingerprint.filter(|_| end || is_multiple(sim.steps(), plan.checkpoint_interval)) {
             write_checkpoint(&mut sim, f)?;
         }
     }
@@ -132,14 +131,14 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
     }
     if plan.state {
         let path = out.join("state.csv");
-        crate::io::state::write(&path, &sim.particles, &plan.species)
+        crate::io::state::write(&path, sim.particles(), &plan.species)
             .map_err(|e| RunError::io(path.display().to_string(), e))?;
     }
-    if let Some(c) = sim.controller().filter(|_| plan.decisions) {
+    if let Some(r) = sim.search_report().filter(|_| plan.decisions) {
         let path = out.join("decisions.csv");
         let write = |path: &Path| -> std::io::Result<()> {
             let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-            crate::controller::write_decisions(&mut f, c.decisions())?;
+            crate::neighbor::write_decisions(&mut f, r.decisions)?;
             std::io::Write::flush(&mut f)
         };
         write(&path).map_err(|e| RunError::io(path.display().to_string(), e))?;
@@ -196,21 +195,21 @@ pub fn summarize(sim: &Simulation, plan: &RunPlan, wall_seconds: f64, error: Opt
         error,
         neighbor: sim.neighbor_name().into(),
         threads: rayon::current_num_threads(),
-        steps: sim.steps,
-        dt: sim.config.dt,
-        sim_time: sim.time,
+        steps: sim.steps(),
+        dt: sim.config().dt,
+        sim_time: sim.time(),
         wall_seconds,
-        stage_seconds: sim.timers.report().into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
-        particles: sim.particles.len(),
+        stage_seconds: sim.timers().report().into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
+        particles: sim.particles().len(),
         neighbor_pairs: sim.neighbor_pairs(),
-        candidate_tests: sim.counters.candidate_tests,
+        candidate_tests: sim.counters().candidate_tests,
         contacts: c.contacts,
         wall_contacts: c.wall_contacts,
         rebuilds: sim.rebuilds(),
-        kinetic_energy: sim.particles.kinetic_energy(),
-        rotational_energy: sim.particles.rotational_energy(),
+        kinetic_energy: sim.particles().kinetic_energy(),
+        rotational_energy: sim.particles().rotational_energy(),
         state_hash: sim.state_hash(),
-        controller: sim.controller().map(|c| c.report()),
+        controller: sim.search_report().map(|r| r.summary),
         probes: plan.probes.iter().map(|p| p.read(sim, &plan.free_species)).collect(),
     }
 }

@@ -1,23 +1,23 @@
 //! The step loop: explicit state, stages run in order and timed.
 
-use crate::contact::{ContactLaw, ContactStage, ContactStats, ContactTiming, ForceWindow};
+use crate::contact::{ContactStage, ContactStats, ContactTiming, ForceWindow};
 use crate::domain::Domain;
 use crate::error::RunError;
 use crate::gas::couple::GasCoupling;
-use crate::guard::{self, Enclosure, Guard, Trip};
+use crate::guard::{self, Enclosure, Guard, RunView, Trip};
 use crate::integrate::{self, Half, Integrator, Motion};
 use crate::material::MaterialTable;
 use crate::neighbor::{
-    cell_order, first_missed_pair, BuildStats, NeighborList, NeighborSearch, RebuildPolicy, RebuildTracker,
+    cell_order, first_missed_pair, BuildStats, NeighborList, NeighborSearch, RebuildTracker, SearchReport,
 };
 use crate::particles::Particles;
 use crate::prescribed::Prescribed;
 use crate::timers::{Stage, StageTimers};
 use crate::wall::Wall;
-use glam::DVec3;
 
 mod snapshot;
 
+pub use crate::config::SimConfig;
 pub use snapshot::SimState;
 
 /// Share of the skin kept for near contacts (pairs that may start touching within a step)
@@ -27,25 +27,6 @@ const NEAR_CONTACT_RESERVE: f64 = 0.25;
 /// Storage order is re-sorted by cell every this many list builds.
 const REORDER_EVERY: u64 = 4;
 
-/// Numerical settings of a run (derived and validated by the scene).
-#[derive(Clone, Debug)]
-pub struct SimConfig {
-    pub dt: f64,
-    pub gravity: DVec3,
-    pub integrator: Integrator,
-    pub law: ContactLaw,
-    pub skin: f64,
-    pub rebuild: RebuildPolicy,
-    /// Stop the run when an overlap exceeds this fraction of the smaller radius.
-    pub max_overlap_ratio: f64,
-    /// Measure the total energy every this many steps (the stability guard).
-    pub energy_every: u64,
-    /// Check the list against brute force at every step (debug; O(N²)).
-    pub verify_neighbors: bool,
-    /// Species names by index (for the guard's diagnoses).
-    pub species: Vec<String>,
-}
-
 /// Counters accumulated over the run.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RunCounters {
@@ -53,19 +34,22 @@ pub struct RunCounters {
     pub last_build: BuildStats,
 }
 
-/// A running simulation: all the state the next step needs.
+/// A running simulation: all the state the next step needs. The fields are private: the
+/// settings, the particles and the trackers derived from them (the rebuild tracker's skin and
+/// reference positions, the contact stage's history, the guard's watch) must change together
+/// or not at all, so callers read them and only the step changes them.
 pub struct Simulation {
-    pub particles: Particles,
-    pub domain: Domain,
-    pub walls: Vec<Wall>,
-    pub materials: MaterialTable,
-    pub config: SimConfig,
-    pub timers: StageTimers,
-    pub steps: u64,
-    pub time: f64,
-    pub counters: RunCounters,
+    particles: Particles,
+    domain: Domain,
+    walls: Vec<Wall>,
+    materials: MaterialTable,
+    config: SimConfig,
+    timers: StageTimers,
+    steps: u64,
+    time: f64,
+    counters: RunCounters,
     /// The gas phase and its coupling, only when the scene has one ([`Self::set_gas`]).
-    pub gas: Option<GasCoupling>,
+    gas: Option<GasCoupling>,
     neighbor: Box<dyn NeighborSearch>,
     list: NeighborList,
     rebuild: RebuildTracker,
@@ -135,9 +119,71 @@ impl Simulation {
         self.gas = Some(gas);
     }
 
-    /// The binning controller's report, when the neighbor search has one.
-    pub fn controller(&self) -> Option<&crate::controller::Controlled> {
-        self.neighbor.controlled()
+    /// The neighbor search's report, when a binning controller runs it.
+    pub fn search_report(&self) -> Option<SearchReport<'_>> {
+        self.neighbor.report()
+    }
+
+    /// The particles in storage order (cell order, re-sorted every few list builds; `id` is
+    /// their identity).
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    pub fn domain(&self) -> &Domain {
+        &self.domain
+    }
+
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    pub fn materials(&self) -> &MaterialTable {
+        &self.materials
+    }
+
+    /// The numerical settings, fixed at construction.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// Seconds per stage so far.
+    pub fn timers(&self) -> &StageTimers {
+        &self.timers
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Simulated time (s): `steps · dt`.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn counters(&self) -> &RunCounters {
+        &self.counters
+    }
+
+    /// The gas phase, when the scene has one.
+    pub fn gas(&self) -> Option<&GasCoupling> {
+        self.gas.as_ref()
+    }
+
+    /// Adds the seconds the run driver spent writing outputs (the output stage is its own).
+    pub fn add_output_time(&mut self, d: std::time::Duration) {
+        self.timers.add(Stage::Output, d);
+    }
+
+    /// Starts the stage timers afresh (a benchmark times only what follows its warm-up).
+    pub fn reset_timers(&mut self) {
+        self.timers = StageTimers::default();
+    }
+
+    /// Turns the brute-force check of every list on or off (debug; it changes no results).
+    pub fn set_verify_neighbors(&mut self, on: bool) {
+        self.config.verify_neighbors = on;
     }
 
     /// Name of the neighbor strategy in use.
@@ -183,7 +229,19 @@ impl Simulation {
     fn stop_on(&self, trip: Option<Trip>) -> Result<(), RunError> {
         match trip {
             None => Ok(()),
-            Some(trip) => Err(RunError::Unstable { step: self.steps, diagnosis: guard::diagnose(&trip, self) }),
+            Some(trip) => Err(RunError::Unstable { step: self.steps, diagnosis: guard::diagnose(&trip, &self.view()) }),
+        }
+    }
+
+    /// What the guard reads of the run for a diagnosis.
+    fn view(&self) -> RunView<'_> {
+        RunView {
+            particles: &self.particles,
+            domain: &self.domain,
+            walls: &self.walls,
+            materials: &self.materials,
+            config: &self.config,
+            contact_stats: self.contacts.stats,
         }
     }
 

@@ -28,32 +28,32 @@ fn small_text() -> String {
 }
 
 fn advance_to(sim: &mut Simulation, t: f64) {
-    let n = (t / sim.config.dt).round() as u64 - sim.steps;
-    sim.advance(n).unwrap_or_else(|e| panic!("step {}: {e}", sim.steps));
+    let n = (t / sim.config().dt).round() as u64 - sim.steps();
+    sim.advance(n).unwrap_or_else(|e| panic!("step {}: {e}", sim.steps()));
 }
 
 /// Stable ids and initial positions of the gate's wall particles.
 fn gate(sim: &Simulation) -> Vec<(u32, DVec3)> {
-    let species = sim.config.species.iter().position(|s| s == "gate").unwrap() as u16;
-    let p = &sim.particles;
+    let species = sim.config().species.iter().position(|s| s == "gate").unwrap() as u16;
+    let p = sim.particles();
     (0..p.len()).filter(|&i| p.species[i] == species).map(|i| (p.id[i], p.pos[i])).collect()
 }
 
 /// Every gate particle is where and as fast as the translation says at the current time.
 fn check_gate(sim: &Simulation, x0: &[(u32, DVec3)], stop: f64) {
-    let t = sim.time;
+    let t = sim.time();
     let moved = t.clamp(GATE_START, stop) - GATE_START;
     let v = if (GATE_START..stop).contains(&t) { GATE_SPEED } else { 0.0 };
     for &(id, x) in x0 {
-        let i = sim.particles.index_of_id(id).unwrap();
+        let i = sim.particles().index_of_id(id).unwrap();
         let want = x + DVec3::new(GATE_SPEED * moved, 0.0, 0.0);
         assert!(
-            (sim.particles.pos[i] - want).length() < 1e-15,
+            (sim.particles().pos[i] - want).length() < 1e-15,
             "t = {t}: {:?}, expected {want:?}",
-            sim.particles.pos[i]
+            sim.particles().pos[i]
         );
-        assert_eq!(sim.particles.vel[i], DVec3::new(v, 0.0, 0.0), "t = {t}");
-        assert_eq!(sim.particles.omega[i], DVec3::ZERO);
+        assert_eq!(sim.particles().vel[i], DVec3::new(v, 0.0, 0.0), "t = {t}");
+        assert_eq!(sim.particles().omega[i], DVec3::ZERO);
     }
 }
 
@@ -87,7 +87,7 @@ fn wall_particles_never_pair_with_each_other_nor_set_dt() {
     assert!((1.27..1.30).contains(&gain), "{gain}");
     for _ in 0..4 {
         sim.advance(100).unwrap();
-        let p = &sim.particles;
+        let p = sim.particles();
         let pairs = sim.list().sorted_pairs();
         assert!(!pairs.is_empty());
         for (i, j) in pairs {
@@ -111,10 +111,10 @@ fn bin_mass_fractions_sum_to_one_in_every_non_empty_bin() {
     };
     let free: Vec<(u16, String)> = ["large", "medium", "small"]
         .iter()
-        .map(|&n| (sim.config.species.iter().position(|s| s == n).unwrap() as u16, n.to_string()))
+        .map(|&n| (sim.config().species.iter().position(|s| s == n).unwrap() as u16, n.to_string()))
         .collect();
-    let r = probe.read(&sim.particles, &free);
-    let p = &sim.particles;
+    let r = probe.read(sim.particles(), &free);
+    let p = sim.particles();
     let grains: f64 = (0..p.len()).filter(|&i| p.inv_mass[i] > 0.0).map(|i| p.mass[i]).sum();
     let collected: f64 = r.mass.iter().flatten().sum();
     assert!((collected / grains - 1.0).abs() < 1e-12, "every grain is in a bin: {collected} of {grains}");
@@ -132,7 +132,7 @@ fn bin_mass_fractions_sum_to_one_in_every_non_empty_bin() {
     let built = build_text(&small_text(), "multi-grid");
     let Probe::Bins(bins) = &built.plan.probes[0] else { panic!("the chute's probe is a bins probe") };
     assert_eq!((bins.name.as_str(), bins.edges.len()), ("bins", 21));
-    assert!(bins.read(&built.sim.particles, &free).mass.iter().flatten().all(|&m| m == 0.0));
+    assert!(bins.read(built.sim.particles(), &free).mass.iter().flatten().all(|&m| m == 0.0));
 }
 
 #[test]

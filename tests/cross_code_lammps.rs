@@ -40,10 +40,10 @@ fn check(name: &str, neighbor: &str) {
         .sim;
     let mut mismatches = Vec::new();
     for t in &reference.thermo {
-        while sim.steps < t.step {
+        while sim.steps() < t.step {
             sim.step().expect("run stays stable");
         }
-        let (ke, erot) = (sim.particles.kinetic_energy(), sim.particles.rotational_energy());
+        let (ke, erot) = (sim.particles().kinetic_energy(), sim.particles().rotational_energy());
         if printed(ke) != t.ke || printed(erot) != t.erot {
             mismatches.push(format!(
                 "step {}: KE {ke:.9e} vs LAMMPS {:e}, KE_rot {erot:.9e} vs LAMMPS {:e}",

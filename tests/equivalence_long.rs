@@ -77,8 +77,8 @@ fn run(text: &str, neighbor: &str) -> (Vec<u64>, usize, String) {
         total += pairs.len();
         prints.push(fingerprint(&pairs));
     }
-    if let Some(c) = sim.controller().filter(|_| neighbor == "dynamic") {
-        let r = c.report();
+    if let Some(report) = sim.search_report().filter(|_| neighbor == "dynamic") {
+        let r = report.summary;
         let decided = r.builds - r.trial_builds;
         assert!(r.trial_builds > 0, "the cost model is calibrated by the first builds");
         assert_eq!((r.boxes, r.boxed_builds, r.controls), (27, decided, decided), "per-box grids at every build");

@@ -35,7 +35,7 @@ fn advance(sim: &mut Simulation, steps: u64, what: &str) {
 fn default_scenes_build() {
     for name in EXPERIMENTS {
         let path = experiments().join(name).join(format!("{name}.toml"));
-        let n = build(&path, "multi-grid", false).particles.len();
+        let n = build(&path, "multi-grid", false).particles().len();
         eprintln!("{name}: {n} particles");
         assert!((30_000..=80_000).contains(&n), "{name}: {n} particles, expected 30k-80k");
     }
@@ -56,10 +56,10 @@ fn small_variants_run_verified_and_match_across_strategies() {
         let what = path.file_name().unwrap().to_string_lossy().into_owned();
         let start = std::time::Instant::now();
         let mut multi = build(path, "multi-grid", true);
-        let n = multi.particles.len();
+        let n = multi.particles().len();
         assert!((1_000..=8_000).contains(&n), "{what}: {n} particles, expected a few thousand");
         advance(&mut multi, VERIFIED_STEPS, &what);
-        multi.config.verify_neighbors = false;
+        multi.set_verify_neighbors(false);
         advance(&mut multi, STEPS - VERIFIED_STEPS, &what);
         let mut single = build(path, "single-grid", false);
         advance(&mut single, STEPS, &what);

@@ -19,7 +19,7 @@ fn count(b: &Built, name: &str) -> usize {
 
 /// The inlet's superficial velocity at time t.
 fn inlet(b: &Built, t: f64) -> f64 {
-    b.sim.gas.as_ref().expect("a gas stage").gas.config().boundaries.faces[2][0].velocity(t)[2]
+    b.sim.gas().expect("a gas stage").gas.config().boundaries.faces[2][0].velocity(t)[2]
 }
 
 /// The segregation probe's reading of the built (initial) state.

@@ -11,7 +11,7 @@ fn entries(path: &str, neighbor: &str) -> (usize, litmus::LitmusPrediction) {
         .and_then(|s| s.build(&Overrides { neighbor: Some(neighbor.into()), ..Default::default() }))
         .expect("fixture builds");
     let mut sim = built.sim;
-    let predicted = litmus::predict(&sim.particles, &sim.domain, sim.config.skin);
+    let predicted = litmus::predict(sim.particles(), sim.domain(), sim.config().skin);
     sim.step().expect("one step");
     (sim.neighbor_pairs(), predicted)
 }

@@ -57,9 +57,10 @@ fn id_pairs(p: &Particles, list: &NeighborList) -> Vec<(u32, u32)> {
 
 /// Each pair sits under the lower stable id, and the per-entry owners match the CSR rows.
 fn owners_have_lower_ids(p: &Particles, list: &NeighborList) -> bool {
-    list.owners.len() == list.pairs()
-        && (0..list.particles())
-            .all(|i| list.range(i).all(|e| list.owners[e] as usize == i && p.id[i] < p.id[list.neighbors[e] as usize]))
+    list.owners().len() == list.pairs()
+        && (0..list.particles()).all(|i| {
+            list.range(i).all(|e| list.owners()[e] as usize == i && p.id[i] < p.id[list.neighbors()[e] as usize])
+        })
 }
 
 proptest! {

@@ -89,7 +89,7 @@ fn build(text: &str, neighbor: &str) -> Simulation {
 }
 
 fn run(sim: &mut Simulation, steps: u64) {
-    sim.advance(steps).unwrap_or_else(|e| panic!("step {} failed: {e}", sim.steps));
+    sim.advance(steps).unwrap_or_else(|e| panic!("step {} failed: {e}", sim.steps()));
 }
 
 /// Small particles in rings just inside the shell (2 µm from the wall particles' surface where
@@ -123,21 +123,21 @@ fn a_particle_on_the_bottom_is_carried_along_the_moving_wall() {
     let x = bottom + DVec3::new(0.1e-3, 0.0, 2.0 * R_WALL + 5e-6);
     let free = particle("large", x, DVec3::ZERO);
     let mut sim = build(&drum(omega, start, "symplectic-euler", false, &free), "single-grid");
-    let id = sim.particles.len() as u32 - 1;
-    let steps = (start / sim.config.dt) as u64;
+    let id = sim.particles().len() as u32 - 1;
+    let steps = (start / sim.config().dt) as u64;
     run(&mut sim, steps);
-    let i = sim.particles.index_of_id(id).unwrap();
-    let (rest, v_rest) = (sim.particles.pos[i], sim.particles.vel[i]);
-    let steps = (0.02 / sim.config.dt) as u64;
+    let i = sim.particles().index_of_id(id).unwrap();
+    let (rest, v_rest) = (sim.particles().pos[i], sim.particles().vel[i]);
+    let steps = (0.02 / sim.config().dt) as u64;
     run(&mut sim, steps);
-    let i = sim.particles.index_of_id(id).unwrap();
+    let i = sim.particles().index_of_id(id).unwrap();
     // about +y the bottom of the drum moves towards −x, at omega R_drum
-    let (v, wall_speed) = (sim.particles.vel[i], omega * R_DRUM);
+    let (v, wall_speed) = (sim.particles().vel[i], omega * R_DRUM);
     eprintln!("free particle at rest: v = {v_rest:?}; {:.3} s later: v = {v:?} (wall speed {wall_speed:e} m/s)", 0.02);
     assert!(v_rest.length() < 1e-3 * wall_speed, "not at rest before the drum turns: v = {v_rest:?}");
     assert!(sim.contacts() > 0, "the particle should rest on the wall");
     assert!(v.x < -0.5 * wall_speed, "not carried along towards −x: v = {v:?}");
-    assert!(sim.particles.pos[i].x < rest.x, "not carried towards −x: x = {:?}", sim.particles.pos[i]);
+    assert!(sim.particles().pos[i].x < rest.x, "not carried towards −x: x = {:?}", sim.particles().pos[i]);
 }
 
 #[test]
@@ -146,28 +146,28 @@ fn wall_particles_follow_the_exact_rotation() {
     for integrator in ["symplectic-euler", "velocity-verlet"] {
         let mut sim = build(&drum(omega, start, integrator, false, &crowd()), "multi-grid");
         let x0 = shell();
-        let steps = (5e-3 / sim.config.dt) as u64;
+        let steps = (5e-3 / sim.config().dt) as u64;
         // resting before the start, rotating after; checked at a few times, once per storage
         // order (particles are re-sorted between them)
-        for n in [(0.5 * start / sim.config.dt) as u64, steps / 2, steps] {
-            let todo = n - sim.steps;
+        for n in [(0.5 * start / sim.config().dt) as u64, steps / 2, steps] {
+            let todo = n - sim.steps();
             run(&mut sim, todo);
-            let theta = omega * (sim.time - start).max(0.0);
+            let theta = omega * (sim.time() - start).max(0.0);
             let (c, s) = (theta.cos(), theta.sin());
             for (id, &x0) in x0.iter().enumerate() {
-                let i = sim.particles.index_of_id(id as u32).unwrap();
+                let i = sim.particles().index_of_id(id as u32).unwrap();
                 let (dx, dz) = (x0.x - CENTER, x0.z - CENTER);
                 let want = DVec3::new(CENTER + dx * c + dz * s, x0.y, CENTER - dx * s + dz * c);
-                let got = sim.particles.pos[i];
+                let got = sim.particles().pos[i];
                 assert!(
                     (got - want).length() <= 1e-12 * want.length(),
                     "{integrator}: wall particle {id} at t = {}: {got:?}, expected {want:?}",
-                    sim.time
+                    sim.time()
                 );
-                let w = if sim.time >= start { DVec3::new(0.0, omega, 0.0) } else { DVec3::ZERO };
-                assert_eq!(sim.particles.omega[i], w);
+                let w = if sim.time() >= start { DVec3::new(0.0, omega, 0.0) } else { DVec3::ZERO };
+                assert_eq!(sim.particles().omega[i], w);
                 let v = w.cross(want - DVec3::new(CENTER, want.y, CENTER));
-                assert!((sim.particles.vel[i] - v).length() <= 1e-12 * omega * R_DRUM, "{integrator}: velocity");
+                assert!((sim.particles().vel[i] - v).length() <= 1e-12 * omega * R_DRUM, "{integrator}: velocity");
             }
         }
     }
@@ -179,16 +179,16 @@ fn a_fast_drum_never_outruns_the_neighbor_list() {
     // barely move, so the rebuilds are the walls' doing; the check stops at any missed pair
     let mut sim = build(&drum(200.0, 0.0, "symplectic-euler", true, &crowd()), "multi-grid");
     run(&mut sim, 3000);
-    let travelled = 200.0 * R_DRUM * sim.time;
+    let travelled = 200.0 * R_DRUM * sim.time();
     eprintln!(
         "shell travelled {travelled:e} m (skin {:e} m) in {} steps with {} rebuilds, {} contacts at the end",
-        sim.config.skin,
-        sim.steps,
+        sim.config().skin,
+        sim.steps(),
         sim.rebuilds(),
         sim.contacts()
     );
-    assert!(travelled > 5.0 * sim.config.skin);
-    assert!(sim.rebuilds() as f64 > travelled / sim.config.skin, "too few rebuilds for the walls' motion");
+    assert!(travelled > 5.0 * sim.config().skin);
+    assert!(sim.rebuilds() as f64 > travelled / sim.config().skin, "too few rebuilds for the walls' motion");
     assert!(sim.contacts() > 0);
 }
 

@@ -330,7 +330,7 @@ fn chunked_and_restored_runs_match_one_advance() {
                 for n in [1, 99, 4, 296] {
                     sim.advance(n).unwrap();
                 }
-                assert_eq!(sim.steps, steps);
+                assert_eq!(sim.steps(), steps);
                 assert_eq!(sim.state_hash(), whole.state_hash(), "{integrator}, {neighbor}");
                 assert_eq!(sim.contact_pairs(), whole.contact_pairs(), "{integrator}, {neighbor}");
             }

@@ -145,9 +145,9 @@ fn parse_build_step(text: &str) -> Result<(), String> {
     let scene = Scene::parse(text, fixtures_dir(), "fuzz").map_err(|e| e.to_string())?;
     let mut built = scene.build(&Overrides::default()).map_err(|e| e.to_string())?;
     if std::env::var_os("POLYDEM_FUZZ_VERBOSE").is_some() {
-        eprintln!("fuzz: built {} particles", built.sim.particles.len());
+        eprintln!("fuzz: built {} particles", built.sim.particles().len());
     }
-    if built.sim.particles.len() <= 20_000 {
+    if built.sim.particles().len() <= 20_000 {
         for _ in 0..5 {
             if built.sim.step().is_err() {
                 break;

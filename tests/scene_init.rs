@@ -100,7 +100,7 @@ arrangement = "{arrangement}"
 "#
     );
     let b = build(&scene(side, false, &body));
-    (b.report.species[0].volume_fraction, b.sim.particles)
+    (b.report.species[0].volume_fraction, b.sim.particles().clone())
 }
 
 #[test]
@@ -139,7 +139,7 @@ count = 12
 "#;
     let t = std::time::Instant::now();
     let b = build(&scene(10.0, false, body));
-    assert_eq!(b.sim.particles.len(), 12);
+    assert_eq!(b.sim.particles().len(), 12);
     assert!(t.elapsed().as_secs_f64() < 2.0, "took {:?}", t.elapsed());
 
     // without count the same block is refused before anything is allocated
@@ -182,7 +182,7 @@ count = 2000
 seed = 10
 "#;
     let b = build(&scene(20.0, true, body));
-    let p = &b.sim.particles;
+    let p = b.sim.particles();
     let n_lattice = b.report.species[0].count - 600;
     assert!(n_lattice > 100);
     assert_eq!(b.report.species[1].count, 2000);
@@ -216,9 +216,9 @@ volume_fraction = 0.2
 "#;
     let b = build(&scene(20.0, true, body));
     let want = (0.2 * 8000.0 / sphere_volume(0.5)).round() as usize;
-    assert_eq!(b.sim.particles.len(), want);
+    assert_eq!(b.sim.particles().len(), want);
     assert!((b.report.species[0].volume_fraction - 0.2).abs() < 1e-3);
-    assert!(max_overlap(&b.sim.particles) <= 0.0);
+    assert!(max_overlap(b.sim.particles()) <= 0.0);
 
     // and the same degenerate distribution fills a lattice
     let b = build(&scene(
@@ -228,7 +228,7 @@ volume_fraction = 0.2
             .replace("kind = \"random\"", "kind = \"lattice\"")
             .replace("volume_fraction = 0.2", "volume_fraction = 0.3"),
     ));
-    assert!(b.sim.particles.len() > 1000);
+    assert!(b.sim.particles().len() > 1000);
 }
 
 #[test]
@@ -273,7 +273,7 @@ species = "a"
     let path = dir.path().join("scene.toml");
     std::fs::write(&path, text).unwrap();
     let b = Scene::from_file(&path).and_then(|s| s.build(&Overrides::default())).unwrap();
-    let p = &b.sim.particles;
+    let p = b.sim.particles();
     assert_eq!(p.len(), 3);
     let i = |id: u32| p.index_of_id(id).unwrap();
     let (a, c, d) = (i(0), i(1), i(2));
@@ -325,7 +325,7 @@ particles = [
 ]
 "#,
     ));
-    let p = &b.sim.particles;
+    let p = b.sim.particles();
     assert_eq!(p.len(), 3);
     assert_eq!(p.pos[0], DVec3::new(1.0, 1.0, 1.0));
     assert_eq!(p.radius[0], 0.5);
@@ -361,7 +361,7 @@ seed = 42
 "#
             ),
         ));
-        let p = &b.sim.particles;
+        let p = b.sim.particles();
         let n = p.len() as f64;
         assert!(n > 10_000.0, "{n}");
         for a in 0..3 {
@@ -397,7 +397,7 @@ seed = {seed}
             ),
         )
     };
-    let v = |seed| build(&text(seed)).sim.particles.vel;
+    let v = |seed| build(&text(seed)).sim.particles().vel.clone();
     assert_eq!(v(1), v(1));
     assert_ne!(v(1), v(2));
 }
@@ -474,16 +474,16 @@ dt_ratio = 25
 
     // run: grains fall onto the bed, which does not move at all
     let mut sim = b.sim;
-    let bed: Vec<(u32, DVec3)> = (0..sim.particles.len())
-        .filter(|&i| sim.particles.species[i] == 1)
-        .map(|i| (sim.particles.id[i], sim.particles.pos[i]))
+    let bed: Vec<(u32, DVec3)> = (0..sim.particles().len())
+        .filter(|&i| sim.particles().species[i] == 1)
+        .map(|i| (sim.particles().id[i], sim.particles().pos[i]))
         .collect();
     let grain_z0: f64 =
-        (0..sim.particles.len()).filter(|&i| sim.particles.species[i] == 0).map(|i| sim.particles.pos[i].z).sum();
+        (0..sim.particles().len()).filter(|&i| sim.particles().species[i] == 0).map(|i| sim.particles().pos[i].z).sum();
     for _ in 0..2000 {
         sim.step().unwrap();
     }
-    let p = &sim.particles;
+    let p = sim.particles();
     for (id, x) in &bed {
         let i = p.index_of_id(*id).unwrap();
         assert_eq!(p.pos[i], *x, "fixed particle {id} moved");
@@ -531,7 +531,7 @@ region = { lo = [0.0, 0.0, 0.0], hi = [0.02, 0.02, 0.02] }
 count = 3000
 "#,
     ));
-    let r = &b.sim.particles.radius;
+    let r = &b.sim.particles().radius;
     assert!(r.iter().all(|&x| (0.0002..=0.0005).contains(&x)));
     let mut s = r.clone();
     s.sort_by(f64::total_cmp);
@@ -587,7 +587,7 @@ steps = 1
         );
         // the build refuses any initial overlap (minimum image included)
         let b = build(&text);
-        assert_eq!(b.sim.particles.len(), 12, "seed {seed}");
+        assert_eq!(b.sim.particles().len(), 12, "seed {seed}");
     }
     for seed in 1..=10 {
         let b = build(&scene(
@@ -613,6 +613,6 @@ seed = {seed}
 "#
             ),
         ));
-        assert_eq!(b.sim.particles.len(), 61);
+        assert_eq!(b.sim.particles().len(), 61);
     }
 }

@@ -37,11 +37,11 @@ fn run_dem01(integrator: &str, ratio: f64) -> Dem01 {
     let sim = &mut built.sim;
     let r = radius(sim, 0);
     // (time, gap, vz) of every step until well after the rebound
-    let mut track = vec![(sim.time, pos(sim, 0).z - r, vel(sim, 0).z)];
+    let mut track = vec![(sim.time(), pos(sim, 0).z - r, vel(sim, 0).z)];
     let mut seen_end = None;
     for _ in 0..1_000_000 {
         step(sim);
-        track.push((sim.time, pos(sim, 0).z - r, vel(sim, 0).z));
+        track.push((sim.time(), pos(sim, 0).z - r, vel(sim, 0).z));
         let k = track.len() - 1;
         if seen_end.is_none() && track[k - 1].1 <= 0.0 && track[k].1 > 0.0 {
             seen_end = Some(k);
@@ -61,7 +61,7 @@ fn run_dem01(integrator: &str, ratio: f64) -> Dem01 {
     // ends), carried to the contact times along the free-flight line v(t) = v_k − g (t − t_k):
     // only gravity acts there, whereas the steps next to a crossing share a window with the
     // contact. Symplectic Euler (started as a leapfrog) stores the velocity of t_k − dt/2.
-    let lag = if integrator == "symplectic-euler" { 0.5 * sim.config.dt } else { 0.0 };
+    let lag = if integrator == "symplectic-euler" { 0.5 * sim.config().dt } else { 0.0 };
     let (tb, _, vb) = track[start_k - 2];
     let (ta, _, va) = track[end_k + 2];
     Dem01 {
@@ -69,7 +69,7 @@ fn run_dem01(integrator: &str, ratio: f64) -> Dem01 {
         v_impact: -(vb - G * (t_start - (tb - lag))),
         duration: t_end - t_start,
         v_rebound: va + G * ((ta - lag) - t_end),
-        dt: sim.config.dt,
+        dt: sim.config().dt,
         tcoll_wall,
     }
 }

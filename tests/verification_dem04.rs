@@ -25,12 +25,12 @@ fn slip(s: &Simulation) -> f64 {
 /// time-centred one with the resolved timing, which leaves the stored slip a hair above 0), so
 /// the end of slipping is where the steady fall ends, not the first sign change.
 fn end_of_slipping(sim: &mut Simulation, max_steps: u64) -> f64 {
-    let (mut t0, mut s0) = (sim.time, slip(sim));
+    let (mut t0, mut s0) = (sim.time(), slip(sim));
     let (mut t1, mut s1) = (t0, s0);
     let initial = s0;
     for _ in 0..max_steps {
         step(sim);
-        let (t2, s2) = (sim.time, slip(sim));
+        let (t2, s2) = (sim.time(), slip(sim));
         // (the tangential spring of spring-history loads during the first steps: only a stall
         // after most of the slip is gone counts)
         if s2 <= 0.0 {
@@ -62,10 +62,10 @@ fn run_dem04(model: &str) -> Dem04 {
     let t_slip = end_of_slipping(sim, end);
     // let the rolling state settle (spring-history rings in the tangential spring), then
     // average u and w r over the last fifth of the run
-    let n_rest = end - sim.steps;
+    let n_rest = end - sim.steps();
     run_steps(sim, n_rest * 4 / 5);
     let (mut u, mut w, mut k, mut spread) = (0.0, 0.0, 0.0, 0.0f64);
-    while sim.steps < end {
+    while sim.steps() < end {
         step(sim);
         let (v, om) = (vel(sim, 0), omega(sim, 0));
         u += v.x;

@@ -11,8 +11,8 @@ fn dem06_terminal_velocity_through_the_step_loop() {
         Scene::from_file(&path).and_then(|s| s.build(&Overrides::default())).unwrap_or_else(|e| panic!("{e}"));
     let steps = built.plan.steps;
     built.sim.advance(steps).unwrap_or_else(|e| panic!("{e}"));
-    let v = built.sim.particles.vel[0].z;
-    let gas = built.sim.gas.as_ref().unwrap();
+    let v = built.sim.particles().vel[0].z;
+    let gas = built.sim.gas().unwrap();
     let err = (v + 0.0574).abs() / 0.0574;
     println!(
         "DEM06 (step loop): v = {v:.5} m/s after {steps} DEM steps, {} fluid steps of {} substeps; {:.2}% from -0.0574; \
@@ -20,9 +20,9 @@ fn dem06_terminal_velocity_through_the_step_loop() {
         gas.fluid_steps,
         gas.nsub,
         100.0 * err,
-        built.sim.timers.seconds(Stage::Gas)
+        built.sim.timers().seconds(Stage::Gas)
     );
     assert!(gas.last.converged);
     assert!(err < 0.01, "terminal velocity {v}");
-    assert!(built.sim.timers.seconds(Stage::Gas) > 0.0);
+    assert!(built.sim.timers().seconds(Stage::Gas) > 0.0);
 }

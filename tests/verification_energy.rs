@@ -17,24 +17,24 @@ fn elastic_gas_conserves_energy_to_1e_4_without_trend_and_momentum_to_round_off(
     let kn = 500.0;
     let steps = built.plan.steps;
     let sim = &mut built.sim;
-    let n = sim.particles.len();
+    let n = sim.particles().len();
     assert!(n >= 2000, "only {n} particles");
-    let p0 = sim.particles.momentum();
-    let scale: f64 = (0..n).map(|i| sim.particles.mass[i] * sim.particles.vel[i].length()).sum();
+    let p0 = sim.particles().momentum();
+    let scale: f64 = (0..n).map(|i| sim.particles().mass[i] * sim.particles().vel[i].length()).sum();
     let energy = |s: &polydem::sim::Simulation| {
-        s.particles.kinetic_energy() + s.particles.rotational_energy() + spring_energy(s, kn)
+        s.particles().kinetic_energy() + s.particles().rotational_energy() + spring_energy(s, kn)
     };
     let e0 = energy(sim);
-    let ke0 = sim.particles.kinetic_energy();
+    let ke0 = sim.particles().kinetic_energy();
     let every = 20u64;
     let mut samples: Vec<(f64, f64, f64)> = Vec::new(); // (t, E, KE)
     let mut worst_dp = 0.0f64;
     let mut contacts = 0usize;
-    while sim.steps < steps {
+    while sim.steps() < steps {
         run_steps(sim, every);
-        samples.push((sim.time, energy(sim), sim.particles.kinetic_energy()));
+        samples.push((sim.time(), energy(sim), sim.particles().kinetic_energy()));
         contacts += sim.contact_stats().contacts;
-        worst_dp = worst_dp.max((sim.particles.momentum() - p0).length());
+        worst_dp = worst_dp.max((sim.particles().momentum() - p0).length());
     }
     // window means over 50 windows of 2000 steps (each ~18 collision times)
     let windows = 50;
@@ -48,7 +48,7 @@ fn elastic_gas_conserves_energy_to_1e_4_without_trend_and_momentum_to_round_off(
         ew.push(s.iter().map(|x| x.1).sum::<f64>() / per as f64);
         kw.push(s.iter().map(|x| x.2).sum::<f64>() / per as f64);
     }
-    let duration = sim.time;
+    let duration = sim.time();
     let (slope_e, _) = fit_line(&tw, &ew);
     // kinetic energy alone: skip the first 5 windows, while the contact population (and so
     // the mean stored spring energy) builds up from the overlap-free lattice
@@ -58,8 +58,8 @@ fn elastic_gas_conserves_energy_to_1e_4_without_trend_and_momentum_to_round_off(
     let ke_min = samples.iter().map(|x| x.2).fold(f64::MAX, f64::min);
     eprintln!(
         "{n} particles, {} steps, dt = {:.4e} s, mean contacts per sample {:.1}",
-        sim.steps,
-        sim.config.dt,
+        sim.steps(),
+        sim.config().dt,
         contacts as f64 / samples.len() as f64
     );
     eprintln!(

@@ -9,7 +9,7 @@ use polydem::DVec3;
 
 /// Per-component velocity variance, mean removed (equal masses).
 fn temperature(s: &polydem::sim::Simulation) -> f64 {
-    let v = &s.particles.vel;
+    let v = &s.particles().vel;
     let n = v.len() as f64;
     let mean = v.iter().copied().sum::<DVec3>() / n;
     v.iter().map(|&u| (u - mean).length_squared()).sum::<f64>() / (3.0 * n)
@@ -21,16 +21,16 @@ fn haff_cooling_temperature_within_5_percent_until_it_falls_to_a_quarter() {
     let mut built = build_fixture("haff_cooling_gas");
     let steps = built.plan.steps;
     let sim = &mut built.sim;
-    let n = sim.particles.len();
+    let n = sim.particles().len();
     let d = 2.0 * radius(sim, 0);
     let e = 0.9;
-    let phi = n as f64 * std::f64::consts::PI / 6.0 * d.powi(3) / sim.domain.volume();
+    let phi = n as f64 * std::f64::consts::PI / 6.0 * d.powi(3) / sim.domain().volume();
     let g0 = (1.0 - phi / 2.0) / (1.0 - phi).powi(3);
     let t0 = temperature(sim);
     let tau = d * std::f64::consts::PI.sqrt() / (4.0 * (1.0 - e * e) * phi * g0 * t0.sqrt());
     eprintln!(
         "{n} particles, phi = {phi:.4}, g0 = {g0:.4}, T0 = {t0:.5e}, tau = {tau:.4} s, dt = {:.3e} s, {steps} steps",
-        sim.config.dt
+        sim.config().dt
     );
     let samples = 20;
     let per = steps / samples;
@@ -38,7 +38,7 @@ fn haff_cooling_temperature_within_5_percent_until_it_falls_to_a_quarter() {
     let mut rows = vec![];
     for _ in 0..samples {
         run_steps(sim, per);
-        let t = sim.time;
+        let t = sim.time();
         let tm = temperature(sim);
         let th = t0 / (1.0 + t / tau).powi(2);
         let err = tm / th - 1.0;

@@ -18,7 +18,7 @@ fn wall_impact(fixture: &str, model: &str, vt: f64, vn: f64) -> (DVec3, DVec3, f
 fn wall_impact_table(mut t: toml::Table, model: &str, vt: f64, vn: f64) -> (DVec3, DVec3, f64) {
     set(&mut t, "contact.model", model);
     let probe = build_table(&t, "probe");
-    let (dt, r) = (probe.sim.config.dt, probe.sim.particles.radius[0]);
+    let (dt, r) = (probe.sim.config().dt, probe.sim.particles().radius[0]);
     let gap = gap_for_phase(dt, vn, 3, 0.5);
     set(&mut t, "init.0.particles.0.position", v3(DVec3::new(0.0, 0.0, r + gap)));
     set(&mut t, "init.0.particles.0.velocity", v3(DVec3::new(vt, 0.0, -vn)));
@@ -34,15 +34,15 @@ fn pair_impact(model: &str, e: f64, vt: f64, vn: f64) -> ((DVec3, DVec3), (DVec3
     set(&mut t, "contact.model", model);
     set(&mut t, "contact.restitution", e);
     let probe = build_table(&t, "probe");
-    let (dt, r) = (probe.sim.config.dt, probe.sim.particles.radius[0]);
+    let (dt, r) = (probe.sim.config().dt, probe.sim.particles().radius[0]);
     let gap = gap_for_phase(dt, vn, 3, 0.5);
     set(&mut t, "init.0.particles.1.position", v3(DVec3::new(0.0, 0.0, 2.0 * r + gap)));
     set(&mut t, "init.0.particles.1.velocity", v3(DVec3::new(vt, 0.0, -vn)));
     let mut built = build_table(&t, "oblique-sphere-sphere");
     let sim = &mut built.sim;
-    let p0 = sim.particles.momentum();
+    let p0 = sim.particles().momentum();
     run_collision(sim, 1_000_000, |s| gap_pp(s, 0, 1));
-    let dp = (sim.particles.momentum() - p0).length();
+    let dp = (sim.particles().momentum() - p0).length();
     assert!(dp < 1e-12 * mass(sim, 1) * vt.hypot(vn), "momentum changed by {dp:e}");
     ((vel(sim, 0), omega(sim, 0)), (vel(sim, 1), omega(sim, 1)), r)
 }

@@ -42,7 +42,7 @@ fn patched(fixture: &str, e: f64, ratio: f64, scheme: &str) -> toml::Table {
 /// rho 7800) at −0.5 m/s along x.
 fn sphere_sphere(e: f64, ratio: f64, integrator: &str, phase: f64) -> Impact {
     let mut t = patched("restitution_sphere_sphere", e, ratio, integrator);
-    let dt = build_table(&t, "probe").sim.config.dt;
+    let dt = build_table(&t, "probe").sim.config().dt;
     let (v1, v2) = (1.0, -0.5);
     let gap = gap_for_phase(dt, v1 - v2, 5, phase);
     set(&mut t, "init.0.particles.0.position", v3(DVec3::new(-(0.01 + gap), 0.0, 0.0)));
@@ -52,20 +52,20 @@ fn sphere_sphere(e: f64, ratio: f64, integrator: &str, phase: f64) -> Impact {
     let mut built = build_table(&t, "sphere-sphere");
     let tcoll = tcoll_of(&built.report, "light", "heavy");
     let sim = &mut built.sim;
-    let p0 = sim.particles.momentum();
+    let p0 = sim.particles().momentum();
     let c = run_collision(sim, 100_000, |s| gap_pp(s, 0, 1));
     let n = (pos(sim, 1) - pos(sim, 0)).normalize();
     let vn_after = (vel(sim, 0) - vel(sim, 1)).dot(n);
-    let dp = (sim.particles.momentum() - p0).length();
+    let dp = (sim.particles().momentum() - p0).length();
     let scale = mass(sim, 0) * v1.abs() + mass(sim, 1) * v2.abs();
     assert!(dp < 1e-12 * scale, "momentum changed by {dp:e} (scale {scale:e})");
-    Impact { e: -vn_after / (v1 - v2), duration: c.duration(), tcoll, dt: sim.config.dt }
+    Impact { e: -vn_after / (v1 - v2), duration: c.duration(), tcoll, dt: sim.config().dt }
 }
 
 /// Sphere (id 0, r 0.01, rho 2500) at 1 m/s onto the wall x = 0.
 fn sphere_wall(e: f64, ratio: f64, integrator: &str, phase: f64) -> Impact {
     let mut t = patched("restitution_sphere_wall", e, ratio, integrator);
-    let dt = build_table(&t, "probe").sim.config.dt;
+    let dt = build_table(&t, "probe").sim.config().dt;
     let v = 1.0;
     let gap = gap_for_phase(dt, v, 5, phase);
     set(&mut t, "init.0.particles.0.position", v3(DVec3::new(0.01 + gap, 0.0, 0.0)));
@@ -74,7 +74,7 @@ fn sphere_wall(e: f64, ratio: f64, integrator: &str, phase: f64) -> Impact {
     let tcoll = tcoll_of(&built.report, "ball", "plate");
     let sim = &mut built.sim;
     let c = run_collision(sim, 100_000, |s| gap_wall(s, 0, 0));
-    Impact { e: vel(sim, 0).x / v, duration: c.duration(), tcoll, dt: sim.config.dt }
+    Impact { e: vel(sim, 0).x / v, duration: c.duration(), tcoll, dt: sim.config().dt }
 }
 
 /// `n` impact phases spread uniformly over one step.

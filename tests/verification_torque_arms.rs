@@ -19,7 +19,7 @@ fn co8(arms: &str, e: f64) -> (f64, f64, f64, f64) {
     set(&mut t, "contact.torque_arms", arms);
     set(&mut t, "contact.restitution", e);
     let probe = build_table(&t, "probe");
-    let dt = probe.sim.config.dt;
+    let dt = probe.sim.config().dt;
     let (rs, rl) = (radius(&probe.sim, 0), radius(&probe.sim, 1));
     let gap = gap_for_phase(dt, VN, 3, 0.5);
     set(&mut t, "init.0.particles.0.position", v3(DVec3::new(0.0, 0.0, rs + rl + gap)));

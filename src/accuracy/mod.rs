@@ -11,11 +11,14 @@
 //! `granular-temperature` (the per-component velocity variance of each species at `samples`
 //! times) and `haff` (the same history, also against Haff's law T0 / (1 + t/tau)²).
 
+use crate::contact::ContactTiming;
 use crate::error::{RunError, SceneError};
 use crate::integrate::Integrator;
 use crate::neighbor::RebuildPolicy;
+use crate::neighbor::RebuildRule;
 use crate::particles::flags;
-use crate::scene::spec::{ContactTimingName, InitSpec, IntegratorName, RebuildName};
+use crate::scene::option_name;
+use crate::scene::spec::InitSpec;
 use crate::scene::{parse_toml, Built, Overrides, Scene};
 use crate::sim::Simulation;
 use glam::DVec3;
@@ -63,8 +66,8 @@ impl RowKind {
 pub struct Row {
     pub kind: RowKind,
     pub dt_ratio: f64,
-    pub integrator: &'static str,
-    pub timing: &'static str,
+    pub integrator: String,
+    pub timing: String,
     pub skin: f64,
     pub neighbor: String,
     pub rebuild: String,
@@ -145,11 +148,11 @@ pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<Accura
             jobs.len(),
             kind.name(),
             built.report.dt_ratio,
-            integrator_name(built.sim.config.integrator),
-            timing_name(built.sim.config.law.timing),
+            option_name(&built.sim.config().integrator),
+            option_name(&built.sim.config().law.timing),
             built.report.skin,
             built.report.neighbor,
-            rebuild_name(built.sim.config.rebuild)
+            rebuild_name(built.sim.config().rebuild)
         );
         progress(&label);
         let measured = measure(s);
@@ -166,11 +169,11 @@ pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<Accura
         let mut row = Row {
             kind: *kind,
             dt_ratio: built.report.dt_ratio,
-            integrator: integrator_name(built.sim.config.integrator),
-            timing: timing_name(built.sim.config.law.timing),
+            integrator: option_name(&built.sim.config().integrator),
+            timing: option_name(&built.sim.config().law.timing),
             skin: built.report.skin,
             neighbor: built.report.neighbor.clone(),
-            rebuild: rebuild_name(built.sim.config.rebuild),
+            rebuild: rebuild_name(built.sim.config().rebuild),
             steps: 0,
             particles: built.report.particles,
             wall_s: f64::NAN,
@@ -243,24 +246,10 @@ fn invariance(rows: &[Row]) -> Vec<Invariance> {
         .collect()
 }
 
-pub fn integrator_name(i: Integrator) -> &'static str {
-    match i {
-        Integrator::SymplecticEuler => "symplectic-euler",
-        Integrator::VelocityVerlet => "velocity-verlet",
-    }
-}
-
-fn timing_name(t: crate::contact::ContactTiming) -> &'static str {
-    match t {
-        crate::contact::ContactTiming::Resolved => "resolved",
-        crate::contact::ContactTiming::Sampled => "sampled",
-    }
-}
-
 fn rebuild_name(r: RebuildPolicy) -> String {
     match r {
-        RebuildPolicy::Displacement => "displacement".into(),
-        RebuildPolicy::Every(k) => format!("every-{k}"),
+        RebuildPolicy::Displacement => option_name(&RebuildRule::Displacement),
+        RebuildPolicy::Every(k) => format!("{}-{k}", option_name(&RebuildRule::Every)),
     }
 }
 
@@ -294,7 +283,7 @@ mod tests {
         // 2 × 2 grid at single-grid + displacement, then brute-force, then every-5
         assert_eq!(s.settings.len(), 6);
         assert_eq!(s.settings[0].dt_ratio, Some(20.0));
-        assert_eq!(s.settings[3].integrator, Some(IntegratorName::VelocityVerlet));
+        assert_eq!(s.settings[3].integrator, Some(Integrator::VelocityVerlet));
         assert_eq!(s.settings[4].neighbor.as_deref(), Some("brute-force"));
         assert_eq!(s.settings[5].rebuild, Some(Rebuild::Every(5)));
         assert_eq!(s.settings[5].dt_ratio, Some(20.0));
@@ -328,8 +317,8 @@ mod tests {
         let row = |w: f64, e: f64| Row {
             kind: RowKind::Sweep,
             dt_ratio: 1.0,
-            integrator: "",
-            timing: "",
+            integrator: String::new(),
+            timing: String::new(),
             skin: 0.0,
             neighbor: String::new(),
             rebuild: String::new(),

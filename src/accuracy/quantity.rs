@@ -29,7 +29,7 @@ pub(super) struct Collision {
 
 pub(super) fn binary_collision(scene: &Scene, built: &Built) -> Result<Collision, SceneError> {
     let two = matches!(scene.spec.init.as_slice(), [InitSpec::Particles { particles }] if particles.len() == 2);
-    let p = &built.sim.particles;
+    let p = built.sim.particles();
     if !two || p.len() != 2 || p.flags.iter().any(|f| f & flags::FIXED != 0) {
         return Err(SceneError::new(
             "quantity",
@@ -71,7 +71,7 @@ pub(super) fn restitution(spec: &AccuracySpec, s: &Setting) -> Result<Measured, 
     let scene = s.apply(&spec.scene, None);
     let probe = scene.build(&Overrides::default()).expect("validated");
     let c = binary_collision(&scene, &probe).expect("validated");
-    let dt = probe.sim.config.dt;
+    let dt = probe.sim.config().dt;
     let InitSpec::Particles { particles } = &scene.spec.init[0] else { unreachable!("validated") };
     let (xa, xb) = (DVec3::from(particles[0].position), DVec3::from(particles[1].position));
     let n = (xb - xa).normalize();
@@ -99,7 +99,7 @@ pub(super) fn restitution(spec: &AccuracySpec, s: &Setting) -> Result<Measured, 
             let mut sim = sc.build(&Overrides::default()).expect("validated").sim;
             let gap = |sim: &Simulation| {
                 let (a, b) = ends(sim);
-                (sim.particles.pos[b] - sim.particles.pos[a]).length() - c.radius[0] - c.radius[1]
+                (sim.particles().pos[b] - sim.particles().pos[a]).length() - c.radius[0] - c.radius[1]
             };
             let t = Instant::now();
             sim.advance(FREE_STEPS + 2 + contact_steps)?;
@@ -107,7 +107,7 @@ pub(super) fn restitution(spec: &AccuracySpec, s: &Setting) -> Result<Measured, 
             while gap(&sim) <= 0.0 {
                 if extra == 20 {
                     return Err(RunError::Unstable {
-                        step: sim.steps,
+                        step: sim.steps(),
                         diagnosis: "restitution: the particles are still in contact after 6 collision times".into(),
                     });
                 }
@@ -116,10 +116,10 @@ pub(super) fn restitution(spec: &AccuracySpec, s: &Setting) -> Result<Measured, 
             }
             wall += t.elapsed().as_secs_f64();
             let (a, b) = ends(&sim);
-            let p = &sim.particles;
+            let p = sim.particles();
             let n1 = (p.pos[b] - p.pos[a]).normalize();
             values.push(-(p.vel[a] - p.vel[b]).dot(n1) / v);
-            steps += sim.steps;
+            steps += sim.steps();
             hashes.push_str(&sim.state_hash());
         }
         if wall < best {
@@ -142,7 +142,7 @@ pub(super) fn restitution(spec: &AccuracySpec, s: &Setting) -> Result<Measured, 
 
 /// Storage indices of the particles of stable ids 0 and 1.
 pub(super) fn ends(sim: &Simulation) -> (usize, usize) {
-    let i = |id| sim.particles.id.iter().position(|&x| x == id).expect("ids 0 and 1");
+    let i = |id| sim.particles().id.iter().position(|&x| x == id).expect("ids 0 and 1");
     (i(0), i(1))
 }
 
@@ -150,7 +150,7 @@ pub(super) fn ends(sim: &Simulation) -> (usize, usize) {
 /// that has any, in species order, summed in stable-id order (storage order depends on the
 /// neighbor search, and the sums must not).
 pub(super) fn temperatures(sim: &Simulation, species: &[u16]) -> Vec<f64> {
-    let p = &sim.particles;
+    let p = sim.particles();
     let mut order: Vec<usize> = (0..p.len()).collect();
     order.sort_unstable_by_key(|&i| p.id[i]);
     species
@@ -166,7 +166,7 @@ pub(super) fn temperatures(sim: &Simulation, species: &[u16]) -> Vec<f64> {
 }
 
 pub(super) fn moving_species(sim: &Simulation) -> Vec<u16> {
-    let p = &sim.particles;
+    let p = sim.particles();
     let mut s: Vec<u16> = (0..p.len()).filter(|&i| p.flags[i] & flags::FIXED == 0).map(|i| p.species[i]).collect();
     s.sort_unstable();
     s.dedup();
@@ -175,11 +175,11 @@ pub(super) fn moving_species(sim: &Simulation) -> Vec<u16> {
 
 /// Haff's tau for a homogeneous cooling gas of one monodisperse species: T0 / (1 + t/tau)².
 pub(super) fn haff_law(sim: &Simulation, built: &Built) -> Result<(f64, f64), SceneError> {
-    let p = &sim.particles;
+    let p = sim.particles();
     let species = moving_species(sim);
-    let periodic = sim.domain.periodic.iter().all(|&x| x);
+    let periodic = sim.domain().periodic.iter().all(|&x| x);
     let mono = p.radius.iter().all(|&r| r == p.radius[0]);
-    if species.len() != 1 || !periodic || !sim.walls.is_empty() || !mono || p.len() < 2 {
+    if species.len() != 1 || !periodic || !sim.walls().is_empty() || !mono || p.len() < 2 {
         return Err(SceneError::new(
             "quantity",
             "haff needs a homogeneous cooling gas: one species of one radius, a fully periodic domain and no \
@@ -195,7 +195,7 @@ pub(super) fn haff_law(sim: &Simulation, built: &Built) -> Result<(f64, f64), Sc
         .expect("the pair")
         .restitution;
     let d = 2.0 * p.radius[0];
-    let phi = p.len() as f64 * std::f64::consts::PI / 6.0 * d.powi(3) / sim.domain.volume();
+    let phi = p.len() as f64 * std::f64::consts::PI / 6.0 * d.powi(3) / sim.domain().volume();
     let g0 = (1.0 - phi / 2.0) / (1.0 - phi).powi(3);
     let t0 = temperatures(sim, &species)[0];
     let tau = d * std::f64::consts::PI.sqrt() / (4.0 * (1.0 - e * e) * phi * g0 * t0.sqrt());
@@ -218,27 +218,27 @@ pub(super) fn temperature_history(spec: &AccuracySpec, s: &Setting) -> Result<Me
         };
         let mut sim = built.sim;
         let species = moving_species(&sim);
-        let dt = sim.config.dt;
+        let dt = sim.config().dt;
         let mut values = Vec::new();
         let start = Instant::now();
         for &t in &times {
             let target = (t / dt).floor() as u64;
-            if target > sim.steps {
-                sim.advance(target - sim.steps)?;
+            if target > sim.steps() {
+                sim.advance(target - sim.steps())?;
             }
-            let (ta, a) = (sim.time, temperatures(&sim, &species));
+            let (ta, a) = (sim.time(), temperatures(&sim, &species));
             if t <= ta {
                 values.extend(a);
                 continue;
             }
             sim.advance(1)?;
-            let (tb, b) = (sim.time, temperatures(&sim, &species));
+            let (tb, b) = (sim.time(), temperatures(&sim, &species));
             let w = (t - ta) / (tb - ta);
             values.extend(a.iter().zip(&b).map(|(a, b)| a + w * (b - a)));
         }
         best = best.min(start.elapsed().as_secs_f64());
         let names: Vec<String> = species.iter().map(|&k| built.plan.species[k as usize].clone()).collect();
-        last = Some((values, sim.steps, sim.particles.len(), sim.state_hash(), names, analytic));
+        last = Some((values, sim.steps(), sim.particles().len(), sim.state_hash(), names, analytic));
     }
     let (values, steps, particles, state_hash, names, haff) = last.expect("at least one repeat");
     let k = names.len();

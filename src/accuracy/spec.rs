@@ -95,8 +95,8 @@ pub(super) fn yes() -> bool {
 #[serde(deny_unknown_fields)]
 pub(super) struct SettingFile {
     pub(super) dt_ratio: Option<f64>,
-    pub(super) integrator: Option<IntegratorName>,
-    pub(super) timing: Option<ContactTimingName>,
+    pub(super) integrator: Option<Integrator>,
+    pub(super) timing: Option<ContactTiming>,
     pub(super) skin: Option<f64>,
     pub(super) neighbor: Option<String>,
     pub(super) rebuild: Option<String>,
@@ -106,8 +106,8 @@ pub(super) struct SettingFile {
 #[serde(deny_unknown_fields)]
 pub(super) struct KnobsFile {
     pub(super) dt_ratio: Option<Vec<f64>>,
-    pub(super) integrator: Option<Vec<IntegratorName>>,
-    pub(super) timing: Option<Vec<ContactTimingName>>,
+    pub(super) integrator: Option<Vec<Integrator>>,
+    pub(super) timing: Option<Vec<ContactTiming>>,
     pub(super) skin: Option<Vec<f64>>,
     pub(super) neighbor: Option<Vec<String>>,
     pub(super) rebuild: Option<Vec<String>>,
@@ -138,8 +138,8 @@ impl Rebuild {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Setting {
     pub dt_ratio: Option<f64>,
-    pub integrator: Option<IntegratorName>,
-    pub timing: Option<ContactTimingName>,
+    pub integrator: Option<Integrator>,
+    pub timing: Option<ContactTiming>,
     pub skin: Option<f64>,
     pub neighbor: Option<String>,
     pub rebuild: Option<Rebuild>,
@@ -167,9 +167,9 @@ impl Setting {
             spec.neighbor.method = m.clone();
         }
         match self.rebuild {
-            Some(Rebuild::Displacement) => spec.neighbor.rebuild = RebuildName::Displacement,
+            Some(Rebuild::Displacement) => spec.neighbor.rebuild = RebuildRule::Displacement,
             Some(Rebuild::Every(n)) => {
-                spec.neighbor.rebuild = RebuildName::Every;
+                spec.neighbor.rebuild = RebuildRule::Every;
                 spec.neighbor.every = n;
             }
             None => {}

@@ -74,7 +74,7 @@ pub fn resume(path: &Path, built: &mut Built) -> Result<Resumed, SceneError> {
              with {}), or this scene's physics or initial state changed since",
             c.scene,
             c.state.particles.len(),
-            built.sim.particles.len()
+            built.sim.particles().len()
         )));
     }
     if c.state.steps > built.plan.steps {

@@ -8,23 +8,28 @@ use super::ContactLaw;
 use crate::material::PairMaterial;
 use glam::DVec3;
 
-/// Tangential force model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Tangential force model: the scene's `contact.model` (its name there in brackets).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Tangential {
-    /// MFIX-Exa: pure Coulomb sliding, F_t = −mu |F_n| v_t/|v_t|; no spring.
+    /// MFIX-Exa (`mfix-exa`): pure Coulomb sliding, F_t = −mu |F_n| v_t/|v_t|; no spring.
+    #[serde(rename = "mfix-exa")]
     Coulomb,
-    /// MFIX classic: tangential spring with history and a Coulomb cap; the history is
+    /// MFIX classic (`spring-history`): tangential spring with history and a Coulomb cap; the history is
     /// rotated into the current tangent plane every step (magnitude kept).
     SpringHistory,
-    /// LAMMPS `tangential linear_history`: the same spring, but when sliding the history is
+    /// LAMMPS `tangential linear_history` (`lammps-granular`, with LAMMPS's torque arms and
+    /// sampled contact timing by default): the same spring, but when sliding the history is
     /// reset so that spring plus dashpot give exactly the Coulomb force along the trial force
     /// (LAMMPS 2021 `pair_style granular`, operation for operation, so that runs can be
     /// compared digit by digit).
+    #[serde(rename = "lammps-granular")]
     LinearHistory,
 }
 
-/// Which lever arm multiplies the tangential force in the torque.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which lever arm multiplies the tangential force in the torque (`contact.torque_arms`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum TorqueArms {
     /// Physically correct: T_a = a_a (n × F_t), a_a = (d² + r_a² − r_b²)/(2d).
     Contact,

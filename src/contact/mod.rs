@@ -38,7 +38,8 @@ pub struct ContactLaw {
 /// several % in the restitution of an e = 0.2 impact at dt = tcoll/50). `Resolved` predicts the
 /// overlap linearly across the window and applies the force only over the part in contact,
 /// with the mean overlap of that part; over windows entirely in contact both are identical.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum ContactTiming {
     Resolved,
     Sampled,
@@ -265,7 +266,7 @@ impl ContactStage {
     pub fn export_history(&self, p: &Particles, list: &NeighborList) -> Vec<HistoryKey> {
         let key = |(&e, &xi): (&u32, &DVec3)| {
             let e = e as usize;
-            let (a, b) = (list.owners[e] as usize, list.neighbors[e] as usize);
+            let (a, b) = (list.owners()[e] as usize, list.neighbors()[e] as usize);
             HistoryKey { id_a: p.id[a], id_b: p.id[b], xi }
         };
         self.prev_entries.iter().zip(&self.prev_history).filter(|(_, xi)| **xi != DVec3::ZERO).map(key).collect()
@@ -712,19 +713,22 @@ fn detect(
     hits: &mut Vec<Contact>,
 ) -> usize {
     let n = p.len();
-    let (first, last) = (list.offsets[chunk * CHUNK] as usize, list.offsets[((chunk + 1) * CHUNK).min(n)] as usize);
+    let offsets = list.offsets();
+    let (first, last) = (offsets[chunk * CHUNK] as usize, offsets[((chunk + 1) * CHUNK).min(n)] as usize);
     if hits.len() < last - first {
         hits.resize(last - first, Contact { a: 0, b: 0, entry: 0 });
     }
     let (pos, rad) = (&p.pos[..n], &p.radius[..n]);
     assert_eq!(list.particles(), n, "the neighbor list was built for another particle set");
-    let entries = list.owners[first..last].iter().zip(&list.neighbors[first..last]);
+    let entries = list.owners()[first..last].iter().zip(&list.neighbors()[first..last]);
     let mut count = 0;
     for (k, (&i, &j)) in entries.enumerate() {
         let (i, j) = (i as usize, j as usize);
-        // SAFETY: every owner and neighbor index of a list is a storage index below the
-        // particle count it was built for (`NeighborList::assemble*` only store indices of the
-        // particles passed to the build), and that count is `n` (asserted above).
+        // SAFETY: every owner and partner index of a list is below the particle count it was
+        // built for: its fields are private to `neighbor::list`, whose only fillers
+        // (`assemble`, `assemble_pairs`) derive the owners from the offsets and check every
+        // partner against that count; the count is `n` (asserted above), and `pos` and `rad`
+        // are sliced to `n`.
         let (xi, xj, ri, rj) =
             unsafe { (*pos.get_unchecked(i), *pos.get_unchecked(j), *rad.get_unchecked(i), *rad.get_unchecked(j)) };
         let d = domain.min_image(xj - xi);

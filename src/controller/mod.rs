@@ -10,18 +10,17 @@
 
 mod calibrate;
 pub mod litmus;
-mod log;
 mod sample;
 mod snapshot;
 
-pub use log::{write_decisions, Decision, Scope};
+pub use crate::neighbor::{write_decisions, ControllerReport, Decision, Scope};
 pub use sample::{sample_boxes, BoxSamples};
 pub use snapshot::ControllerSnapshot;
 
 use crate::domain::Domain;
 use crate::neighbor::{
     BoxCounts, BoxLayout, BoxedMultiGrid, BuildStats, CellGrid, CutoffRule, MultiGrid, NeighborList, NeighborSearch,
-    SingleGrid, TypeMap,
+    SearchReport, SingleGrid, TypeMap,
 };
 use crate::particles::Particles;
 use polydem_strategies::{Binning, BinningStrategy, CostModel, Counts, PsdSample, StrategyParams};
@@ -82,29 +81,6 @@ impl ControllerConfig {
     pub fn is_dynamic(&self) -> bool {
         self.every > 0
     }
-}
-
-/// What the controller reports at the end of a run.
-#[derive(Clone, Debug, Default, serde::Serialize)]
-pub struct ControllerReport {
-    pub strategy: String,
-    pub boxes: usize,
-    pub box_dims: [usize; 3],
-    pub controls: u64,
-    pub regrids: u64,
-    /// Builds on per-box grids (the rest used global grids).
-    pub boxed_builds: u64,
-    pub builds: u64,
-    /// Seconds spent sampling, choosing and regridding (the controller's overhead).
-    pub overhead_s: f64,
-    /// The first list builds, made on global grids with trial binnings to calibrate the cost
-    /// model (real builds of the run, not extra ones).
-    pub trial_builds: u64,
-    /// Seconds in list builds (trial builds included).
-    pub build_s: f64,
-    /// Types of each box's binning at the end.
-    pub final_types: Vec<usize>,
-    pub cost_model: [f64; 6],
 }
 
 /// The controller's grids, set up at the first build (they need the particles).
@@ -195,7 +171,8 @@ impl Controlled {
         self.grids.as_ref().map(|g| g.global_edges.as_slice())
     }
 
-    pub fn report(&self) -> ControllerReport {
+    /// The report of the run so far.
+    pub fn summary(&self) -> ControllerReport {
         let mut r = self.report.clone();
         r.builds = self.builds;
         r.cost_model = calibrate::coefficients(&self.cost);
@@ -266,7 +243,7 @@ impl Controlled {
             self.decisions.push(Decision {
                 step: self.step,
                 build: self.builds,
-                scope: log::Scope::Box(b),
+                scope: Scope::Box(b),
                 particles: sample.count() as u64,
                 halo: s.halo[b],
                 edges: edges.clone(),
@@ -285,7 +262,7 @@ impl Controlled {
         self.decisions.push(Decision {
             step: self.step,
             build: self.builds,
-            scope: if use_boxes { log::Scope::PerBox } else { log::Scope::Global },
+            scope: if use_boxes { Scope::PerBox } else { Scope::Global },
             particles: p.len() as u64,
             halo: s.halo.iter().sum(),
             edges: if use_boxes { Vec::new() } else { uniform.clone() },
@@ -333,8 +310,12 @@ impl NeighborSearch for Controlled {
         self.step = step;
     }
 
-    fn controlled(&self) -> Option<&Controlled> {
-        Some(self)
+    fn report(&self) -> Option<SearchReport<'_>> {
+        Some(SearchReport {
+            summary: self.summary(),
+            decisions: &self.decisions,
+            global_binning: self.global_binning(),
+        })
     }
 
     fn snapshot(&self) -> Option<Vec<u8>> {

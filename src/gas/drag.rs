@@ -4,11 +4,14 @@
 //! beta_p = V_p f and its drag force beta_p (u_g − v_p); `eps` is the gas void fraction,
 //! `slip` = |u_g − v_p|, `d` the particle diameter. Re = eps rho slip d / mu throughout.
 
-/// Which correlation a scene uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which correlation a scene uses (`gas.drag`, default `gidaspow`): one variant and its
+/// function here is all a new law takes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum DragLaw {
     WenYu,
     Ergun,
+    #[default]
     /// MFIX-Exa's smooth blend of Ergun (dense) and Wen–Yu (dilute) around eps = 0.8.
     Gidaspow,
     /// Beetstra, van der Hoef & Kuipers (2007), with the polydisperse correction.

@@ -19,7 +19,7 @@ pub mod pressure;
 pub mod project;
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 
 use advect::Flow;
 use boundary::Boundaries;

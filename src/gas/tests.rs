@@ -4,7 +4,7 @@ use super::boundary::{Boundaries, Face};
 use super::grid::Grid;
 use super::{GasConfig, GasStage};
 
-fn config(lo: [f64; 3], hi: [f64; 3], n: [usize; 3], faces: [[Face; 2]; 3]) -> GasConfig {
+pub(crate) fn config(lo: [f64; 3], hi: [f64; 3], n: [usize; 3], faces: [[Face; 2]; 3]) -> GasConfig {
     let periodic = [0, 1, 2].map(|a| faces[a][0] == Face::Periodic);
     GasConfig {
         grid: Grid::new(lo, hi, n, periodic),
@@ -231,7 +231,7 @@ use super::drag::DragLaw;
 use crate::particles::{ParticleInit, Particles};
 use glam::DVec3;
 
-fn particle(radius: f64, density: f64, position: DVec3, velocity: DVec3) -> ParticleInit {
+pub(crate) fn particle(radius: f64, density: f64, position: DVec3, velocity: DVec3) -> ParticleInit {
     ParticleInit { species: 0, radius, density, position, velocity, omega: DVec3::ZERO, flags: 0 }
 }
 
@@ -355,95 +355,6 @@ fn dem06_single_particle_reaches_its_terminal_velocity() {
     assert!(err < 0.01, "terminal velocity {v}");
 }
 
-/// Ergun's packed bed: a fixed lattice of 0.9 mm spheres (eps ≈ 0.62 in the bed) in a 1-cell
-/// column, at superficial velocities from 1 cm/s (viscous) to 1 m/s (Re_p 60, the inertial
-/// term a third of the drop), with the bed clear of the inlet and resting on it (the inlet
-/// gives the superficial velocity whatever the void fraction next to it); −dp/dz in the bed,
-/// read by a `pressure` probe, against 150 eps_s² mu U/(eps³ d²) + 1.75 eps_s rho U²/(eps³ d)
-/// at the bed's void fraction.
-#[test]
-fn ergun_packed_bed_pressure_drop_over_a_range_of_velocities() {
-    let (d, h) = (0.9e-3, 2e-3);
-    let mut worst = 0.0f64;
-    // the bed's bottom (m) and the first and last cell wholly inside it, clear of its ends
-    for (z0, ka, kb) in [(0.0205, 14, 26), (0.0, 3, 16)] {
-        for u_sup in [0.01, 0.05, 0.2, 0.5, 1.0] {
-            let cfg = config(
-                [0.0; 3],
-                [h, h, 0.08],
-                [1, 1, 40],
-                [
-                    [Face::Periodic, Face::Periodic],
-                    [Face::Periodic, Face::Periodic],
-                    [Face::inlet([0.0, 0.0, u_sup], 0.0), Face::Outlet { pressure: 0.0 }],
-                ],
-            );
-            let mut gas = GasStage::new(cfg);
-            let mut ps = Particles::default();
-            for k in 0..40 {
-                for j in 0..2 {
-                    for i in 0..2 {
-                        let x = DVec3::new(
-                            0.5e-3 + 1e-3 * i as f64,
-                            0.5e-3 + 1e-3 * j as f64,
-                            z0 + 0.5e-3 + 1e-3 * k as f64,
-                        );
-                        ps.push(&ParticleInit {
-                            flags: crate::particles::flags::FIXED,
-                            ..particle(0.5 * d, 2500.0, x, DVec3::ZERO)
-                        });
-                    }
-                }
-            }
-            let mut force = vec![DVec3::ZERO; ps.len()];
-            let mut previous = f64::NAN;
-            for n in 0.. {
-                let dt = gas.max_dt();
-                let s = gas.couple(&ps, DragLaw::Ergun, dt, &mut force);
-                assert!(s.converged, "{s:?}");
-                // steady: the drop across the bed still changing by less than 1e-9 of itself
-                let dp = gas.pressure([0, 0, ka + 1]) - gas.pressure([0, 0, kb - 1]);
-                if n >= 30 && (dp - previous).abs() < 1e-9 * dp.abs() {
-                    break;
-                }
-                assert!(n < 5000, "no steady state at U = {u_sup}: {previous} -> {dp}");
-                previous = dp;
-            }
-            // bed interior: cells ka..=kb hold a uniform void fraction
-            let eps = gas.void_fraction([0, 0, (ka + kb) / 2]);
-            for k in ka..=kb {
-                assert!((gas.void_fraction([0, 0, k]) - eps).abs() < 1e-12, "eps not uniform in the bed");
-            }
-            // planes on the centres of cells ka + 1 and kb − 1, and halfway between cells m, m + 1
-            let (za, zb, m) = ((ka + 1) as f64 + 0.5, (kb - 1) as f64 + 0.5, (ka + kb) / 2);
-            let probe = crate::probe::PressureProbe {
-                name: "dp".into(),
-                axis: 2,
-                at: vec![za * h, (m + 1) as f64 * h, zb * h],
-            };
-            let r = probe.read(Some(&gas));
-            assert_eq!(r.pressure[0], gas.pressure([0, 0, ka + 1]));
-            let mid = 0.5 * (gas.pressure([0, 0, m]) + gas.pressure([0, 0, m + 1]));
-            assert!((r.pressure[1] - mid).abs() < 1e-9 * r.pressure[0].abs(), "{} vs {mid}", r.pressure[1]);
-            let dpdz = (r.pressure[0] - r.pressure[2]) / ((zb - za) * h);
-            let (mu, rho, es) = (1.8e-5, 1.2, 1.0 - eps);
-            let ergun = 150.0 * es * es * mu * u_sup / (eps.powi(3) * d * d)
-                + 1.75 * es * rho * u_sup * u_sup / (eps.powi(3) * d);
-            let err = (dpdz - ergun).abs() / ergun;
-            worst = worst.max(err);
-            println!(
-            "Ergun bed from z = {z0} m at U = {u_sup} m/s: eps {eps:.4}, -dp/dz {dpdz:.2} Pa/m vs Ergun {ergun:.2} \
-             Pa/m ({:.3}%)",
-            100.0 * err
-        );
-            assert!(err < 0.02, "pressure drop {dpdz} vs {ergun} at U = {u_sup}");
-            let div = gas.relative_divergence();
-            assert!(div < 1e-10, "divergence {div:e}");
-        }
-    }
-    println!("Ergun bed: worst {:.3}%", 100.0 * worst);
-}
-
 #[test]
 fn smoothing_spreads_the_deposit_and_keeps_its_volume() {
     let solid = |l: f64| {
@@ -481,40 +392,4 @@ fn smoothing_spreads_the_deposit_and_keeps_its_volume() {
     assert!((v0 - want).abs() < 1e-12 * want, "the deposit loses volume: {v0} vs {want}");
     assert!((v1 - want).abs() < 1e-10 * want, "smoothing changes the volume: {v1} vs {want}");
     assert!(p1 < 0.5 * p0, "smoothing should lower the peak: {p0} -> {p1}");
-}
-
-/// The gas VTK file: a structured grid of the cells with the void fraction, pressure and the
-/// cell-centre velocity, x fastest, big-endian doubles, as the legacy format wants.
-#[test]
-fn gas_vtk_holds_every_cell_in_x_fastest_order() {
-    let cfg = config(
-        [0.0; 3],
-        [0.03, 0.02, 0.01],
-        [3, 2, 1],
-        [[Face::Periodic, Face::Periodic], [Face::Periodic, Face::Periodic], [Face::Periodic, Face::Periodic]],
-    );
-    let mut gas = GasStage::new(cfg);
-    gas.set_void_fraction(|x| 0.5 + 10.0 * x[0]);
-    let dir = std::env::temp_dir().join(format!("polydem-gas-vtk-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("g.vtk");
-    crate::io::vtk::write_gas(&path, &gas, 7, 0.5).unwrap();
-    let bytes = std::fs::read(&path).unwrap();
-    std::fs::remove_dir_all(&dir).unwrap();
-    let text = String::from_utf8_lossy(&bytes);
-    for line in ["DATASET STRUCTURED_POINTS", "DIMENSIONS 4 3 2", "SPACING 1e-2 1e-2 1e-2", "CELL_DATA 6"] {
-        assert!(text.contains(line), "missing `{line}`");
-    }
-    let head = "SCALARS void_fraction double 1\nLOOKUP_TABLE default\n";
-    let at = text.find(head).unwrap() + head.len();
-    let eps: Vec<f64> =
-        (0..6).map(|k| f64::from_be_bytes(bytes[at + 8 * k..at + 8 * k + 8].try_into().unwrap())).collect();
-    // cell centres x = 0.005, 0.015, 0.025 repeated over the two rows in y
-    for (k, e) in eps.iter().enumerate() {
-        let want = 0.5 + 10.0 * (0.005 + 0.01 * (k % 3) as f64);
-        assert!((e - want).abs() < 1e-12, "cell {k}: {e} vs {want}");
-    }
-    let head = b"VECTORS velocity double\n";
-    let tail = bytes.windows(head.len()).rposition(|w| w == head).unwrap() + head.len();
-    assert_eq!(bytes.len(), tail + 6 * 3 * 8 + 1, "the velocity block holds 3 doubles per cell");
 }

@@ -124,7 +124,7 @@ fn write_particles(g: &::hdf5::Group, sim: &Simulation) -> ::hdf5::Result<()> {
     g.new_dataset_builder().with_data(&species).create("species")?;
     let id: Vec<u32> = order.iter().map(|&i| p.id[i]).collect();
     g.new_dataset_builder().with_data(&id).create("id")?;
-    match sim.controller().and_then(|c| c.global_binning()) {
+    match sim.search_report().and_then(|r| r.global_binning) {
         Some(edges) => {
             let b = Binning { edges: edges.to_vec() };
             let types: Vec<i32> = radius.iter().map(|&r| b.type_of(r) as i32).collect();

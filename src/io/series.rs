@@ -88,10 +88,10 @@ impl SeriesWriter {
             write!(
                 out,
                 "{},{:e},{:e},{:e},{},{},{},{},{:e}",
-                sim.steps,
-                sim.time,
-                sim.particles.kinetic_energy(),
-                sim.particles.rotational_energy(),
+                sim.steps(),
+                sim.time(),
+                sim.particles().kinetic_energy(),
+                sim.particles().rotational_energy(),
                 c.contacts,
                 c.wall_contacts,
                 sim.neighbor_pairs(),
@@ -99,7 +99,7 @@ impl SeriesWriter {
                 c.max_overlap_ratio
             )?;
             for s in Stage::ALL {
-                write!(out, ",{:e}", sim.timers.seconds(s))?;
+                write!(out, ",{:e}", sim.timers().seconds(s))?;
             }
             writeln!(out)
         })

@@ -27,7 +27,7 @@ pub struct Summary {
     pub state_hash: String,
     /// The binning controller's account, for `multi-grid` with a binning and `dynamic`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub controller: Option<crate::controller::ControllerReport>,
+    pub controller: Option<crate::neighbor::ControllerReport>,
     /// Each `[[probe]]`'s reading at the end.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub probes: Vec<crate::probe::Reading>,

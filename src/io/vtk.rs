@@ -91,3 +91,46 @@ fn gas_cells(w: &mut impl Write, gas: &GasStage, step: u64, time: f64) -> std::i
     writeln!(w)?;
     w.flush()
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::gas::boundary::Face;
+    use crate::gas::tests::config;
+    use crate::gas::GasStage;
+
+    /// The gas VTK file: a structured grid of the cells with the void fraction, pressure and the
+    /// cell-centre velocity, x fastest, big-endian doubles, as the legacy format wants.
+    #[test]
+    fn gas_vtk_holds_every_cell_in_x_fastest_order() {
+        let cfg = config(
+            [0.0; 3],
+            [0.03, 0.02, 0.01],
+            [3, 2, 1],
+            [[Face::Periodic, Face::Periodic], [Face::Periodic, Face::Periodic], [Face::Periodic, Face::Periodic]],
+        );
+        let mut gas = GasStage::new(cfg);
+        gas.set_void_fraction(|x| 0.5 + 10.0 * x[0]);
+        let dir = std::env::temp_dir().join(format!("polydem-gas-vtk-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("g.vtk");
+        super::write_gas(&path, &gas, 7, 0.5).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        let text = String::from_utf8_lossy(&bytes);
+        for line in ["DATASET STRUCTURED_POINTS", "DIMENSIONS 4 3 2", "SPACING 1e-2 1e-2 1e-2", "CELL_DATA 6"] {
+            assert!(text.contains(line), "missing `{line}`");
+        }
+        let head = "SCALARS void_fraction double 1\nLOOKUP_TABLE default\n";
+        let at = text.find(head).unwrap() + head.len();
+        let eps: Vec<f64> =
+            (0..6).map(|k| f64::from_be_bytes(bytes[at + 8 * k..at + 8 * k + 8].try_into().unwrap())).collect();
+        // cell centres x = 0.005, 0.015, 0.025 repeated over the two rows in y
+        for (k, e) in eps.iter().enumerate() {
+            let want = 0.5 + 10.0 * (0.005 + 0.01 * (k % 3) as f64);
+            assert!((e - want).abs() < 1e-12, "cell {k}: {e} vs {want}");
+        }
+        let head = b"VECTORS velocity double\n";
+        let tail = bytes.windows(head.len()).rposition(|w| w == head).unwrap() + head.len();
+        assert_eq!(bytes.len(), tail + 6 * 3 * 8 + 1, "the velocity block holds 3 doubles per cell");
+    }
+}

@@ -5,21 +5,39 @@
 /// Most particles a list can address.
 pub const MAX_PARTICLES: usize = u32::MAX as usize;
 
-/// A half neighbor list in CSR form (storage indices).
+/// A half neighbor list in CSR form (storage indices). The fields are private and every way
+/// to fill them checks that each index is a particle of the set the list was built for, so an
+/// index read from a list is always below [`Self::particles`]: the contact stage's one
+/// `unsafe` read relies on it.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct NeighborList {
-    pub offsets: Vec<u32>,
-    pub neighbors: Vec<u32>,
+    offsets: Vec<u32>,
+    neighbors: Vec<u32>,
     /// The owner of each entry (`owners[e] = i` for e in `range(i)`): lets the contact filter
     /// run one flat loop over entries, free of the per-particle loop exits that mispredict
     /// when particles have one or two neighbors each.
-    pub owners: Vec<u32>,
+    owners: Vec<u32>,
 }
 
 impl NeighborList {
     /// Number of particles the list was built for.
     pub fn particles(&self) -> usize {
         self.offsets.len().saturating_sub(1)
+    }
+
+    /// `offsets[i]..offsets[i + 1]` are the entries of particle i (`particles() + 1` values).
+    pub fn offsets(&self) -> &[u32] {
+        &self.offsets
+    }
+
+    /// The partner of each entry.
+    pub fn neighbors(&self) -> &[u32] {
+        &self.neighbors
+    }
+
+    /// The owner of each entry.
+    pub fn owners(&self) -> &[u32] {
+        &self.owners
     }
 
     /// Number of stored pairs.
@@ -73,7 +91,14 @@ impl NeighborList {
         self.fill_owners();
     }
 
+    /// Sets the owners from the offsets and checks every partner index against the particle
+    /// count: a strategy that stored anything else is a bug, stopped here rather than read
+    /// out of bounds later (one pass over the entries, a small share of a build).
     fn fill_owners(&mut self) {
+        let n = self.particles();
+        if let Some(j) = self.neighbors.iter().find(|&&j| j as usize >= n) {
+            panic!("a neighbor build stored partner {j} for a set of {n} particles");
+        }
         self.owners.clear();
         self.owners.reserve(self.neighbors.len());
         for (i, w) in self.offsets.windows(2).enumerate() {

@@ -11,6 +11,7 @@ mod brute_force;
 mod list;
 mod multi_grid;
 mod rebuild;
+mod report;
 mod single_grid;
 mod verify;
 
@@ -20,7 +21,8 @@ pub use boxes::{BoxLayout, HaloImage};
 pub use brute_force::BruteForce;
 pub use list::{NeighborList, MAX_PARTICLES};
 pub use multi_grid::{MultiGrid, TypeMap};
-pub use rebuild::{RebuildPolicy, RebuildTracker};
+pub use rebuild::{RebuildPolicy, RebuildRule, RebuildTracker};
+pub use report::{write_decisions, ControllerReport, Decision, Scope, SearchReport};
 pub use single_grid::SingleGrid;
 pub use verify::{first_missed_pair, MissedPair};
 
@@ -54,8 +56,8 @@ pub trait NeighborSearch: Send {
     fn build(&mut self, p: &Particles, domain: &Domain, skin: f64, list: &mut NeighborList) -> BuildStats;
     /// Told the step count before each build (an adaptive search logs its decisions by it).
     fn set_step(&mut self, _step: u64) {}
-    /// The controller, for a search whose binning one chooses.
-    fn controlled(&self) -> Option<&crate::controller::Controlled> {
+    /// What a search whose binning a controller chooses has to report; `None` for a plain one.
+    fn report(&self) -> Option<SearchReport<'_>> {
         None
     }
     /// The search's own state, encoded, to resume it after a restart (a controller's
@@ -76,17 +78,49 @@ pub(crate) fn can_interact(p: &Particles, i: usize, j: usize) -> bool {
     p.inv_mass[i] > 0.0 || p.inv_mass[j] > 0.0
 }
 
-/// Builds the strategy named `name` (as given on the command line or in a scene).
-pub fn by_name(name: &str) -> Option<Box<dyn NeighborSearch>> {
-    match name {
-        "single-grid" => Some(Box::new(SingleGrid::new(CutoffRule::SizeAware))),
-        "single-grid-paper" => Some(Box::new(SingleGrid::new(CutoffRule::Paper))),
-        "multi-grid" => Some(Box::new(MultiGrid::new(CutoffRule::SizeAware, TypeMap::PerSpecies))),
-        "multi-grid-paper" => Some(Box::new(MultiGrid::new(CutoffRule::Paper, TypeMap::PerSpecies))),
-        "brute-force" => Some(Box::new(BruteForce)),
-        _ => None,
-    }
+/// A plain strategy as the registry holds it: the name scenes and the command line use, and
+/// how to build one. A new strategy is its file plus one line in [`REGISTRY`].
+pub struct Registration {
+    pub name: &'static str,
+    pub build: fn() -> Box<dyn NeighborSearch>,
 }
 
-/// Every strategy name `by_name` accepts.
-pub const NAMES: &[&str] = &["single-grid", "single-grid-paper", "multi-grid", "multi-grid-paper", "brute-force"];
+/// Every plain strategy (the binning controller's `dynamic` and `multi-grid` with a binning
+/// are built by the scene from the controller's settings).
+pub const REGISTRY: &[Registration] = &[
+    Registration { name: "single-grid", build: || Box::new(SingleGrid::new(CutoffRule::SizeAware)) },
+    Registration { name: "single-grid-paper", build: || Box::new(SingleGrid::new(CutoffRule::Paper)) },
+    Registration { name: "multi-grid", build: || Box::new(MultiGrid::new(CutoffRule::SizeAware, TypeMap::PerSpecies)) },
+    Registration {
+        name: "multi-grid-paper",
+        build: || Box::new(MultiGrid::new(CutoffRule::Paper, TypeMap::PerSpecies)),
+    },
+    Registration { name: "brute-force", build: || Box::new(BruteForce) },
+];
+
+/// Builds the strategy named `name` (as given on the command line or in a scene).
+pub fn by_name(name: &str) -> Option<Box<dyn NeighborSearch>> {
+    REGISTRY.iter().find(|r| r.name == name).map(|r| (r.build)())
+}
+
+/// Every name [`by_name`] accepts, in registry order.
+pub fn names() -> impl Iterator<Item = &'static str> {
+    REGISTRY.iter().map(|r| r.name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each registered strategy answers to its registry name (the summary and `bench` print
+    /// `name()`), and the names are unique.
+    #[test]
+    fn every_registered_strategy_has_its_registry_name() {
+        let mut seen = std::collections::BTreeSet::new();
+        for r in REGISTRY {
+            assert_eq!(by_name(r.name).expect("registered").name(), r.name);
+            assert!(seen.insert(r.name), "`{}` registered twice", r.name);
+        }
+        assert!(by_name("dynamic").is_none() && by_name("nope").is_none());
+    }
+}

@@ -6,12 +6,33 @@ use crate::particles::Particles;
 use glam::DVec3;
 use rayon::prelude::*;
 
+/// When the list is rebuilt, as a scene names it (`neighbor.rebuild`; `every` takes its step
+/// count from `neighbor.every`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RebuildRule {
+    #[default]
+    Displacement,
+    Every,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RebuildPolicy {
     /// Rebuild when max displacement > skin / 2.
     Displacement,
     /// Rebuild every K steps, without checking displacement.
     Every(u64),
+}
+
+impl RebuildPolicy {
+    /// The policy of `rule`, with `every` steps between builds for [`RebuildRule::Every`];
+    /// `None` for a step count of zero.
+    pub fn new(rule: RebuildRule, every: u64) -> Option<Self> {
+        match rule {
+            RebuildRule::Displacement => Some(Self::Displacement),
+            RebuildRule::Every => (every > 0).then_some(Self::Every(every)),
+        }
+    }
 }
 
 /// Tracks positions at the last build and counts rebuilds.

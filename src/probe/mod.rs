@@ -57,9 +57,9 @@ impl Probe {
     /// which a scene never builds).
     pub fn read(&self, sim: &Simulation, free: &[(u16, String)]) -> Reading {
         match self {
-            Probe::Bins(p) => Reading::Bins(p.read(&sim.particles, free)),
-            Probe::Segregation(p) => Reading::Segregation(p.read(&sim.particles)),
-            Probe::Pressure(p) => Reading::Pressure(p.read(sim.gas.as_ref().map(|g| &g.gas))),
+            Probe::Bins(p) => Reading::Bins(p.read(sim.particles(), free)),
+            Probe::Segregation(p) => Reading::Segregation(p.read(sim.particles())),
+            Probe::Pressure(p) => Reading::Pressure(p.read(sim.gas().map(|g| &g.gas))),
         }
     }
 }

@@ -19,7 +19,7 @@
 //! x_hi = "free-slip"
 //! ```
 
-use super::spec::{error_at, fields};
+use super::de::{error_at, fields};
 use crate::domain::Domain;
 use crate::error::SceneError;
 use crate::gas::boundary::{Boundaries, Face, InletSchedule};
@@ -55,19 +55,9 @@ pub struct GasSpec {
     pub smoothing: f64,
     /// The drag law (default `gidaspow`, MFIX-Exa's blend).
     #[serde(default)]
-    pub drag: DragName,
+    pub drag: DragLaw,
     #[serde(default)]
     pub boundary: BoundarySpec,
-}
-
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum DragName {
-    WenYu,
-    Ergun,
-    #[default]
-    Gidaspow,
-    Bvk,
 }
 
 fn default_cfl() -> f64 {
@@ -246,12 +236,7 @@ pub fn build(g: &GasSpec, domain: &Domain, gravity: DVec3) -> Result<(GasConfig,
         ));
     }
     let (lo, hi) = (domain.lo.to_array(), domain.hi.to_array());
-    let law = match g.drag {
-        DragName::WenYu => DragLaw::WenYu,
-        DragName::Ergun => DragLaw::Ergun,
-        DragName::Gidaspow => DragLaw::Gidaspow,
-        DragName::Bvk => DragLaw::Bvk,
-    };
+    let law = g.drag;
     let config = GasConfig {
         grid: Grid::new(lo, hi, n, domain.periodic),
         boundaries,
@@ -415,13 +400,13 @@ z_hi = { kind = "outlet", pressure = 101325.0 }
 
     #[test]
     fn a_scene_without_gas_builds_no_gas_stage() {
-        assert!(built(BASE).sim.gas.is_none());
+        assert!(built(BASE).sim.gas().is_none());
     }
 
     #[test]
     fn a_gas_table_builds_the_stage_it_describes() {
         let b = built(&format!("{BASE}{GAS}"));
-        let gas = b.sim.gas.as_ref().expect("a gas stage");
+        let gas = b.sim.gas().expect("a gas stage");
         assert_eq!(gas.law, DragLaw::Gidaspow);
         let c = gas.gas.config();
         assert_eq!(c.grid.n, [8, 4, 16]);

@@ -5,7 +5,12 @@
 //! error inside them: an unknown key in `init[0].velocity` is reported at
 //! `init[0].velocity.<key>`, not at `init[0]`.
 
-use serde::de::{self, DeserializeOwned, Deserializer};
+use super::de::{axis, fields, tagged};
+use super::gas::GasSpec;
+use crate::contact::{ContactTiming, Tangential, TorqueArms};
+use crate::integrate::Integrator;
+use crate::neighbor::RebuildRule;
+use serde::de::Deserializer;
 use serde::Deserialize;
 
 /// A whole scene as written in the TOML file.
@@ -33,7 +38,7 @@ pub struct SceneSpec {
     #[serde(default)]
     pub output: OutputSpec,
     /// The gas phase; without this table no gas stage is built.
-    pub gas: Option<super::gas::GasSpec>,
+    pub gas: Option<GasSpec>,
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -45,48 +50,17 @@ pub struct DomainSpec {
     pub periodic: [bool; 3],
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum ContactModelName {
-    /// Linear spring–dashpot + pure Coulomb sliding (MFIX-Exa).
-    MfixExa,
-    /// Linear spring–dashpot + tangential spring with history (MFIX classic).
-    SpringHistory,
-    /// LAMMPS `pair_style granular hooke kn eta_n tangential linear_history kt x_gammat mu
-    /// damping velocity`, with LAMMPS's arms and sampled contact timing by default.
-    LammpsGranular,
-}
-
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum TorqueArmsName {
-    /// a_i = (d² + r_i² − r_j²)/(2d), physically correct.
-    Contact,
-    /// MFIX-Exa's swapped arms, for comparison only.
-    MfixExaSwapped,
-    /// LAMMPS: radii in the slip velocity, r − delta/2 in the torque.
-    Lammps,
-}
-
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum ContactTimingName {
-    /// Forces act over the in-contact share of the step, with time-centred velocities.
-    Resolved,
-    /// The sampled force acts over the whole step, with the stored velocity (MFIX-Exa, LAMMPS).
-    Sampled,
-}
-
 /// Contact law and the default material of every pair.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ContactSpec {
-    pub model: ContactModelName,
+    /// The tangential model (`mfix-exa`, `spring-history`, `lammps-granular`).
+    pub model: Tangential,
     /// Default: `lammps` for the LAMMPS model, `contact` otherwise.
-    pub torque_arms: Option<TorqueArmsName>,
+    pub torque_arms: Option<TorqueArms>,
     /// How steps in which a contact starts or ends are integrated. Default: `sampled` for the
     /// LAMMPS model (what LAMMPS does), `resolved` otherwise.
-    pub timing: Option<ContactTimingName>,
+    pub timing: Option<ContactTiming>,
     /// Normal spring stiffness (N/m).
     pub kn: f64,
     /// Normal restitution coefficient, in (0, 1].
@@ -161,20 +135,12 @@ pub enum ProbeSpec {
     /// Collection bins: the mass per species (and its fractions) of the free particles whose
     /// centre lies between consecutive `edges` along `axis` and inside `region` (default: the
     /// domain).
-    Bins { name: String, axis: AxisName, edges: Vec<f64>, region: Option<RegionSpec> },
+    Bins { name: String, axis: usize, edges: Vec<f64>, region: Option<RegionSpec> },
     /// Mean heights of species `small` and `large` above `datum` along `axis` (default z, the
     /// domain's low face) and the segregation index; `s_max` overrides (2 − x1)/(1 − x1).
-    Segregation { name: String, small: String, large: String, axis: AxisName, datum: Option<f64>, s_max: Option<f64> },
+    Segregation { name: String, small: String, large: String, axis: usize, datum: Option<f64>, s_max: Option<f64> },
     /// Cross-section mean gas pressure on the planes `at` along `axis` (default z).
-    Pressure { name: String, axis: AxisName, at: Vec<f64> },
-}
-
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "lowercase")]
-pub enum AxisName {
-    X,
-    Y,
-    Z,
+    Pressure { name: String, axis: usize, at: Vec<f64> },
 }
 
 /// A radius distribution (`kind = "uniform" | "lognormal" | "discrete"`).
@@ -282,14 +248,6 @@ pub struct ParticleSpec {
     pub radius: Option<f64>,
 }
 
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum IntegratorName {
-    #[default]
-    SymplecticEuler,
-    VelocityVerlet,
-}
-
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RunSpec {
@@ -301,7 +259,7 @@ pub struct RunSpec {
     /// with at least 10 steps.
     pub dt: Option<f64>,
     #[serde(default)]
-    pub integrator: IntegratorName,
+    pub integrator: Integrator,
     /// Stop when an overlap exceeds this fraction of the smaller radius.
     #[serde(default = "default_max_overlap")]
     pub max_overlap: f64,
@@ -328,14 +286,6 @@ fn default_max_initial_overlap() -> f64 {
     0.01
 }
 
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum RebuildName {
-    #[default]
-    Displacement,
-    Every,
-}
-
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct NeighborSpec {
@@ -344,7 +294,7 @@ pub struct NeighborSpec {
     /// Verlet skin (m); default a quarter of the smallest radius.
     pub skin: Option<f64>,
     #[serde(default)]
-    pub rebuild: RebuildName,
+    pub rebuild: RebuildRule,
     /// Steps between rebuilds for `rebuild = "every"`.
     #[serde(default = "default_every")]
     pub every: u64,
@@ -364,7 +314,7 @@ impl Default for NeighborSpec {
         Self {
             method: default_method(),
             skin: None,
-            rebuild: RebuildName::default(),
+            rebuild: RebuildRule::default(),
             every: default_every(),
             verify: false,
             binning: None,
@@ -452,59 +402,6 @@ fn yes() -> bool {
 // ---------------------------------------------------------------------------------------
 // Tables selected by `kind`.
 
-/// Separates a key path, relative to the value being read, from the message in errors raised
-/// inside a `kind`-tagged table; [`split_path`] takes it apart again.
-const PATH_MARK: char = '\u{1}';
-
-pub(crate) fn error_at<E: de::Error>(path: &str, msg: impl std::fmt::Display) -> E {
-    E::custom(format!("{PATH_MARK}{path}{PATH_MARK}{msg}"))
-}
-
-/// Splits a message raised by [`error_at`] into (relative path, message).
-pub(crate) fn split_path(msg: &str) -> (Option<&str>, &str) {
-    if let Some(rest) = msg.strip_prefix(PATH_MARK) {
-        if let Some((path, m)) = rest.split_once(PATH_MARK) {
-            return (Some(path), m);
-        }
-    }
-    (None, msg)
-}
-
-/// Joins a key path and a path relative to it (`a` + `b` = `a.b`, `a` + `[0]` = `a[0]`).
-pub(crate) fn join_path(outer: &str, inner: &str) -> String {
-    match (outer, inner) {
-        ("" | ".", i) => i.to_string(),
-        (o, "" | ".") => o.to_string(),
-        (o, i) if i.starts_with('[') => format!("{o}{i}"),
-        (o, i) => format!("{o}.{i}"),
-    }
-}
-
-/// Reads a table and removes its `kind`, which must be one of `kinds`.
-fn tagged<'de, D: Deserializer<'de>>(d: D, what: &str, kinds: &[&str]) -> Result<(String, toml::Table), D::Error> {
-    let list = kinds.iter().map(|k| format!("\"{k}\"")).collect::<Vec<_>>().join(", ");
-    let mut t = toml::Table::deserialize(d)?;
-    match t.remove("kind") {
-        None => Err(error_at("kind", format!("missing: every {what} needs `kind = ` one of {list}"))),
-        Some(toml::Value::String(k)) if kinds.contains(&k.as_str()) => Ok((k, t)),
-        Some(toml::Value::String(k)) => {
-            Err(error_at("kind", format!("unknown {what} kind `{k}`: expected one of {list}")))
-        }
-        Some(v) => Err(error_at("kind", format!("must be a string, one of {list}; got a {}", v.type_str()))),
-    }
-}
-
-/// Reads the rest of a tagged table into `T`, keeping the key path of any error.
-pub(crate) fn fields<'de, D: Deserializer<'de>, T: DeserializeOwned>(t: toml::Table) -> Result<T, D::Error> {
-    serde_path_to_error::deserialize(toml::Value::Table(t)).map_err(|e| {
-        let outer = e.path().to_string();
-        let inner = e.into_inner();
-        let (nested, msg) = split_path(inner.message());
-        let path = join_path(&outer, nested.unwrap_or(""));
-        error_at(&path, msg)
-    })
-}
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct UniformFields {
@@ -585,7 +482,8 @@ impl<'de> Deserialize<'de> for MotionSpec {
 #[serde(deny_unknown_fields)]
 struct BinsFields {
     name: String,
-    axis: AxisName,
+    #[serde(deserialize_with = "axis")]
+    axis: usize,
     edges: Vec<f64>,
     region: Option<RegionSpec>,
 }
@@ -596,8 +494,8 @@ struct SegregationFields {
     name: String,
     small: String,
     large: String,
-    #[serde(default = "z_axis")]
-    axis: AxisName,
+    #[serde(default = "z_axis", deserialize_with = "axis")]
+    axis: usize,
     datum: Option<f64>,
     s_max: Option<f64>,
 }
@@ -606,13 +504,13 @@ struct SegregationFields {
 #[serde(deny_unknown_fields)]
 struct PressureFields {
     name: String,
-    #[serde(default = "z_axis")]
-    axis: AxisName,
+    #[serde(default = "z_axis", deserialize_with = "axis")]
+    axis: usize,
     at: Vec<f64>,
 }
 
-fn z_axis() -> AxisName {
-    AxisName::Z
+fn z_axis() -> usize {
+    2
 }
 
 impl<'de> Deserialize<'de> for ProbeSpec {

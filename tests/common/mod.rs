@@ -76,33 +76,33 @@ pub fn v3(x: DVec3) -> toml::Value {
 
 /// Current storage index of stable id `id`.
 pub fn idx(sim: &Simulation, id: u32) -> usize {
-    sim.particles.index_of_id(id).unwrap_or_else(|| panic!("no particle with id {id}"))
+    sim.particles().index_of_id(id).unwrap_or_else(|| panic!("no particle with id {id}"))
 }
 
 pub fn pos(sim: &Simulation, id: u32) -> DVec3 {
-    sim.particles.pos[idx(sim, id)]
+    sim.particles().pos[idx(sim, id)]
 }
 
 pub fn vel(sim: &Simulation, id: u32) -> DVec3 {
-    sim.particles.vel[idx(sim, id)]
+    sim.particles().vel[idx(sim, id)]
 }
 
 pub fn omega(sim: &Simulation, id: u32) -> DVec3 {
-    sim.particles.omega[idx(sim, id)]
+    sim.particles().omega[idx(sim, id)]
 }
 
 pub fn radius(sim: &Simulation, id: u32) -> f64 {
-    sim.particles.radius[idx(sim, id)]
+    sim.particles().radius[idx(sim, id)]
 }
 
 pub fn mass(sim: &Simulation, id: u32) -> f64 {
-    sim.particles.mass[idx(sim, id)]
+    sim.particles().mass[idx(sim, id)]
 }
 
 /// One step; a run error fails the test with its diagnosis.
 pub fn step(sim: &mut Simulation) {
     if let Err(e) = sim.step() {
-        panic!("step {} failed: {e}", sim.steps);
+        panic!("step {} failed: {e}", sim.steps());
     }
 }
 
@@ -121,7 +121,7 @@ pub fn run_until(sim: &mut Simulation, max_steps: u64, what: &str, mut done: imp
             return k;
         }
     }
-    panic!("{what}: not reached within {max_steps} steps (t = {})", sim.time);
+    panic!("{what}: not reached within {max_steps} steps (t = {})", sim.time());
 }
 
 /// A sign change of a probe g found within one step, linearly interpolated.
@@ -151,12 +151,12 @@ pub fn step_until_sign_change(
 ) -> Crossing {
     let mut g0 = g(sim);
     let mut h0 = h(sim);
-    let mut t0 = sim.time;
+    let mut t0 = sim.time();
     assert!(g0 != 0.0, "{what}: the probe is already zero at t = {t0}");
     let positive = g0 > 0.0;
     for _ in 0..max_steps {
         step(sim);
-        let (g1, h1, t1) = (g(sim), h(sim), sim.time);
+        let (g1, h1, t1) = (g(sim), h(sim), sim.time());
         let crossed = if positive { g1 <= 0.0 } else { g1 >= 0.0 };
         if crossed {
             let frac = g0 / (g0 - g1);
@@ -175,7 +175,7 @@ pub fn step_until_sign_change(
         h0 = h1;
         t0 = t1;
     }
-    panic!("{what}: no sign change within {max_steps} steps (t = {})", sim.time);
+    panic!("{what}: no sign change within {max_steps} steps (t = {})", sim.time());
 }
 
 pub fn rel_err(measured: f64, expected: f64) -> f64 {
@@ -233,7 +233,7 @@ pub fn gap_pp(sim: &Simulation, a: u32, b: u32) -> f64 {
 
 /// Gap between particle `a` and wall number `w`: negative in contact.
 pub fn gap_wall(sim: &Simulation, a: u32, w: usize) -> f64 {
-    sim.walls[w].distance(pos(sim, a)) - radius(sim, a)
+    sim.walls()[w].distance(pos(sim, a)) - radius(sim, a)
 }
 
 /// Start and end of one collision, from the sign changes of the gap, interpolated linearly.
@@ -278,8 +278,8 @@ pub fn sliding_impulses(m1: f64, m2: f64, vn: f64, e: f64, mu: f64) -> (f64, f64
 /// pair at the current positions (periodic images included), found with a cell grid.
 /// Assumes one kn for all pairs and no walls.
 pub fn spring_energy(sim: &Simulation, kn: f64) -> f64 {
-    let p = &sim.particles;
-    let d = &sim.domain;
+    let p = sim.particles();
+    let d = sim.domain();
     let n = p.len();
     let x: Vec<DVec3> = p.pos.iter().map(|&q| d.wrap(q)).collect();
     let cell = 2.0 * p.max_radius();

@@ -32,8 +32,8 @@ fn run(sim: &mut Simulation, steps: u64) -> Dense {
         max_overlap = max_overlap.max(sim.contact_stats().max_overlap_ratio);
     }
     let c = sim.contact_stats();
-    let coordination = (2 * c.contacts + c.wall_contacts) as f64 / sim.particles.len() as f64;
-    let kinetic = sim.particles.kinetic_energy();
+    let coordination = (2 * c.contacts + c.wall_contacts) as f64 / sim.particles().len() as f64;
+    let kinetic = sim.particles().kinetic_energy();
     Dense { max_overlap, max_rise, e0: e0.unwrap(), e1: sim.energy().unwrap(), coordination, kinetic }
 }
 
@@ -41,13 +41,13 @@ fn dense(name: &str, ratio: f64, time: f64) -> Dense {
     let mut t = scene_table(name);
     set(&mut t, "run.dt_ratio", ratio);
     let mut built = build(&t, name);
-    let steps = (time / built.sim.config.dt).ceil() as u64;
+    let steps = (time / built.sim.config().dt).ceil() as u64;
     let d = run(&mut built.sim, steps);
     eprintln!(
         "{name} at tcoll/{ratio}: {} particles, {steps} steps, largest overlap {:.4} of the radius, energy \
          {:.4e} -> {:.4e} J (kinetic at the end {:.3e} J), largest rise {:.3e} of E0, {:.2} contacts per particle \
          at the end",
-        built.sim.particles.len(),
+        built.sim.particles().len(),
         d.max_overlap,
         d.e0,
         d.e1,
@@ -72,7 +72,7 @@ fn cools_stably(name: &str) {
 fn a_random_close_packing_at_phi_0_62_cools_stably() {
     let _t = Timer::start("random close packing");
     let built = build(&scene_table("rcp"), "rcp");
-    let (p, d) = (&built.sim.particles, &built.sim.domain);
+    let (p, d) = (built.sim.particles(), built.sim.domain());
     let solid: f64 = p.radius.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).sum();
     let phi = solid / (d.hi - d.lo).element_product();
     assert!((phi - 0.62).abs() < 1e-4, "phi {phi}");

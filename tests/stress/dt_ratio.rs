@@ -43,7 +43,7 @@ fn restitution(e: f64, phase: f64, wall: bool) -> f64 {
     let mut t = fixture_table(fixture);
     set(&mut t, "contact.restitution", e);
     set(&mut t, "run.dt_ratio", 10.0);
-    let dt = build_table(&t, "probe").sim.config.dt;
+    let dt = build_table(&t, "probe").sim.config().dt;
     let (v1, v2): (f64, f64) = if wall { (-1.0, 0.0) } else { (1.0, -0.5) };
     let gap = gap_for_phase(dt, (v1 - v2).abs(), 5, phase);
     if wall {
@@ -89,17 +89,17 @@ fn an_elastic_gas_at_a_tenth_of_tcoll_gains_energy_until_the_guard_stops_it() {
     // guard-energy is elastic-gas-64 at tcoll/10
     let mut built = build(&scene_table("guard-energy"), "guard-energy");
     let sim = &mut built.sim;
-    let e0 = sim.particles.kinetic_energy();
+    let e0 = sim.particles().kinetic_energy();
     let err = (0..200).find_map(|_| sim.advance(1000).err()).expect("the energy guard stops the gas");
     let diagnosis = err.to_string();
     eprintln!("elastic gas at tcoll/10: {diagnosis}");
     for needle in ["total energy", "(tolerance 2%)", "nothing in this scene supplies energy", "lower the time step"] {
         assert!(diagnosis.contains(needle), "no `{needle}` in: {diagnosis}");
     }
-    let direct = sim.particles.kinetic_energy() + sim.particles.rotational_energy() + spring_energy(sim, 500.0);
+    let direct = sim.particles().kinetic_energy() + sim.particles().rotational_energy() + spring_energy(sim, 500.0);
     eprintln!(
         "stopped after {} steps; the state's energy is then {:.3e} above the initial",
-        sim.steps,
+        sim.steps(),
         direct / e0 - 1.0
     );
     assert!(direct > 1.015 * e0, "the state's energy {direct:e} J does not confirm the gain over {e0:e} J");

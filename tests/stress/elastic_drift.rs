@@ -19,7 +19,7 @@ fn an_elastic_gas_keeps_its_energy_over_a_million_steps() {
     let chunk = 10_000;
     let mut samples = Vec::new();
     let mut contacts = 0;
-    while sim.steps < steps {
+    while sim.steps() < steps {
         sim.advance(chunk).unwrap_or_else(|e| panic!("{e}"));
         samples.push(sim.energy().expect("the guard watches this scene's energy"));
         contacts += sim.contacts();
@@ -30,14 +30,14 @@ fn an_elastic_gas_keeps_its_energy_over_a_million_steps() {
     // the guard's energy is a running sum of the forces' work: check it against the energy
     // computed from the state (kinetic at the half-step velocities + springs: they differ by
     // the contacts' share of a step's work, ~1e-4 here)
-    let direct = sim.particles.kinetic_energy() + sim.particles.rotational_energy() + spring_energy(sim, kn);
+    let direct = sim.particles().kinetic_energy() + sim.particles().rotational_energy() + spring_energy(sim, kn);
     let apart = (direct - samples[samples.len() - 1]).abs() / e0;
     eprintln!(
         "{} particles, {} steps at dt = {:.4e} s ({contacts} contacts in {} samples): energy drift {drift:.3e}, \
          largest deviation {wander:.3e} of E0 = {e0:.6e} J; the guard's sum and the state's energy {apart:.3e} apart",
-        sim.particles.len(),
-        sim.steps,
-        sim.config.dt,
+        sim.particles().len(),
+        sim.steps(),
+        sim.config().dt,
         samples.len()
     );
     assert!(contacts > 0, "no collisions: the test would prove nothing");

@@ -84,7 +84,7 @@ fn the_energy_the_guard_measures_is_the_same_whatever_the_threads_and_the_search
             let ov = polydem::scene::Overrides { neighbor: Some(neighbor.into()), ..Default::default() };
             let mut built = scene.build(&ov).unwrap();
             built.sim.advance(200).unwrap();
-            assert!(built.sim.particles.len() > 4 * 1024, "too few chunks to split");
+            assert!(built.sim.particles().len() > 4 * 1024, "too few chunks to split");
             (built.sim.energy().unwrap().to_bits(), built.sim.state_hash())
         })
     };

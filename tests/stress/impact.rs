@@ -44,7 +44,7 @@ fn an_impact_at_ten_times_the_design_speed_is_stopped_with_a_stiffness_that_work
     // ten times faster: stopped by the overlap guard
     head_on(&mut t, 10.0);
     let mut built = build(&t, "fast");
-    let (kn, dt) = (built.report.pairs[0].kn, built.sim.config.dt);
+    let (kn, dt) = (built.report.pairs[0].kn, built.sim.config().dt);
     let err = (0..100_000).find_map(|_| built.sim.step().err()).expect("the guard stops the impact");
     let RunError::Unstable { step, diagnosis } = &err else { panic!("{err}") };
     eprintln!("10 m/s: {err}");
@@ -73,7 +73,7 @@ fn an_impact_at_ten_times_the_design_speed_is_stopped_with_a_stiffness_that_work
     // with the suggested kn the impact is correct: the overlap stays a tenth of the radius
     set(&mut t, "contact.kn", kn_new);
     let mut built = build(&t, "stiffer");
-    assert!(rel_err(built.sim.config.dt, dt_new) < 1e-3, "dt {} vs the suggested {dt_new}", built.sim.config.dt);
+    assert!(rel_err(built.sim.config().dt, dt_new) < 1e-3, "dt {} vs the suggested {dt_new}", built.sim.config().dt);
     let peak = collision_peak(&mut built.sim);
     let e = -(vel(&built.sim, 0).x - vel(&built.sim, 1).x) / 10.0;
     eprintln!("with kn {kn_new:.4e}: peak overlap {peak:.4} of the radius, restitution {e:.4}");

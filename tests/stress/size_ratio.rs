@@ -32,14 +32,14 @@ fn run(sim: &mut Simulation, steps: u64) -> (usize, f64, f64) {
 
 fn size_ratio(ratio: f64, steps: u64) {
     let mut checked = build(&scene(ratio, "multi-grid", true), "checked");
-    assert!(checked.sim.config.verify_neighbors);
+    assert!(checked.sim.config().verify_neighbors);
     let (hits, e0, e1) = run(&mut checked.sim, steps);
     let mut single = build(&scene(ratio, "single-grid", false), "single");
     run(&mut single.sim, steps);
     eprintln!(
         "size ratio {ratio}: {} particles, {steps} steps checked against brute force, {hits} small–large contact-steps, \
          energy {e0:.6e} -> {e1:.6e} J, state {} (multi-grid) / {} (single-grid)",
-        checked.sim.particles.len(),
+        checked.sim.particles().len(),
         checked.sim.state_hash(),
         single.sim.state_hash()
     );

@@ -1,5 +1,7 @@
-//! The decision log: every choice the controller makes, with what it predicted and what
-//! the box measured, as one CSV row.
+//! What an adaptive search reports: its summary at the end of a run and the decision log
+//! (every choice the binning controller makes, with what it predicted and what the box
+//! measured, as one CSV row). Plain data, so that the search's trait can hand it out without
+//! naming the controller that fills it.
 
 use std::io::Write;
 
@@ -64,4 +66,36 @@ pub fn write_decisions(out: &mut impl Write, decisions: &[Decision]) -> std::io:
         )?;
     }
     Ok(())
+}
+
+/// What the controller reports at the end of a run.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct ControllerReport {
+    pub strategy: String,
+    pub boxes: usize,
+    pub box_dims: [usize; 3],
+    pub controls: u64,
+    pub regrids: u64,
+    /// Builds on per-box grids (the rest used global grids).
+    pub boxed_builds: u64,
+    pub builds: u64,
+    /// Seconds spent sampling, choosing and regridding (the controller's overhead).
+    pub overhead_s: f64,
+    /// The first list builds, made on global grids with trial binnings to calibrate the cost
+    /// model (real builds of the run, not extra ones).
+    pub trial_builds: u64,
+    /// Seconds in list builds (trial builds included).
+    pub build_s: f64,
+    /// Types of each box's binning at the end.
+    pub final_types: Vec<usize>,
+    pub cost_model: [f64; 6],
+}
+
+/// What [`super::NeighborSearch::report`] hands out: the summary, the decisions so far, and the
+/// radius edges of the domain-wide binning last chosen (the particle types of the output;
+/// `None` before the first build).
+pub struct SearchReport<'a> {
+    pub summary: ControllerReport,
+    pub decisions: &'a [Decision],
+    pub global_binning: Option<&'a [f64]>,
 }

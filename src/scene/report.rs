@@ -1,0 +1,177 @@
+//! What `polydem check` prints: particles and volume fraction per species, collision time per
+//! pair, the time step and the pair that sets it, the estimated peak overlaps.
+
+use super::geometry::WallDef;
+use super::init::SpeciesDef;
+use crate::domain::Domain;
+use crate::material::{effective_mass, MaterialTable, PairMaterial};
+use crate::particles::Particles;
+use glam::DVec3;
+
+/// Derived quantities, printed by `polydem check`.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Report {
+    pub particles: usize,
+    pub species: Vec<SpeciesReport>,
+    pub pairs: Vec<PairReport>,
+    pub dt: f64,
+    pub dt_ratio: f64,
+    pub limiting_pair: String,
+    /// The time step a rule that also counted pairs of wall particles (which never touch each
+    /// other) would give at the same ratio, and the pair that would set it: the seed's rule.
+    pub dt_counting_wall_pairs: f64,
+    pub limiting_pair_counting_wall_pairs: String,
+    pub steps: u64,
+    pub sim_time: f64,
+    pub skin: f64,
+    pub neighbor: String,
+    /// The rebuild policy in words.
+    pub rebuild: String,
+    pub estimated_impact_speed: f64,
+    /// `run.max_overlap`: the overlap (fraction of the smaller radius) that stops a run.
+    pub max_overlap: f64,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SpeciesReport {
+    pub name: String,
+    pub count: usize,
+    pub volume_fraction: f64,
+    pub radius_min: f64,
+    pub radius_max: f64,
+    pub fixed: bool,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct PairReport {
+    pub between: [String; 2],
+    pub kn: f64,
+    pub restitution: f64,
+    pub friction: f64,
+    pub tcoll: f64,
+    /// Peak overlap at the estimated impact speed, as a fraction of the smaller radius.
+    pub peak_overlap_ratio: f64,
+    pub sets_dt: bool,
+}
+
+/// A conservative relative impact speed: twice the fastest particle (or moving wall particle)
+/// plus free fall across the domain along gravity.
+pub(super) fn estimated_impact_speed(p: &Particles, domain: &Domain, g: DVec3, wall_speed: f64) -> f64 {
+    let vmax = p.vel.iter().map(|v| v.length()).fold(wall_speed, f64::max);
+    let fall = if g.length() > 0.0 { (domain.length() * g.normalize()).length() } else { 0.0 };
+    2.0 * vmax + (2.0 * g.length() * fall).sqrt()
+}
+
+/// The collision times of a scene's pairs.
+pub(super) struct PairTimes {
+    /// Every pair that exists in the scene.
+    pub(super) pairs: Vec<PairReport>,
+    /// The smallest collision time over pairs that can touch, and which pair it is.
+    pub(super) tmin: f64,
+    pub(super) limiting: String,
+    /// The same, counting pairs of wall particles too (masses as if free).
+    pub(super) tmin_walls: f64,
+    pub(super) limiting_walls: String,
+}
+
+/// Collision times and peak overlaps per pair that exists in the scene.
+pub(super) fn pair_reports(
+    p: &Particles,
+    species: &[SpeciesDef],
+    walls: &[WallDef],
+    mats: &MaterialTable,
+    speed: f64,
+) -> PairTimes {
+    let ns = species.len();
+    // the two lightest particles (and the smallest radius) per species: the lightest pair
+    // sets a species' own collision time, and a species with one particle has no such pair
+    let mut light = vec![f64::INFINITY; ns];
+    let mut second = vec![f64::INFINITY; ns];
+    let mut small = vec![f64::INFINITY; ns];
+    for i in 0..p.len() {
+        let s = p.species[i] as usize;
+        let m = p.mass[i];
+        if m < light[s] {
+            second[s] = light[s];
+            light[s] = m;
+        } else if m < second[s] {
+            second[s] = m;
+        }
+        small[s] = small[s].min(p.radius[i]);
+    }
+    let fixed = |s: usize| species[s].fixed;
+    let mut out = Vec::new();
+    let (mut tmin, mut tmin_walls) = (f64::INFINITY, f64::INFINITY);
+    let (mut limiting, mut limiting_walls) = (String::new(), String::new());
+    // `counted`: a rule that counts pairs of wall particles times this pair
+    let mut consider = |between: [String; 2], m: &PairMaterial, m_eff: f64, r_small: f64, touches: bool, counted| {
+        let tcoll = m.collision_time(m_eff);
+        let name = || format!("{}–{}", between[0], between[1]);
+        if touches && tcoll < tmin {
+            (tmin, limiting) = (tcoll, name());
+        }
+        if (touches || counted) && tcoll < tmin_walls {
+            (tmin_walls, limiting_walls) = (tcoll, name());
+        }
+        out.push(PairReport {
+            between,
+            kn: m.kn,
+            restitution: m.restitution_at(m_eff),
+            friction: m.friction,
+            tcoll,
+            peak_overlap_ratio: m.peak_overlap(m_eff, speed) / r_small,
+            sets_dt: touches,
+        });
+    };
+    for a in 0..ns {
+        for b in a..ns {
+            let partner = if a == b { second[a] } else { light[b] };
+            let touches = !(fixed(a) && fixed(b)) && partner.is_finite();
+            let inv = |s: usize, m: f64| if fixed(s) { 0.0 } else { 1.0 / m };
+            let m_eff = if touches {
+                effective_mass(inv(a, light[a]), inv(b, partner))
+            } else {
+                effective_mass(1.0 / light[a], 1.0 / light[b])
+            };
+            consider(
+                [species[a].name.clone(), species[b].name.clone()],
+                mats.pair(a as u16, b as u16),
+                m_eff,
+                small[a].min(small[b]),
+                touches,
+                partner.is_finite(),
+            );
+        }
+    }
+    for (w, wall) in walls.iter().enumerate() {
+        for a in 0..ns {
+            consider(
+                [species[a].name.clone(), wall.wall.name.clone()],
+                mats.wall(w, a as u16),
+                light[a],
+                small[a],
+                !fixed(a),
+                false,
+            );
+        }
+    }
+    PairTimes { pairs: out, tmin, limiting, tmin_walls, limiting_walls }
+}
+
+pub(super) fn species_reports(p: &Particles, species: &[SpeciesDef], domain: &Domain) -> Vec<SpeciesReport> {
+    species
+        .iter()
+        .map(|d| {
+            let idx: Vec<usize> = (0..p.len()).filter(|&i| p.species[i] == d.index).collect();
+            let vol: f64 = idx.iter().map(|&i| 4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3)).sum();
+            SpeciesReport {
+                name: d.name.clone(),
+                count: idx.len(),
+                volume_fraction: vol / domain.volume(),
+                radius_min: idx.iter().map(|&i| p.radius[i]).fold(f64::INFINITY, f64::min),
+                radius_max: idx.iter().map(|&i| p.radius[i]).fold(0.0, f64::max),
+                fixed: d.fixed,
+            }
+        })
+        .collect()
+}
