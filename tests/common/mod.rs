@@ -1,4 +1,5 @@
-//! Shared helpers of the physics verification suite (`tests/verification_*.rs`).
+//! Shared helpers of the physics verification suite (`tests/verification_*.rs`), the golden
+//! hashes (`tests/golden.rs`) and the determinism tests.
 //!
 //! Scenes are real TOML files under `tests/fixtures/physics/`, loaded through the public
 //! scene API (`Scene::parse` → `build`). Sweeps patch a parsed copy of a fixture
@@ -42,6 +43,17 @@ pub fn build_fixture(name: &str) -> Built {
     let path = fixture_dir().join(format!("{name}.toml"));
     let scene = Scene::from_file(&path).unwrap_or_else(|e| panic!("fixture {name}: {e}"));
     scene.build(&Overrides::default()).unwrap_or_else(|e| panic!("fixture {name} does not build: {e}"))
+}
+
+/// Every neighbor search a scene can name: the static strategies and the dynamic controller.
+pub fn strategies() -> Vec<&'static str> {
+    [polydem::neighbor::NAMES, &["dynamic"]].concat()
+}
+
+/// Builds `scene` with the neighbor search `neighbor` in place of the scene's own.
+pub fn build_with(scene: &Scene, neighbor: &str) -> Built {
+    let ov = Overrides { neighbor: Some(neighbor.into()), ..Default::default() };
+    scene.build(&ov).unwrap_or_else(|e| panic!("scene {} does not build with {neighbor}: {e}", scene.name))
 }
 
 /// Builds a (patched) fixture table.
