@@ -1,7 +1,10 @@
 //! Same input, same bits: whatever the thread count, neighbor strategy, skin, rebuild policy or
 //! how often the guard measures the energy, a run gives the same contacts at every step and the same final state hash.
 
-use polydem::scene::{Overrides, Scene};
+mod common;
+
+use polydem::chunks::{block_len, CHUNK};
+use polydem::scene::Scene;
 use polydem::sim::Simulation;
 
 /// A bidisperse (size ratio 2.5) gas between two walls, periodic in x and y, with gravity,
@@ -68,11 +71,28 @@ skin = {skin}
     )
 }
 
+/// The same scene with ~4600 particles: five chunks, which 2, 3 and 7 threads split unevenly
+/// (3 + 2, 2 + 2 + 1, and two threads idle). With `gas`, a gas blown up through the floor.
+fn five_chunks(gas: bool) -> String {
+    let text = scene(0.4e-3, "").replace("count = 600", "count = 900").replace("count = 2000", "count = 3700");
+    if !gas {
+        return text;
+    }
+    text + r#"
+[gas]
+density = 1.2
+viscosity = 1.8e-5
+cell_size = 0.003
+velocity = [0.0, 0.0, 0.5]
+[gas.boundary]
+z_lo = { kind = "inlet", velocity = [0.0, 0.0, 0.5] }
+z_hi = { kind = "outlet", pressure = 101325.0 }
+"#
+}
+
 fn build(text: &str, neighbor: &str) -> Simulation {
-    Scene::parse(text, ".".into(), "determinism")
-        .and_then(|s| s.build(&Overrides { steps: None, neighbor: Some(neighbor.into()), ..Default::default() }))
-        .expect("scene builds")
-        .sim
+    let scene = Scene::parse(text, ".".into(), "determinism").expect("scene parses");
+    common::build_with(&scene, neighbor).sim
 }
 
 /// Runs `steps` steps on `threads` threads; returns the contact set of every step and the hash.
@@ -88,14 +108,35 @@ fn run(mut sim: Simulation, steps: usize, threads: usize) -> (Vec<Vec<(u32, u32)
     })
 }
 
-#[test]
-fn two_threads_give_bitwise_identical_state() {
-    let text = scene(0.4e-3, "");
-    let (c1, h1) = run(build(&text, "single-grid"), 300, 1);
-    let (c2, h2) = run(build(&text, "single-grid"), 300, 2);
+/// 1, 2, 3 and 7 threads: every step's contacts and the final hash equal the one-thread run's.
+fn same_bits_on_any_thread_count(text: &str, steps: usize) {
+    let _t = common::Timer::start("thread counts");
+    let chunks = build(text, "multi-grid").particles.len().div_ceil(CHUNK);
+    let (c1, h1) = run(build(text, "multi-grid"), steps, 1);
     assert!(c1.iter().map(Vec::len).sum::<usize>() > 1000, "the scene must actually collide");
-    assert_eq!(c1, c2);
-    assert_eq!(h1, h2);
+    for threads in [2, 3, 7] {
+        let blocks = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| {
+            let len = block_len(chunks);
+            (0..chunks).step_by(len).map(|start| len.min(chunks - start)).collect::<Vec<_>>()
+        });
+        assert!(chunks % threads != 0, "{chunks} chunks split evenly over {threads} threads: {blocks:?}");
+        eprintln!("{threads} threads: blocks of {blocks:?} chunks");
+        let (c, h) = run(build(text, "multi-grid"), steps, threads);
+        for (step, (a, b)) in c1.iter().zip(&c).enumerate() {
+            assert_eq!(a, b, "{threads} threads (blocks of chunks {blocks:?}): contact set differs at step {step}");
+        }
+        assert_eq!(h, h1, "{threads} threads (blocks of chunks {blocks:?}): final state differs from one thread's");
+    }
+}
+
+#[test]
+fn one_two_three_and_seven_threads_give_bitwise_identical_state() {
+    same_bits_on_any_thread_count(&five_chunks(false), 400);
+}
+
+#[test]
+fn thread_counts_change_no_bit_with_a_gas_phase() {
+    same_bits_on_any_thread_count(&five_chunks(true), 400);
 }
 
 #[test]
