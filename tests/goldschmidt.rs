@@ -3,6 +3,7 @@
 
 use polydem::probe::{Probe, Reading};
 use polydem::scene::{Built, Overrides, Scene};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 fn dir() -> PathBuf {
@@ -56,16 +57,17 @@ fn full_beds_hold_the_seed_counts_compositions_and_protocol() {
 
 #[test]
 fn narrow_beds_are_a_quarter_of_the_full_ones_in_three_packings() {
-    let mut starts = Vec::new();
     for x in ["x25", "x75"] {
+        // the three replicates of one composition differ only in their packing, so any two
+        // equal starting states (adjacent or not) mean a repeated seed
+        let mut starts = BTreeSet::new();
         for r in 1..=3 {
             let b = build(&format!("goldschmidt-{x}-narrow-r{r}.toml"));
             let (ns, nl) = if x == "x25" { (7000, 4500) } else { (20750, 1500) };
             assert_eq!((count(&b, "small"), count(&b, "large")), (ns, nl));
             assert!((inlet(&b, 0.5) - 0.975).abs() < 1e-12);
-            starts.push(b.sim.state_hash());
+            starts.insert(b.sim.state_hash());
         }
+        assert_eq!(starts.len(), 3, "{x}: the replicates must start from three different packings: {starts:?}");
     }
-    starts.dedup();
-    assert_eq!(starts.len(), 6, "the replicates must start from different packings");
 }
