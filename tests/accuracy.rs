@@ -1,10 +1,12 @@
-//! `polydem accuracy` on small sweeps: the reference has no error against itself, the
-//! restitution error falls monotonically as dt_ratio grows (at PHYSICS.md's figures for the
-//! MFIX-Exa scheme), speed knobs (neighbor strategy, skin, rebuild policy) change no bit, the
-//! Pareto front is non-empty and non-dominated, and the CLI writes its CSVs or refuses a bad
-//! spec with exit code 2.
+//! `polydem accuracy` on small sweeps: the reference measures the analytic restitution and
+//! the scene's initial temperature, the restitution error falls monotonically as dt_ratio
+//! grows (at PHYSICS.md's figures for the MFIX-Exa scheme), speed knobs (neighbor strategy,
+//! skin, rebuild policy) change no bit, the Pareto front is non-empty and non-dominated, and
+//! the CLI writes its CSVs or refuses a bad spec with exit code 2.
 
 use polydem::accuracy::{self, AccuracyReport, AccuracySpec, Row, RowKind};
+use polydem::scene::{Overrides, Scene};
+use polydem::DVec3;
 use std::path::Path;
 use std::process::Command;
 
@@ -69,8 +71,13 @@ fn restitution_error_falls_with_dt_ratio_and_speed_knobs_change_no_bit() {
     let r = run(&spec);
     let reference = &r.rows[0];
     assert_eq!(reference.kind, RowKind::Reference);
-    assert_eq!(reference.error_ref, 0.0, "the reference against itself");
-    assert_eq!(reference.error_ref_max, 0.0);
+    // a linear spring-dashpot with PHYSICS.md's eta_n restitutes exactly e: the reference (tc/1000,
+    // resolved timing) must measure the pair's 0.9 (off by 4.9e-7 today), better than any sweep row
+    let worst = reference.error_analytic_max.expect("restitution has an analytic answer");
+    assert!(worst < 2e-6, "the reference measures e off the scene's 0.9 by up to {worst:e}");
+    for x in r.rows.iter().filter(|x| x.kind == RowKind::Sweep) {
+        assert!(x.error_analytic.unwrap() > worst, "{x:?} beats the reference ({worst:e})");
+    }
     assert!(r.rows.iter().all(|x| x.status == "ok"));
     for integrator in ["symplectic-euler", "velocity-verlet"] {
         for timing in ["resolved", "sampled"] {
@@ -132,8 +139,17 @@ fn elastic_restitution_error_matches_physics_md_for_sampled_symplectic_euler() {
     check_pareto(&r);
 }
 
-/// A temperature history on a 100-particle gas: the reference is exact against itself, the
-/// noise-floor row runs, and neighbor strategies and skins give the same bits.
+/// Per-component velocity variance (mean removed) of a scene's built particles.
+fn initial_temperature(scene: &Path) -> f64 {
+    let sim = Scene::from_file(scene).and_then(|s| s.build(&Overrides::default())).unwrap().sim;
+    let v = &sim.particles.vel;
+    let mean = v.iter().sum::<DVec3>() / v.len() as f64;
+    v.iter().map(|&u| (u - mean).length_squared()).sum::<f64>() / (3.0 * v.len() as f64)
+}
+
+/// A temperature history on a 100-particle gas: the reference starts at the scene's
+/// temperature and cools, the noise floor and coarser dt give growing non-zero errors, and
+/// neighbor strategies and skins give the same bits.
 #[test]
 fn granular_temperature_sweep_of_a_tiny_gas() {
     let text = "scene = \"tests/fixtures/scenes/tiny-gas.toml\"\nquantity = \"granular-temperature\"\n\
@@ -142,10 +158,31 @@ fn granular_temperature_sweep_of_a_tiny_gas() {
                 skin = [5.0e-5, 2.0e-5]\n";
     let spec = AccuracySpec::parse(text, Path::new(ROOT), "tiny").unwrap();
     let r = run(&spec);
-    assert_eq!(r.rows[0].error_ref, 0.0);
-    assert_eq!(r.rows[1].kind, RowKind::Floor);
+    // the reference's history starts at the scene's temperature, computed here from the built
+    // velocities, and cools (e = 0.9, Haff's time ~5 ms) to 0.64 of it by 2 ms
+    let history: Vec<f64> = r
+        .samples_csv()
+        .lines()
+        .skip(1)
+        .filter(|l| l.starts_with("0,reference,"))
+        .map(|l| l.split(',').nth(6).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(history.len(), 6, "samples at 0, 0.4, .., 2 ms");
+    let t0 = initial_temperature(&Path::new(ROOT).join("tests/fixtures/scenes/tiny-gas.toml"));
+    assert!((history[0] / t0 - 1.0).abs() < 1e-12, "T(0) = {}, the scene's velocities give {t0}", history[0]);
+    assert!((0.5..0.8).contains(&(history[5] / t0)), "T(2 ms) / T(0) = {}", history[5] / t0);
+    // a perturbation of 1e-3 in dt alone (the floor) moves T(t) by chaos; coarser dt moves it more
+    let (floor, s20, s50) = (&r.rows[1], &r.rows[2], &r.rows[3]);
+    assert_eq!(floor.kind, RowKind::Floor);
+    assert_eq!((s20.dt_ratio, s50.dt_ratio), (20.0, 50.0));
+    assert!(
+        s20.error_ref > s50.error_ref && s50.error_ref > floor.error_ref && floor.error_ref > 0.0,
+        "errors of dt_ratio 20 ({:e}), 50 ({:e}) and the floor ({:e}) must fall in that order, above zero",
+        s20.error_ref,
+        s50.error_ref,
+        floor.error_ref
+    );
     assert!(r.rows.iter().all(|x| x.status == "ok"));
-    assert!(r.rows.iter().filter(|x| x.kind == RowKind::Sweep).all(|x| x.error_ref > 0.0));
     assert_eq!(r.invariance.len(), 1);
     assert!(r.invariance[0].identical && r.invariance[0].rows == 4, "{:?}", r.invariance);
     assert!(r.csv().lines().count() == r.rows.len() + 1);
