@@ -4,6 +4,8 @@
 //! fractions summing to 1 in every non-empty bin, and the full-size scenes hold the seed's
 //! grain counts.
 
+mod common;
+
 use polydem::probe::{BinsProbe, Probe};
 use polydem::scene::{Built, Overrides, Scene};
 use polydem::sim::Simulation;
@@ -77,13 +79,19 @@ fn the_gate_follows_the_exact_translation_and_stops() {
 #[test]
 fn wall_particles_never_pair_with_each_other_nor_set_dt() {
     let Built { mut sim, report, .. } = build_text(&small_text(), "multi-grid");
-    let tcoll = |a: &str, b: &str| report.pairs.iter().find(|p| p.between == [a, b]).unwrap().tcoll;
+    // chute-small.toml's numbers: kn 35 kN/m, e 0.7, dt_ratio 20; small grains 6 mm of density
+    // 952, wall particles 5 mm of 1000. Equal spheres: m_eff = m/2. The formula is pinned by a
+    // hand computation of the small grains' figure.
+    let tcoll = |r: f64, rho: f64| common::linear_spring_tcoll(35000.0, 0.7, common::sphere_mass(r, rho) / 2.0);
+    let (small, gate) = (tcoll(0.003, 952.0) / 20.0, tcoll(0.0025, 1000.0) / 20.0);
+    assert!((small - 6.20007e-6).abs() < 1e-11, "hand value of tcoll(small–small)/20: {small:e}");
     assert_eq!(report.limiting_pair, "small–small");
-    assert_eq!(report.dt, tcoll("small", "small") / 20.0);
+    assert!(common::rel_err(report.dt, small) < 1e-12, "dt {:e}, expected {small:e}", report.dt);
     // the seed's rule would count the wall particles' pairs: 1.28x more steps
     assert_eq!(report.limiting_pair_counting_wall_pairs, "gate–gate");
-    assert!((report.dt_counting_wall_pairs - tcoll("gate", "gate") / 20.0).abs() < 1e-20);
-    let gain = report.dt / report.dt_counting_wall_pairs;
+    let counting = report.dt_counting_wall_pairs;
+    assert!(common::rel_err(counting, gate) < 1e-12, "dt counting wall pairs {counting:e}, expected {gate:e}");
+    let gain = report.dt / counting;
     assert!((1.27..1.30).contains(&gain), "{gain}");
     for _ in 0..4 {
         sim.advance(100).unwrap();

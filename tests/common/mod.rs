@@ -223,6 +223,15 @@ pub fn sphere_mass(radius: f64, density: f64) -> f64 {
     density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
 }
 
+/// PHYSICS.md's collision time of a linear spring-dashpot, written out here so that the code's
+/// own figure is checked against an independent one: eta_n from e, then
+/// t_c = pi / sqrt(kn/m_eff − eta_n²/(4 m_eff²)).
+pub fn linear_spring_tcoll(kn: f64, e: f64, m_eff: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let eta = 2.0 * (kn * m_eff).sqrt() * e.ln().abs() / (pi * pi + e.ln().powi(2)).sqrt();
+    pi / (kn / m_eff - eta * eta / (4.0 * m_eff * m_eff)).sqrt()
+}
+
 /// Wall-clock timer printed at the end of a test (for the report).
 pub struct Timer(std::time::Instant, &'static str);
 
