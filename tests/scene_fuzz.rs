@@ -1,10 +1,15 @@
 //! No input panics: valid scenes, randomly mutated (lines deleted, duplicated or swapped,
 //! numbers replaced by hostile values, random bytes inserted), must parse and build to `Ok`
-//! or `Err`, never panic; built scenes then run 5 steps without panicking either.
+//! or `Err`, never panic; built scenes then run 5 steps without panicking either. A failing
+//! case is kept in `scene_fuzz.proptest-regressions` (commit it) and replayed first on every
+//! run; the mutated scenes and CSV files count how many mutants are still accepted, which must
+//! be neither none nor all, so that both the error paths and the run are exercised.
 
 use polydem::scene::{init, Overrides, Scene};
 use proptest::prelude::*;
 use proptest::sample::Index;
+use proptest::test_runner::{FileFailurePersistence, TestRunner};
+use std::cell::Cell;
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
@@ -12,6 +17,35 @@ use std::path::{Path, PathBuf};
 /// 200 cases by default; `POLYDEM_FUZZ_CASES=20000` for a longer hunt.
 fn cases() -> u32 {
     std::env::var("POLYDEM_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(200)
+}
+
+/// Failures persist beside this file, as `tests/scene_fuzz.proptest-regressions`.
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        cases: cases(),
+        failure_persistence: Some(Box::new(FileFailurePersistence::WithSource("proptest-regressions"))),
+        source_file: Some(file!()),
+        ..ProptestConfig::default()
+    }
+}
+
+/// Runs `case` on generated values (the persisted failures first) and counts the mutants it
+/// accepts (`Ok(true)`): a count of none or all would mean the mutations never reach one of
+/// the two paths.
+fn fuzz<S: Strategy>(what: &str, strategy: S, case: impl Fn(S::Value) -> Result<bool, TestCaseError>) {
+    let (accepted, total) = (Cell::new(0u32), Cell::new(0u32));
+    let result = TestRunner::new(config()).run(&strategy, |v| {
+        let ok = case(v)?;
+        total.set(total.get() + 1);
+        accepted.set(accepted.get() + u32::from(ok));
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{what}: {e}");
+    }
+    let (accepted, total) = (accepted.get(), total.get());
+    eprintln!("{what}: {accepted} of {total}");
+    assert!(0 < accepted && accepted < total, "{what}: {accepted} of {total}, want some but not all");
 }
 
 fn fixtures_dir() -> PathBuf {
@@ -157,10 +191,11 @@ fn parse_build_step(text: &str) -> Result<(), String> {
     Ok(())
 }
 
-fn no_panic(text: &str) -> Result<(), TestCaseError> {
+/// Whether the scene built; a panic fails the case.
+fn no_panic(text: &str) -> Result<bool, TestCaseError> {
     let r = catch_unwind(AssertUnwindSafe(|| parse_build_step(text)));
     prop_assert!(r.is_ok(), "panicked on this scene:\n{text}");
-    Ok(())
+    Ok(matches!(r, Ok(Ok(()))))
 }
 
 #[test]
@@ -178,42 +213,41 @@ fn number_spans_finds_the_numbers() {
     assert_eq!(got, ["0.0", "-1e-3", "25", "1_000.5"]);
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
+#[test]
+fn mutated_scenes_never_panic() {
+    let strategy = (0usize..3, prop::collection::vec(mutation(), 1..5));
+    let bases = bases();
+    fuzz("mutated scenes that still build", strategy, |(base, muts)| no_panic(&apply(&bases[base], &muts)));
+}
 
-    #[test]
-    fn mutated_scenes_never_panic(
-        base in 0usize..3,
-        muts in prop::collection::vec(mutation(), 1..5),
-    ) {
-        let text = apply(&bases()[base], &muts);
-        no_panic(&text)?;
-    }
-
-    #[test]
-    fn arbitrary_text_never_panics(text in "\\PC{0,200}") {
-        no_panic(&text)?;
-    }
-
-    #[test]
-    fn mutated_csv_never_panics(
-        muts in prop::collection::vec(mutation(), 1..5),
-    ) {
-        let csv = "# a comment\nx,y,z,radius,species,vx,vy,vz,wx,wy,wz\n\
-                   0.001,0.002,0.003,0.0005,glass,0.1,0,0,0,0,1\n\
-                   0.004,0.005,0.006,0.0004,glass,0,0.2,0,0,1,0\n";
+#[test]
+fn mutated_csv_never_panics() {
+    let csv = "# a comment\nx,y,z,radius,species,vx,vy,vz,wx,wy,wz\n\
+               0.001,0.002,0.003,0.0005,glass,0.1,0,0,0,0,1\n\
+               0.004,0.005,0.006,0.0004,glass,0,0.2,0,0,1,0\n";
+    let def = init::SpeciesDef {
+        index: 0,
+        name: "glass".into(),
+        radius: init::RadiusLaw::Fixed(0.0005),
+        density: 2500.0,
+        fixed: false,
+    };
+    let by_name: HashMap<String, init::SpeciesDef> = [("glass".to_string(), def.clone())].into();
+    fuzz("mutated CSV files that still read", prop::collection::vec(mutation(), 1..5), |muts| {
         let text = apply(csv, &muts);
-        let def = init::SpeciesDef {
-            index: 0,
-            name: "glass".into(),
-            radius: init::RadiusLaw::Fixed(0.0005),
-            density: 2500.0,
-            fixed: false,
-        };
-        let by_name: HashMap<String, init::SpeciesDef> = [("glass".to_string(), def.clone())].into();
         let r = catch_unwind(AssertUnwindSafe(|| {
             init::read_csv(&text, "p.csv", &by_name, Some(&def), 1000, "init[0].file").map(|v| v.len())
         }));
         prop_assert!(r.is_ok(), "read_csv panicked on:\n{text}");
+        Ok(matches!(r, Ok(Ok(_))))
+    });
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn arbitrary_text_never_panics(text in "\\PC{0,200}") {
+        no_panic(&text)?;
     }
 }
