@@ -1,4 +1,5 @@
-//! Shared helpers of the physics verification suite (`tests/verification_*.rs`).
+//! Shared helpers of the physics verification suite (`tests/verification_*.rs`), the golden
+//! hashes (`tests/golden.rs`) and the determinism tests.
 //!
 //! Scenes are real TOML files under `tests/fixtures/physics/`, loaded through the public
 //! scene API (`Scene::parse` → `build`). Sweeps patch a parsed copy of a fixture
@@ -42,6 +43,17 @@ pub fn build_fixture(name: &str) -> Built {
     let path = fixture_dir().join(format!("{name}.toml"));
     let scene = Scene::from_file(&path).unwrap_or_else(|e| panic!("fixture {name}: {e}"));
     scene.build(&Overrides::default()).unwrap_or_else(|e| panic!("fixture {name} does not build: {e}"))
+}
+
+/// Every neighbor search a scene can name: the static strategies and the dynamic controller.
+pub fn strategies() -> Vec<&'static str> {
+    [polydem::neighbor::NAMES, &["dynamic"]].concat()
+}
+
+/// Builds `scene` with the neighbor search `neighbor` in place of the scene's own.
+pub fn build_with(scene: &Scene, neighbor: &str) -> Built {
+    let ov = Overrides { neighbor: Some(neighbor.into()), ..Default::default() };
+    scene.build(&ov).unwrap_or_else(|e| panic!("scene {} does not build with {neighbor}: {e}", scene.name))
 }
 
 /// Builds a (patched) fixture table.
@@ -209,6 +221,15 @@ pub fn fit_line(x: &[f64], y: &[f64]) -> (f64, f64) {
 /// Solid-sphere mass.
 pub fn sphere_mass(radius: f64, density: f64) -> f64 {
     density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
+}
+
+/// PHYSICS.md's collision time of a linear spring-dashpot, written out here so that the code's
+/// own figure is checked against an independent one: eta_n from e, then
+/// t_c = pi / sqrt(kn/m_eff − eta_n²/(4 m_eff²)).
+pub fn linear_spring_tcoll(kn: f64, e: f64, m_eff: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let eta = 2.0 * (kn * m_eff).sqrt() * e.ln().abs() / (pi * pi + e.ln().powi(2)).sqrt();
+    pi / (kn / m_eff - eta * eta / (4.0 * m_eff * m_eff)).sqrt()
 }
 
 /// Wall-clock timer printed at the end of a test (for the report).
