@@ -142,7 +142,7 @@ fn elastic_restitution_error_matches_physics_md_for_sampled_symplectic_euler() {
 /// Per-component velocity variance (mean removed) of a scene's built particles.
 fn initial_temperature(scene: &Path) -> f64 {
     let sim = Scene::from_file(scene).and_then(|s| s.build(&Overrides::default())).unwrap().sim;
-    let v = &sim.particles.vel;
+    let v = &sim.particles().vel;
     let mean = v.iter().sum::<DVec3>() / v.len() as f64;
     v.iter().map(|&u| (u - mean).length_squared()).sum::<f64>() / (3.0 * v.len() as f64)
 }

@@ -111,7 +111,7 @@ fn run(mut sim: Simulation, steps: usize, threads: usize) -> (Vec<Vec<(u32, u32)
 /// 1, 2, 3 and 7 threads: every step's contacts and the final hash equal the one-thread run's.
 fn same_bits_on_any_thread_count(text: &str, steps: usize) {
     let _t = common::Timer::start("thread counts");
-    let chunks = build(text, "multi-grid").particles.len().div_ceil(CHUNK);
+    let chunks = build(text, "multi-grid").particles().len().div_ceil(CHUNK);
     let (c1, h1) = run(build(text, "multi-grid"), steps, 1);
     assert!(c1.iter().map(Vec::len).sum::<usize>() > 1000, "the scene must actually collide");
     for threads in [2, 3, 7] {

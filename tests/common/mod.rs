@@ -47,7 +47,7 @@ pub fn build_fixture(name: &str) -> Built {
 
 /// Every neighbor search a scene can name: the static strategies and the dynamic controller.
 pub fn strategies() -> Vec<&'static str> {
-    [polydem::neighbor::NAMES, &["dynamic"]].concat()
+    polydem::neighbor::names().chain(["dynamic"]).collect()
 }
 
 /// Builds `scene` with the neighbor search `neighbor` in place of the scene's own.
