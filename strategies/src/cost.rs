@@ -2,6 +2,7 @@
 //! the engine-calibrated linear model that turns it into seconds.
 
 use crate::{pair_sum, Binning, PsdSample};
+use nalgebra::{DMatrix, DVector};
 
 /// Counts of one neighbor build under a binning, estimated for a homogeneous region.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -79,7 +80,6 @@ impl Default for CostModel {
     }
 }
 
-/// A column is "varying" when it spreads by more than this relative to its size.
 /// Weight of the prior's row per coefficient against one observation's relative residual.
 pub const PRIOR_WEIGHT: f64 = 0.1;
 /// Smallest Cholesky pivot of the unit-column Gram matrix for the data to determine the model.
@@ -109,18 +109,16 @@ impl CostModel {
         // columns the data never touches and the prior sets to zero stay out of the solve
         let free: Vec<usize> =
             (0..6).filter(|&j| coefficients[j] > 0.0 || rows.iter().any(|(x, _)| x[j] > 0.0)).collect();
-        let mut design: Vec<Vec<f64>> = rows.iter().map(|(x, t)| free.iter().map(|&j| x[j] / t).collect()).collect();
-        let mut target = vec![1.0; rows.len()];
-        for (k, &j) in free.iter().enumerate() {
-            if coefficients[j] > 0.0 {
-                let mut row = vec![0.0; free.len()];
-                row[k] = PRIOR_WEIGHT / coefficients[j];
-                design.push(row);
-                target.push(PRIOR_WEIGHT);
-            }
-        }
+        let anchored: Vec<usize> = (0..free.len()).filter(|&k| coefficients[free[k]] > 0.0).collect();
+        // observation rows in relative residuals, then one prior row per anchored coefficient
+        let design = DMatrix::from_fn(rows.len() + anchored.len(), free.len(), |i, k| match rows.get(i) {
+            Some((x, t)) => x[free[k]] / t,
+            None if anchored[i - rows.len()] == k => PRIOR_WEIGHT / coefficients[free[k]],
+            None => 0.0,
+        });
+        let target = DVector::from_fn(design.nrows(), |i, _| if i < rows.len() { 1.0 } else { PRIOR_WEIGHT });
         let solution = nnls(&design, &target)?;
-        for (&j, k) in free.iter().zip(solution) {
+        for (&j, &k) in free.iter().zip(solution.iter()) {
             coefficients[j] = k;
         }
         Some(CostModel::from_coefficients(coefficients))
@@ -139,31 +137,32 @@ impl CostModel {
 /// min ||A x - y|| over x >= 0 for a handful of columns, exactly: the optimum is the
 /// unconstrained least squares solution on its own support, so the best feasible one over all
 /// supports is it. None when the columns are dependent.
-fn nnls(a: &[Vec<f64>], y: &[f64]) -> Option<Vec<f64>> {
-    let n = a.first().map_or(0, Vec::len);
+fn nnls(a: &DMatrix<f64>, y: &DVector<f64>) -> Option<DVector<f64>> {
+    let n = a.ncols();
     // unit columns keep the normal equations well scaled across counts of very different sizes
-    let norms: Vec<f64> = (0..n).map(|j| a.iter().map(|r| r[j] * r[j]).sum::<f64>().sqrt()).collect();
-    if norms.contains(&0.0) {
+    let norms = DVector::from_iterator(n, a.column_iter().map(|c| c.norm()));
+    if norms.iter().any(|&s| s == 0.0) {
         return None;
     }
-    let column = |j: usize, r: &[f64]| r[j] / norms[j];
-    let gram: Vec<Vec<f64>> =
-        (0..n).map(|i| (0..n).map(|j| a.iter().map(|r| column(i, r) * column(j, r)).sum()).collect()).collect();
-    let rhs: Vec<f64> = (0..n).map(|j| a.iter().zip(y).map(|(r, yi)| column(j, r) * yi).sum()).collect();
+    let mut unit = a.clone();
+    for (mut c, s) in unit.column_iter_mut().zip(norms.iter()) {
+        c /= *s;
+    }
+    let gram = unit.tr_mul(&unit);
+    let rhs = unit.tr_mul(y);
     let all: Vec<usize> = (0..n).collect();
     solve_on(&gram, &rhs, &all)?;
-    let residual = |x: &[f64]| {
-        a.iter().zip(y).map(|(r, yi)| (0..n).map(|j| column(j, r) * x[j]).sum::<f64>() - yi).map(|e| e * e).sum::<f64>()
-    };
-    let mut best = (vec![0.0; n], residual(&vec![0.0; n]));
+    let residual = |x: &DVector<f64>| (&unit * x - y).norm_squared();
+    let zero = DVector::zeros(n);
+    let mut best = (zero.clone(), residual(&zero));
     for mask in 1u32..(1 << n) {
         let support: Vec<usize> = (0..n).filter(|&j| mask & (1 << j) != 0).collect();
         let Some(sub) = solve_on(&gram, &rhs, &support) else { continue };
         if sub.iter().any(|&v| v < 0.0) {
             continue;
         }
-        let mut x = vec![0.0; n];
-        for (&j, v) in support.iter().zip(sub) {
+        let mut x = zero.clone();
+        for (&j, &v) in support.iter().zip(sub.iter()) {
             x[j] = v;
         }
         let r = residual(&x);
@@ -171,34 +170,19 @@ fn nnls(a: &[Vec<f64>], y: &[f64]) -> Option<Vec<f64>> {
             best = (x, r);
         }
     }
-    Some(best.0.iter().zip(&norms).map(|(x, s)| x / s).collect())
+    Some(best.0.component_div(&norms))
 }
 
-/// Cholesky solve of the normal equations restricted to `support`; None on a tiny pivot.
-fn solve_on(gram: &[Vec<f64>], rhs: &[f64], support: &[usize]) -> Option<Vec<f64>> {
-    let k = support.len();
-    let mut l = vec![vec![0.0; k]; k];
-    for i in 0..k {
-        for j in 0..=i {
-            let s = gram[support[i]][support[j]] - (0..j).map(|p| l[i][p] * l[j][p]).sum::<f64>();
-            if i == j {
-                if s <= DETERMINED {
-                    return None;
-                }
-                l[i][i] = s.sqrt();
-            } else {
-                l[i][j] = s / l[j][j];
-            }
-        }
+/// Cholesky solve of the normal equations restricted to `support`; None on a pivot at or
+/// below [`DETERMINED`] (nalgebra refuses only non-positive ones), where the data leaves
+/// the coefficients on the support undetermined.
+fn solve_on(gram: &DMatrix<f64>, rhs: &DVector<f64>, support: &[usize]) -> Option<DVector<f64>> {
+    let chol = gram.select_rows(support).select_columns(support).cholesky()?;
+    // the factor's diagonal holds the square roots of the pivots
+    if chol.l_dirty().diagonal().iter().any(|&l| l * l <= DETERMINED) {
+        return None;
     }
-    let mut z = vec![0.0; k];
-    for i in 0..k {
-        z[i] = (rhs[support[i]] - (0..i).map(|p| l[i][p] * z[p]).sum::<f64>()) / l[i][i];
-    }
-    for i in (0..k).rev() {
-        z[i] = (z[i] - (i + 1..k).map(|p| l[p][i] * z[p]).sum::<f64>()) / l[i][i];
-    }
-    Some(z)
+    Some(chol.solve(&rhs.select_rows(support)))
 }
 
 #[cfg(test)]

@@ -7,6 +7,7 @@ use super::{equal_count, geometric, BinningStrategy, EqualCount, Geometric, PerS
 use crate::{Binning, CostModel, Counts, PsdSample};
 use argmin::core::{CostFunction, Error, Executor, State};
 use argmin::solver::neldermead::NelderMead;
+use nalgebra::DVector;
 
 pub struct Optimal {
     /// For the `geometric` and `equal-count` binnings it must not lose to.
@@ -100,12 +101,12 @@ impl<'a> Search<'a> {
 
     /// Each coordinate clamped into the sample's radius range; order and duplicates are sorted
     /// out by [`PsdSample::binning`].
-    fn binning(&self, x: &[f64]) -> Binning {
+    fn binning(&self, x: &DVector<f64>) -> Binning {
         self.sample.binning(x.iter().map(|v| v.clamp(self.log_lo, self.log_hi).exp()))
     }
 
     fn nelder_mead(&self, start: &[f64]) -> Option<Binning> {
-        let x0: Vec<f64> = start.iter().map(|e| e.ln()).collect();
+        let x0 = DVector::from_iterator(start.len(), start.iter().map(|e| e.ln()));
         // a step of half the mean spacing of the edges, pointing into the range
         let step = 0.5 * (self.log_hi - self.log_lo) / (x0.len() + 1) as f64;
         let mut simplex = vec![x0.clone()];
@@ -121,10 +122,10 @@ impl<'a> Search<'a> {
 }
 
 impl CostFunction for Search<'_> {
-    type Param = Vec<f64>;
+    type Param = DVector<f64>;
     type Output = f64;
 
-    fn cost(&self, x: &Vec<f64>) -> Result<f64, Error> {
+    fn cost(&self, x: &DVector<f64>) -> Result<f64, Error> {
         Ok(self.predict(&self.binning(x)) / self.scale)
     }
 }
