@@ -121,8 +121,9 @@ fn list_ratios(report: &Report, results: &[BenchResult]) -> Vec<ListRatio> {
 }
 
 /// CPU seconds every thread of this process has run so far (Linux: the nanoseconds of
-/// `/proc/self/task/*/schedstat`), or `None` where that cannot be read.
-fn cpu_seconds() -> Option<f64> {
+/// `/proc/self/task/*/schedstat`), or `None` where that cannot be read. Public for the criterion
+/// benches that time CPU rather than wall time on a shared machine.
+pub fn cpu_seconds() -> Option<f64> {
     let mut ns = 0u64;
     for task in std::fs::read_dir("/proc/self/task").ok()? {
         let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
