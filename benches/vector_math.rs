@@ -180,25 +180,20 @@ impl<V: Vec3> Soa<V> {
 fn vector_math(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let scene = Scene::from_file(&root.join("experiments/mixing-layer/lambda8-N97k.toml")).expect("scene loads");
-    let mut sim = scene.build(&Overrides::default()).expect("builds").sim;
+    let sim = scene.build(&Overrides::default()).expect("builds").sim;
     // the initial state has no spins: give every particle one of rolling size, |v| / r
-    let p = &mut sim.particles;
+    let mut p = sim.particles().clone();
     for ((w, v), r) in p.omega.iter_mut().zip(&p.vel).zip(&p.radius) {
         *w = DVec3::new(v.y, v.z, v.x) / *r;
     }
     let mut list = NeighborList::default();
     // the paper's cutoffs (`multi-grid-paper`): a few hundred thousand pairs where the
     // size-aware ones list under one per particle in the initial lattice
-    MultiGrid::new(CutoffRule::Paper, TypeMap::PerSpecies).build(
-        &sim.particles,
-        &sim.domain,
-        sim.config.skin,
-        &mut list,
-    );
-    let pairs: Vec<(u32, u32)> = list.owners.iter().copied().zip(list.neighbors.iter().copied()).collect();
-    let glam_data = Soa::<DVec3>::new(&sim.particles, &sim.domain);
-    let nalgebra_data = Soa::<Vector3<f64>>::new(&sim.particles, &sim.domain);
-    let mat = sim.materials.pair(0, 0);
+    MultiGrid::new(CutoffRule::Paper, TypeMap::PerSpecies).build(&p, sim.domain(), sim.config().skin, &mut list);
+    let pairs: Vec<(u32, u32)> = list.owners().iter().copied().zip(list.neighbors().iter().copied()).collect();
+    let glam_data = Soa::<DVec3>::new(&p, sim.domain());
+    let nalgebra_data = Soa::<Vector3<f64>>::new(&p, sim.domain());
+    let mat = sim.materials().pair(0, 0);
     let law = Law { kn: mat.kn, damping: mat.damping_factor, eta_t_ratio: mat.eta_t_ratio, friction: mat.friction };
     let (mut glam_out, mut nalgebra_out) = (Out::zeros(pairs.len()), Out::zeros(pairs.len()));
 
@@ -216,7 +211,7 @@ fn vector_math(c: &mut Criterion) {
     eprintln!(
         "vector_math: {} pairs over {} particles; results of {bitwise} bitwise equal, the rest within 1e-12",
         pairs.len(),
-        sim.particles.len()
+        sim.particles().len()
     );
 
     let mut group = c.benchmark_group("vector_math");
