@@ -1,4 +1,5 @@
-//! Shared helpers of the physics verification suite (`tests/verification_*.rs`).
+//! Shared helpers of the physics verification suite (`tests/verification_*.rs`), the golden
+//! hashes (`tests/golden.rs`) and the determinism tests.
 //!
 //! Scenes are real TOML files under `tests/fixtures/physics/`, loaded through the public
 //! scene API (`Scene::parse` → `build`). Sweeps patch a parsed copy of a fixture
@@ -44,6 +45,17 @@ pub fn build_fixture(name: &str) -> Built {
     scene.build(&Overrides::default()).unwrap_or_else(|e| panic!("fixture {name} does not build: {e}"))
 }
 
+/// Every neighbor search a scene can name: the static strategies and the dynamic controller.
+pub fn strategies() -> Vec<&'static str> {
+    polydem::neighbor::names().chain(["dynamic"]).collect()
+}
+
+/// Builds `scene` with the neighbor search `neighbor` in place of the scene's own.
+pub fn build_with(scene: &Scene, neighbor: &str) -> Built {
+    let ov = Overrides { neighbor: Some(neighbor.into()), ..Default::default() };
+    scene.build(&ov).unwrap_or_else(|e| panic!("scene {} does not build with {neighbor}: {e}", scene.name))
+}
+
 /// Builds a (patched) fixture table.
 pub fn build_table(t: &toml::Table, name: &str) -> Built {
     let text = toml::to_string(t).expect("a TOML table serialises");
@@ -76,33 +88,33 @@ pub fn v3(x: DVec3) -> toml::Value {
 
 /// Current storage index of stable id `id`.
 pub fn idx(sim: &Simulation, id: u32) -> usize {
-    sim.particles.index_of_id(id).unwrap_or_else(|| panic!("no particle with id {id}"))
+    sim.particles().index_of_id(id).unwrap_or_else(|| panic!("no particle with id {id}"))
 }
 
 pub fn pos(sim: &Simulation, id: u32) -> DVec3 {
-    sim.particles.pos[idx(sim, id)]
+    sim.particles().pos[idx(sim, id)]
 }
 
 pub fn vel(sim: &Simulation, id: u32) -> DVec3 {
-    sim.particles.vel[idx(sim, id)]
+    sim.particles().vel[idx(sim, id)]
 }
 
 pub fn omega(sim: &Simulation, id: u32) -> DVec3 {
-    sim.particles.omega[idx(sim, id)]
+    sim.particles().omega[idx(sim, id)]
 }
 
 pub fn radius(sim: &Simulation, id: u32) -> f64 {
-    sim.particles.radius[idx(sim, id)]
+    sim.particles().radius[idx(sim, id)]
 }
 
 pub fn mass(sim: &Simulation, id: u32) -> f64 {
-    sim.particles.mass[idx(sim, id)]
+    sim.particles().mass[idx(sim, id)]
 }
 
 /// One step; a run error fails the test with its diagnosis.
 pub fn step(sim: &mut Simulation) {
     if let Err(e) = sim.step() {
-        panic!("step {} failed: {e}", sim.steps);
+        panic!("step {} failed: {e}", sim.steps());
     }
 }
 
@@ -121,7 +133,7 @@ pub fn run_until(sim: &mut Simulation, max_steps: u64, what: &str, mut done: imp
             return k;
         }
     }
-    panic!("{what}: not reached within {max_steps} steps (t = {})", sim.time);
+    panic!("{what}: not reached within {max_steps} steps (t = {})", sim.time());
 }
 
 /// A sign change of a probe g found within one step, linearly interpolated.
@@ -151,12 +163,12 @@ pub fn step_until_sign_change(
 ) -> Crossing {
     let mut g0 = g(sim);
     let mut h0 = h(sim);
-    let mut t0 = sim.time;
+    let mut t0 = sim.time();
     assert!(g0 != 0.0, "{what}: the probe is already zero at t = {t0}");
     let positive = g0 > 0.0;
     for _ in 0..max_steps {
         step(sim);
-        let (g1, h1, t1) = (g(sim), h(sim), sim.time);
+        let (g1, h1, t1) = (g(sim), h(sim), sim.time());
         let crossed = if positive { g1 <= 0.0 } else { g1 >= 0.0 };
         if crossed {
             let frac = g0 / (g0 - g1);
@@ -175,7 +187,7 @@ pub fn step_until_sign_change(
         h0 = h1;
         t0 = t1;
     }
-    panic!("{what}: no sign change within {max_steps} steps (t = {})", sim.time);
+    panic!("{what}: no sign change within {max_steps} steps (t = {})", sim.time());
 }
 
 pub fn rel_err(measured: f64, expected: f64) -> f64 {
@@ -211,6 +223,15 @@ pub fn sphere_mass(radius: f64, density: f64) -> f64 {
     density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
 }
 
+/// PHYSICS.md's collision time of a linear spring-dashpot, written out here so that the code's
+/// own figure is checked against an independent one: eta_n from e, then
+/// t_c = pi / sqrt(kn/m_eff − eta_n²/(4 m_eff²)).
+pub fn linear_spring_tcoll(kn: f64, e: f64, m_eff: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let eta = 2.0 * (kn * m_eff).sqrt() * e.ln().abs() / (pi * pi + e.ln().powi(2)).sqrt();
+    pi / (kn / m_eff - eta * eta / (4.0 * m_eff * m_eff)).sqrt()
+}
+
 /// Wall-clock timer printed at the end of a test (for the report).
 pub struct Timer(std::time::Instant, &'static str);
 
@@ -233,7 +254,7 @@ pub fn gap_pp(sim: &Simulation, a: u32, b: u32) -> f64 {
 
 /// Gap between particle `a` and wall number `w`: negative in contact.
 pub fn gap_wall(sim: &Simulation, a: u32, w: usize) -> f64 {
-    sim.walls[w].distance(pos(sim, a)) - radius(sim, a)
+    sim.walls()[w].distance(pos(sim, a)) - radius(sim, a)
 }
 
 /// Start and end of one collision, from the sign changes of the gap, interpolated linearly.
@@ -278,8 +299,8 @@ pub fn sliding_impulses(m1: f64, m2: f64, vn: f64, e: f64, mu: f64) -> (f64, f64
 /// pair at the current positions (periodic images included), found with a cell grid.
 /// Assumes one kn for all pairs and no walls.
 pub fn spring_energy(sim: &Simulation, kn: f64) -> f64 {
-    let p = &sim.particles;
-    let d = &sim.domain;
+    let p = sim.particles();
+    let d = sim.domain();
     let n = p.len();
     let x: Vec<DVec3> = p.pos.iter().map(|&q| d.wrap(q)).collect();
     let cell = 2.0 * p.max_radius();

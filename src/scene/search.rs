@@ -1,0 +1,116 @@
+//! The neighbor search a scene asks for: a plain strategy, a multi-grid search with one binning
+//! chosen by a strategy, or the dynamic controller, with its settings checked.
+
+use super::spec;
+use crate::controller::{Controlled, ControllerConfig};
+use crate::error::SceneError;
+use crate::neighbor::{self, NeighborSearch};
+use std::collections::BTreeSet;
+
+/// The neighbor search a scene asks for: a plain strategy, a multi-grid search with one
+/// binning chosen by a strategy, or the dynamic controller. `bkey` is where the binning was
+/// named; the strategy checks its own settings among `c`'s keys.
+pub(super) fn neighbor_search(
+    method: &str,
+    key: &str,
+    binning: Option<&str>,
+    bkey: &str,
+    c: &spec::ControllerSpec,
+) -> Result<Box<dyn NeighborSearch>, SceneError> {
+    let ckey = |k: &str| format!("neighbor.controller.{k}");
+    let unknown_method = |m: &str| {
+        let known = neighbor::names().chain(["dynamic"]).collect::<Vec<_>>().join(", ");
+        SceneError::new(key, format!("unknown neighbor search `{m}` (known: {known})"))
+    };
+    // a key neither the controller nor any binning reads (one some binning reads but the
+    // chosen one does not is refused by the chosen one, which names its own)
+    let binning_keys: BTreeSet<&str> =
+        polydem_strategies::REGISTRY.iter().flat_map(|r| r.settings_read()).map(|p| p.name).collect();
+    if let Some(k) = c.strategy.keys().find(|k| !binning_keys.contains(k.as_str())) {
+        let quoted = |keys: Vec<&str>| keys.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ");
+        let (controller, binnings) =
+            (quoted(spec::CONTROLLER_KEYS.to_vec()), quoted(binning_keys.into_iter().collect()));
+        return Err(SceneError::new(
+            ckey(k),
+            format!("unknown field `{k}`: the controller reads {controller}, and a binning strategy {binnings}"),
+        ));
+    }
+    let (config_of, name): (fn(_, _) -> ControllerConfig, _) = match (method, binning) {
+        ("dynamic", b) => (ControllerConfig::dynamic, b.unwrap_or("optimal")),
+        ("multi-grid", Some(b)) => (ControllerConfig::fixed, b),
+        (m, Some(_)) if neighbor::by_name(m).is_some() => {
+            return Err(SceneError::new(
+                bkey,
+                format!("a binning applies to `multi-grid` and `dynamic`, not to `{m}`: drop it or change the method"),
+            ))
+        }
+        // without a binning its settings go unread, as the controller's keys do
+        (m, None) => return neighbor::by_name(m).ok_or_else(|| unknown_method(m)),
+        (m, Some(_)) => return Err(unknown_method(m)),
+    };
+    let strategy = polydem_strategies::by_name(name).ok_or_else(|| {
+        SceneError::new(
+            bkey,
+            format!("unknown binning strategy `{name}` (known: {})", polydem_strategies::NAMES.join(", ")),
+        )
+    })?;
+    let settings = strategy
+        .settings(c.strategy.iter().map(|(k, v)| (k.as_str(), setting_value(v))))
+        .map_err(|e| SceneError::new(ckey(&e.key), e.message))?;
+    let mut config = config_of(strategy, settings);
+    if let Some(e) = c.every {
+        if e == 0 {
+            return Err(SceneError::new(ckey("every"), "must be at least 1 list build"));
+        }
+        config.every = if config.is_dynamic() { e } else { 0 };
+    }
+    if let Some(h) = c.hysteresis {
+        if !(h.is_finite() && (0.0..1.0).contains(&h)) {
+            return Err(SceneError::new(
+                ckey("hysteresis"),
+                format!("must be in [0, 1) (a fraction of the cost), got {h}"),
+            ));
+        }
+        config.hysteresis = h;
+    }
+    if let Some(b) = c.box_size {
+        if !(b.is_finite() && b > 0.0) {
+            return Err(SceneError::new(ckey("box_size"), format!("must be a positive length in metres, got {b}")));
+        }
+        if config.is_dynamic() {
+            config.box_size = Some(b);
+        }
+    }
+    if let Some(n) = c.histogram_bins {
+        if !(1..=1024).contains(&n) {
+            return Err(SceneError::new(ckey("histogram_bins"), format!("must be between 1 and 1024, got {n}")));
+        }
+        config.histogram_bins = n;
+    }
+    if let Some(cal) = c.calibrate {
+        config.calibrate = cal;
+    }
+    config.always_per_box = c.grids == Some(spec::GridsName::PerBox);
+    Ok(Box::new(Controlled::new(config)))
+}
+
+/// A `[neighbor.controller]` value as a strategy setting: numbers and lists of numbers, and
+/// anything else by its type (refused by the setting, which says what it wants).
+fn setting_value(v: &toml::Value) -> polydem_strategies::Value {
+    use polydem_strategies::Value;
+    let number = |v: &toml::Value| match v {
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Float(x) => Some(*x),
+        _ => None,
+    };
+    match (v, number(v)) {
+        (_, Some(x)) => Value::Number(x),
+        (toml::Value::Array(a), _) => match a.iter().map(number).collect::<Option<Vec<f64>>>() {
+            Some(xs) => Value::List(xs.into()),
+            None => Value::Other("a list with something other than numbers"),
+        },
+        (toml::Value::String(_), _) => Value::Other("a string"),
+        (toml::Value::Boolean(_), _) => Value::Other("a boolean"),
+        _ => Value::Other("a table or a date"),
+    }
+}
