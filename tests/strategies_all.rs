@@ -105,7 +105,7 @@ fn run(text: &str, neighbor: &str) -> (String, usize) {
     let built = scene.build(&ov).unwrap_or_else(|e| panic!("{neighbor}: {e}"));
     let mut sim = built.sim;
     sim.advance(built.plan.steps).unwrap_or_else(|e| panic!("{neighbor}: {e}"));
-    (sim.state_hash(), sim.controller().map_or(0, |c| c.report().boxes))
+    (sim.state_hash(), sim.search_report().map_or(0, |r| r.summary.boxes))
 }
 
 #[test]
