@@ -1,6 +1,6 @@
 //! Binning strategies for polydem's multi-grid neighbor search: pure math on a sample of the
 //! particle size distribution, with no dependency on the engine, so that a new strategy is
-//! one new file.
+//! one new file and one line in its registry ([`REGISTRY`]).
 //!
 //! The engine samples the radii of a region into a [`PsdSample`], asks a [`BinningStrategy`]
 //! for a [`Binning`] (the type edges), and regrids when the [`CostModel`] predicts a gain from
