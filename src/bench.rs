@@ -3,7 +3,7 @@
 
 use crate::controller::litmus::LitmusPrediction;
 use crate::controller::ControllerReport;
-use crate::error::SceneError;
+use crate::error::{Failure, SceneError};
 use crate::scene::{Overrides, Report, Scene};
 use crate::timers::Stage;
 use serde::Serialize;
@@ -136,6 +136,8 @@ fn cpu_seconds() -> Option<f64> {
 /// An entry `NAME:BINNING` sets its own binning strategy; `binning` is that of the others.
 /// With `from`, every run starts from that checkpoint of the scene (a developed flow, e.g. a
 /// fluidized bed) instead of its initial state.
+/// A refused strategy or checkpoint is [`Failure::Input`]; a run the stability guard stops is
+/// [`Failure::Run`], naming the strategy.
 pub fn bench(
     scene: &Scene,
     neighbors: &[String],
@@ -143,7 +145,12 @@ pub fn bench(
     steps: u64,
     repeats: usize,
     from: Option<&std::path::Path>,
-) -> Result<BenchReport, SceneError> {
+) -> Result<BenchReport, Failure> {
+    if neighbors.is_empty() {
+        return Err(
+            SceneError::new("--neighbor", "lists no strategy: give one or more, e.g. single-grid,multi-grid").into()
+        );
+    }
     let repeats = repeats.max(1);
     let mut times: Vec<Vec<f64>> = vec![Vec::new(); neighbors.len()];
     let mut best: Vec<Option<BenchResult>> = vec![None; neighbors.len()];
@@ -173,7 +180,7 @@ pub fn bench(
             if prediction.is_none() {
                 prediction = Some(crate::controller::litmus::predict(&sim.particles, &sim.domain, sim.config.skin));
             }
-            let failed = |e| SceneError::new("bench", format!("the run with `{name}` failed: {e}"));
+            let failed = |e| Failure::run(format!("the run with `{name}`"), e);
             // one untimed warm-up step holds the setup (first list build and forces), as
             // LAMMPS's loop time leaves out its setup; what is timed is the steady state
             sim.advance(1).map_err(failed)?;

@@ -34,3 +34,32 @@ impl RunError {
         RunError::Io { path: path.into(), source }
     }
 }
+
+/// What a command that validates its input and then runs scenes (`bench`, `accuracy`) fails
+/// with: either kind, so that the CLI exits 2 or 1 by which, as `run` does.
+#[derive(Debug, Error)]
+pub enum Failure {
+    #[error(transparent)]
+    Input(#[from] SceneError),
+    /// `context` names the run (the strategy, the setting) whose diagnosis follows.
+    #[error("{context} failed: {source}")]
+    Run {
+        context: String,
+        #[source]
+        source: RunError,
+    },
+}
+
+impl Failure {
+    pub fn run(context: impl Into<String>, source: RunError) -> Self {
+        Failure::Run { context: context.into(), source }
+    }
+
+    /// 2 for bad input, 1 for a run that failed (README, exit codes).
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Failure::Input(_) => 2,
+            Failure::Run { .. } => 1,
+        }
+    }
+}

@@ -1,7 +1,7 @@
-//! The `polydem` command line: `run`, `bench`, `accuracy`, `check`.
+//! The `polydem` command line: `run`, `bench`, `accuracy`, `replicates`, `check`.
 
 use clap::{Parser, Subcommand};
-use polydem::error::SceneError;
+use polydem::error::{Failure, SceneError};
 use polydem::scene::{Overrides, Report, Scene};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -213,7 +213,7 @@ fn main() -> ExitCode {
                 .install(|| polydem::bench::bench(&scene, &names, binning.as_deref(), steps, repeat, from.as_deref()))
             {
                 Ok(r) => r,
-                Err(e) => return bad_input(&e),
+                Err(e) => return failed(&e),
             };
             println!(
                 "{:<24} {:>9} {:>12} {:>11} {:>10} {:>10} {:>10} {:>10} {:>10} {:>11} {:>9} {:>8}  state_hash",
@@ -336,7 +336,7 @@ fn main() -> ExitCode {
             );
             let report = match pool.install(|| polydem::accuracy::run(&spec, |label| eprintln!("{label}"))) {
                 Ok(r) => r,
-                Err(e) => return bad_input(&e),
+                Err(e) => return failed(&e),
             };
             print!("{}", report.table());
             let write = || -> std::io::Result<()> {
@@ -414,6 +414,12 @@ fn worker_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, ExitCode> {
 fn bad_input(e: &SceneError) -> ExitCode {
     eprintln!("error: {e}");
     ExitCode::from(2)
+}
+
+/// Bad input exits 2, a run that failed 1.
+fn failed(e: &Failure) -> ExitCode {
+    eprintln!("error: {e}");
+    ExitCode::from(e.exit_code())
 }
 
 /// Pairs whose peak overlap at the estimated impact speed exceeds the run's overlap guard.

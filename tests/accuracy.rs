@@ -188,3 +188,27 @@ fn cli_writes_the_csvs_and_refuses_a_bad_spec_with_exit_code_2() {
     assert!(stderr.contains("knobs.dt_ratio") && stderr.contains("at least 10"), "{stderr}");
     assert!(!out2.exists(), "nothing is written for a bad spec");
 }
+
+/// A collision next to a wall (tests/fixtures/accuracy/near-a-wall.toml): at dt_ratio 10 the
+/// run-up of each impact phase moves the first particle into the wall. The spec is refused
+/// before anything runs, under the knob and naming the phase, never with a panic.
+#[test]
+fn an_impact_phase_moved_into_a_wall_is_refused_with_exit_code_2() {
+    let spec = Path::new(ROOT).join("tests/fixtures/accuracy/near-a-wall.toml");
+    let e = AccuracySpec::from_file(&spec).expect_err("the spec must be refused");
+    assert_eq!(e.key, "knobs.dt_ratio");
+    for fragment in ["at impact phase 0.25 (of phases = 2)", "overlaps wall `x_lo`", "use a larger dt_ratio"] {
+        assert!(e.message.contains(fragment), "no `{fragment}` in: {}", e.message);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_polydem"))
+        .args(["accuracy", spec.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("`knobs.dt_ratio`") && stderr.contains("impact phase"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!out.exists(), "nothing is written for a bad spec");
+}

@@ -347,3 +347,41 @@ fn written_state_reads_back_bit_for_bit() {
     let again: Value = serde_json::from_str(&std::fs::read_to_string(second.join("summary.json")).unwrap()).unwrap();
     assert_eq!(again["state_hash"], summary["state_hash"], "the state file lost bits");
 }
+
+/// `bench` and `accuracy` validate, then run: a run the stability guard stops exits 1 with
+/// the guard's diagnosis, as `run` does, and bad input still exits 2.
+#[test]
+fn bench_and_accuracy_exit_1_when_a_run_fails_and_2_on_bad_input() {
+    let blowup = scene("blowup.toml");
+    let b = blowup.to_str().unwrap();
+    let res = polydem(&["bench", b, "--steps", "5", "--repeat", "1", "--threads", "1"]);
+    let err = text(&res.stderr);
+    assert_eq!(res.status.code(), Some(1), "{err}");
+    assert!(err.contains("the run with `single-grid` failed: run stopped at step 1"), "{err}");
+    assert!(err.contains("overlap of particles 0 and 1"), "{err}");
+    let res = polydem(&["bench", b, "--neighbor", "kd-tree"]);
+    assert_eq!(res.status.code(), Some(2), "{}", text(&res.stderr));
+    assert!(text(&res.stderr).contains("`--neighbor`"), "{}", text(&res.stderr));
+
+    let tmp = tempfile::tempdir().unwrap();
+    let (spec, out) = (tmp.path().join("spec.toml"), tmp.path().join("out"));
+    let accuracy = |dt_ratios: &str| {
+        let body = format!(
+            "scene = {b:?}\nquantity = \"restitution\"\nphases = 1\nrepeats = 1\n[reference]\n[knobs]\n\
+             dt_ratio = {dt_ratios}\n"
+        );
+        std::fs::write(&spec, body).unwrap();
+        polydem(&["accuracy", spec.to_str().unwrap(), "--threads", "1", "--out", out.to_str().unwrap()])
+    };
+    let res = accuracy("[60]");
+    let err = text(&res.stderr);
+    assert_eq!(res.status.code(), Some(1), "{err}");
+    assert!(err.contains("the impact at phase 0.5 of the reference setting"), "{err}");
+    assert!(err.contains("run stopped at step 6") && err.contains("overlap of particles 0 and 1"), "{err}");
+    // at tcoll/20 the run-up puts the first particle behind the domain's face
+    let res = accuracy("[60, 20]");
+    let err = text(&res.stderr);
+    assert_eq!(res.status.code(), Some(2), "{err}");
+    assert!(err.contains("`knobs.dt_ratio`") && err.contains("outside the domain"), "{err}");
+    assert!(!out.exists(), "nothing is written");
+}

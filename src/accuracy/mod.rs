@@ -11,11 +11,11 @@
 //! `granular-temperature` (the per-component velocity variance of each species at `samples`
 //! times) and `haff` (the same history, also against Haff's law T0 / (1 + t/tau)²).
 
-use crate::error::{RunError, SceneError};
+use crate::error::{Failure, RunError, SceneError};
 use crate::integrate::Integrator;
 use crate::neighbor::RebuildPolicy;
 use crate::particles::flags;
-use crate::scene::spec::{ContactTimingName, InitSpec, IntegratorName, RebuildName};
+use crate::scene::spec::{ContactTimingName, InitSpec, IntegratorName, ParticleSpec, RebuildName};
 use crate::scene::{parse_toml, Built, Overrides, Scene};
 use crate::sim::Simulation;
 use glam::DVec3;
@@ -123,22 +123,17 @@ pub struct AccuracyReport {
 
 /// Runs the reference, the noise-floor row (if asked) and every setting, `spec.repeats` times
 /// each; the reference failing is an error, another setting failing is a row with its status.
-pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<AccuracyReport, SceneError> {
+pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<AccuracyReport, Failure> {
     let measure = |s: &Setting| match spec.quantity {
         Quantity::Restitution => restitution(spec, s),
         _ => temperature_history(spec, s),
     };
-    let mut jobs = vec![(RowKind::Reference, spec.reference.clone())];
-    if spec.noise_floor {
-        let base = spec.build(&spec.reference).expect("validated").report.dt_ratio;
-        jobs.push((RowKind::Floor, Setting { dt_ratio: Some(base * FLOOR_DT_SCALE), ..spec.reference.clone() }));
-    }
-    jobs.extend(spec.settings.iter().map(|s| (RowKind::Sweep, s.clone())));
+    let jobs = spec.jobs()?;
     let mut rows = Vec::new();
     let mut samples = Vec::new();
     let mut reference: Option<Measured> = None;
     for (k, (kind, s)) in jobs.iter().enumerate() {
-        let built = spec.build(s).expect("validated");
+        let built = spec.build(s)?;
         let label = format!(
             "[{}/{}] {} dt_ratio {} {} {} skin {:e} {} {}",
             k + 1,
@@ -152,17 +147,6 @@ pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<Accura
             rebuild_name(built.sim.config.rebuild)
         );
         progress(&label);
-        let measured = measure(s);
-        let reference = match (&reference, &measured) {
-            (Some(r), _) => r,
-            (None, Ok(m)) => reference.insert(m.clone()),
-            (None, Err(e)) => {
-                return Err(SceneError::new(
-                    "reference",
-                    format!("the reference run failed: {e} (the [reference] settings must run to the end)"),
-                ))
-            }
-        };
         let mut row = Row {
             kind: *kind,
             dt_ratio: built.report.dt_ratio,
@@ -184,9 +168,10 @@ pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<Accura
             status: "ok".into(),
             values: Vec::new(),
         };
-        match measured {
+        match measure(s) {
             Ok(m) => {
-                (row.error_ref, row.error_ref_max) = deviation(spec.quantity, &m.values, &reference.values);
+                let r = reference.get_or_insert_with(|| m.clone());
+                (row.error_ref, row.error_ref_max) = deviation(spec.quantity, &m.values, &r.values);
                 if let Some(a) = &m.analytic {
                     let (e, emax) = deviation(spec.quantity, &m.values, a);
                     (row.error_analytic, row.error_analytic_max) = (Some(e), Some(emax));
@@ -201,7 +186,15 @@ pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<Accura
                 }
                 row.values = m.values;
             }
-            Err(e) => row.status = format!("failed: {e}"),
+            // every other row is measured against the reference's values
+            Err(Failure::Run { context, source }) if reference.is_none() => {
+                return Err(Failure::run(
+                    format!("{context} of the reference setting, which must run to the end,"),
+                    source,
+                ))
+            }
+            Err(e @ Failure::Input(_)) => return Err(e),
+            Err(e) => row.status = e.to_string(),
         }
         rows.push(row);
     }

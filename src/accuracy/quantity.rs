@@ -25,18 +25,26 @@ pub(super) struct Collision {
     pub(super) e: f64,
     pub(super) tcoll: f64,
     pub(super) pair: String,
+    /// The two listed particles as the scene gives them (the first is moved per impact phase).
+    pub(super) listed: [ParticleSpec; 2],
 }
 
 pub(super) fn binary_collision(scene: &Scene, built: &Built) -> Result<Collision, SceneError> {
-    let two = matches!(scene.spec.init.as_slice(), [InitSpec::Particles { particles }] if particles.len() == 2);
+    let listed = match scene.spec.init.as_slice() {
+        [InitSpec::Particles { particles }] => match particles.as_slice() {
+            [a, b] => Some([a.clone(), b.clone()]),
+            _ => None,
+        },
+        _ => None,
+    };
     let p = &built.sim.particles;
-    if !two || p.len() != 2 || p.flags.iter().any(|f| f & flags::FIXED != 0) {
+    let Some(listed) = listed.filter(|_| p.len() == 2 && p.flags.iter().all(|f| f & flags::FIXED == 0)) else {
         return Err(SceneError::new(
             "quantity",
             "restitution needs a scene of exactly two moving particles in one `kind = \"particles\"` [[init]] \
              block (the first is moved to set the impact phase)",
         ));
-    }
+    };
     let i = |id| p.id.iter().position(|&x| x == id).expect("ids 0 and 1");
     let (a, b) = (i(0), i(1));
     let names = [&built.plan.species[p.species[a] as usize], &built.plan.species[p.species[b] as usize]];
@@ -61,57 +69,108 @@ pub(super) fn binary_collision(scene: &Scene, built: &Built) -> Result<Collision
         e: pair.restitution,
         tcoll: pair.tcoll,
         pair: format!("{}–{}", names[0], names[1]),
+        listed,
     })
 }
 
-/// One impact per phase: the first particle is placed on the line of centres so that contact
-/// begins `phase` of a step after `FREE_STEPS` steps of free flight; the run goes on until
-/// the two have separated. The COR is −(normal relative velocity after) / (before).
-pub(super) fn restitution(spec: &AccuracySpec, s: &Setting) -> Result<Measured, RunError> {
-    let scene = s.apply(&spec.scene, None);
-    let probe = scene.build(&Overrides::default()).expect("validated");
-    let c = binary_collision(&scene, &probe).expect("validated");
-    let dt = probe.sim.config.dt;
-    let InitSpec::Particles { particles } = &scene.spec.init[0] else { unreachable!("validated") };
-    let (xa, xb) = (DVec3::from(particles[0].position), DVec3::from(particles[1].position));
+/// A restitution setting's runs: one scene per impact phase.
+pub(super) struct Impacts {
+    pub(super) collision: Collision,
+    /// The approach speed along the line of centres (m/s).
+    pub(super) speed: f64,
+    pub(super) phases: Vec<f64>,
+    pub(super) scenes: Vec<Scene>,
+    /// Steps a collision lasts (rounded up).
+    pub(super) contact_steps: u64,
+}
+
+/// One scene per impact phase: the first particle is placed on the line of centres so that
+/// contact begins `phase` of a step after `FREE_STEPS` steps of free flight. Each is built
+/// here, so that a first particle moved into a wall or out of the domain is refused before
+/// anything runs, under `run.dt_ratio` (dt sets the run-up) and naming the phase.
+pub(super) fn impacts(
+    scene: &Scene,
+    built: &Built,
+    collision: Collision,
+    phases: usize,
+) -> Result<Impacts, SceneError> {
+    let dt = built.sim.config.dt;
+    let [a, b] = &collision.listed;
+    let (xa, xb) = (DVec3::from(a.position), DVec3::from(b.position));
     let n = (xb - xa).normalize();
-    let v = (DVec3::from(particles[0].velocity) - DVec3::from(particles[1].velocity)).dot(n);
-    let phases: Vec<f64> = (0..spec.phases).map(|k| (k as f64 + 0.5) / spec.phases as f64).collect();
-    let sims: Vec<Scene> = phases
-        .iter()
-        .map(|ph| {
-            let mut sc = scene.clone();
-            let gap = (FREE_STEPS as f64 + ph) * v * dt;
-            let InitSpec::Particles { particles } = &mut sc.spec.init[0] else { unreachable!() };
-            particles[0].position = (xb - n * (c.radius[0] + c.radius[1] + gap)).into();
-            sc
-        })
-        .collect();
-    let contact_steps = (c.tcoll / dt).ceil() as u64;
-    let mut best = f64::INFINITY;
-    let mut out = (Vec::new(), 0, String::new());
-    for _ in 0..spec.repeats {
+    let speed = (DVec3::from(a.velocity) - DVec3::from(b.velocity)).dot(n);
+    let phases: Vec<f64> = (0..phases).map(|k| (k as f64 + 0.5) / phases as f64).collect();
+    let mut scenes = Vec::with_capacity(phases.len());
+    for &phase in &phases {
+        let flight = FREE_STEPS as f64 + phase;
+        let at = xb - n * (collision.radius[0] + collision.radius[1] + flight * speed * dt);
+        let mut sc = scene.clone();
+        sc.spec.init[0] =
+            InitSpec::Particles { particles: vec![ParticleSpec { position: at.into(), ..a.clone() }, b.clone()] };
+        sc.build(&Overrides::default()).map_err(|e| {
+            SceneError::new(
+                Knob::DtRatio.scene_key(),
+                format!(
+                    "at impact phase {phase} (of phases = {}) the first particle, moved along the line of centres \
+                     to {:?} for {flight} steps ({:.3e} m at dt = {dt:.4e} s) of free flight before contact, is \
+                     refused (`{}`: {}): start the collision farther from the walls and faces behind the first \
+                     particle, or use a larger dt_ratio",
+                    phases.len(),
+                    at.to_array(),
+                    flight * speed * dt,
+                    e.key,
+                    e.message
+                ),
+            )
+        })?;
+        scenes.push(sc);
+    }
+    let contact_steps = (collision.tcoll / dt).ceil() as u64;
+    Ok(Impacts { collision, speed, phases, scenes, contact_steps })
+}
+
+/// Runs `once` `repeats` times (at least once): the last result and the best wall time (the
+/// repeats give the same bits; only the time varies).
+fn best_of<T>(repeats: usize, mut once: impl FnMut() -> Result<(T, f64), Failure>) -> Result<(T, f64), Failure> {
+    let (mut last, mut best) = once()?;
+    for _ in 1..repeats {
+        let (v, wall) = once()?;
+        (last, best) = (v, best.min(wall));
+    }
+    Ok((last, best))
+}
+
+/// One impact per phase ([`impacts`]); each run goes on until the two have separated. The
+/// COR is −(normal relative velocity after) / (before).
+pub(super) fn restitution(spec: &AccuracySpec, s: &Setting) -> Result<Measured, Failure> {
+    let scene = spec.scene_of(s);
+    let built = scene.build(&Overrides::default())?;
+    let collision = binary_collision(&spec.scene, &built)?;
+    let plan = impacts(&scene, &built, collision, spec.phases)?;
+    let (c, v, contact_steps) = (&plan.collision, plan.speed, plan.contact_steps);
+    let ((values, steps, hashes), wall) = best_of(spec.repeats, || {
         let mut wall = 0.0;
         let mut values = Vec::new();
         let mut steps = 0;
         let mut hashes = String::new();
-        for sc in &sims {
-            let mut sim = sc.build(&Overrides::default()).expect("validated").sim;
+        for (sc, phase) in plan.scenes.iter().zip(&plan.phases) {
+            let failed = |e| Failure::run(format!("the impact at phase {phase}"), e);
+            let mut sim = sc.build(&Overrides::default())?.sim;
             let gap = |sim: &Simulation| {
                 let (a, b) = ends(sim);
                 (sim.particles.pos[b] - sim.particles.pos[a]).length() - c.radius[0] - c.radius[1]
             };
             let t = Instant::now();
-            sim.advance(FREE_STEPS + 2 + contact_steps)?;
+            sim.advance(FREE_STEPS + 2 + contact_steps).map_err(failed)?;
             let mut extra = 0;
             while gap(&sim) <= 0.0 {
                 if extra == 20 {
-                    return Err(RunError::Unstable {
+                    return Err(failed(RunError::Unstable {
                         step: sim.steps,
                         diagnosis: "restitution: the particles are still in contact after 6 collision times".into(),
-                    });
+                    }));
                 }
-                sim.advance(contact_steps / 4 + 1)?;
+                sim.advance(contact_steps / 4 + 1).map_err(failed)?;
                 extra += 1;
             }
             wall += t.elapsed().as_secs_f64();
@@ -122,18 +181,14 @@ pub(super) fn restitution(spec: &AccuracySpec, s: &Setting) -> Result<Measured, 
             steps += sim.steps;
             hashes.push_str(&sim.state_hash());
         }
-        if wall < best {
-            best = wall;
-        }
-        out = (values, steps, hashes);
-    }
-    let (values, steps, hashes) = out;
+        Ok(((values, steps, hashes), wall))
+    })?;
     Ok(Measured {
         analytic: Some(vec![c.e; values.len()]),
-        label: vec![c.pair; values.len()],
+        label: vec![c.pair.clone(); values.len()],
         values,
-        at: phases,
-        wall_s: best,
+        at: plan.phases.clone(),
+        wall_s: wall,
         steps,
         particles: 2,
         state_hash: format!("{:016x}", crate::hash::fnv1a(hashes.as_bytes())),
@@ -205,15 +260,14 @@ pub(super) fn haff_law(sim: &Simulation, built: &Built) -> Result<(f64, f64), Sc
 /// Each species' temperature at `samples` + 1 evenly spaced times from 0 to the end, each
 /// interpolated linearly between the steps around it (the knobs change dt, so no two
 /// settings step through the same times).
-pub(super) fn temperature_history(spec: &AccuracySpec, s: &Setting) -> Result<Measured, RunError> {
-    let end = spec.end_time.expect("validated");
+pub(super) fn temperature_history(spec: &AccuracySpec, s: &Setting) -> Result<Measured, Failure> {
+    let end = spec.end_time.ok_or_else(|| SceneError::new("end_time", "a temperature history needs its end (s)"))?;
     let times: Vec<f64> = (0..=spec.samples).map(|k| end * k as f64 / spec.samples as f64).collect();
-    let mut best = f64::INFINITY;
-    let mut last = None;
-    for _ in 0..spec.repeats {
-        let built = spec.build(s).expect("validated");
+    let failed = |e| Failure::run("the temperature history", e);
+    let ((values, steps, particles, state_hash, names, haff), wall) = best_of(spec.repeats, || {
+        let built = spec.build(s)?;
         let analytic = match spec.quantity {
-            Quantity::Haff => Some(haff_law(&built.sim, &built).expect("validated")),
+            Quantity::Haff => Some(haff_law(&built.sim, &built)?),
             _ => None,
         };
         let mut sim = built.sim;
@@ -224,28 +278,27 @@ pub(super) fn temperature_history(spec: &AccuracySpec, s: &Setting) -> Result<Me
         for &t in &times {
             let target = (t / dt).floor() as u64;
             if target > sim.steps {
-                sim.advance(target - sim.steps)?;
+                sim.advance(target - sim.steps).map_err(failed)?;
             }
             let (ta, a) = (sim.time, temperatures(&sim, &species));
             if t <= ta {
                 values.extend(a);
                 continue;
             }
-            sim.advance(1)?;
+            sim.advance(1).map_err(failed)?;
             let (tb, b) = (sim.time, temperatures(&sim, &species));
             let w = (t - ta) / (tb - ta);
             values.extend(a.iter().zip(&b).map(|(a, b)| a + w * (b - a)));
         }
-        best = best.min(start.elapsed().as_secs_f64());
+        let wall = start.elapsed().as_secs_f64();
         let names: Vec<String> = species.iter().map(|&k| built.plan.species[k as usize].clone()).collect();
-        last = Some((values, sim.steps, sim.particles.len(), sim.state_hash(), names, analytic));
-    }
-    let (values, steps, particles, state_hash, names, haff) = last.expect("at least one repeat");
+        Ok(((values, sim.steps, sim.particles.len(), sim.state_hash(), names, analytic), wall))
+    })?;
     let k = names.len();
     let at = times.iter().flat_map(|&t| std::iter::repeat_n(t, k)).collect();
     let label = times.iter().flat_map(|_| names.iter().cloned()).collect();
     let analytic = haff.map(|(t0, tau)| times.iter().map(|t| t0 / (1.0 + t / tau).powi(2)).collect());
-    Ok(Measured { values, at, label, analytic, wall_s: best, steps, particles, state_hash })
+    Ok(Measured { values, at, label, analytic, wall_s: wall, steps, particles, state_hash })
 }
 
 /// Deviation of `v` from `r`: for restitution the mean and the largest relative deviation

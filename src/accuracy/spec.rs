@@ -309,29 +309,55 @@ impl AccuracySpec {
         Ok(spec)
     }
 
-    /// Builds the scene of every setting (nothing runs), naming the knob a refusal comes from.
+    /// Builds the scene of every row's setting (nothing runs), and for `restitution` every
+    /// impact phase's, naming the knob a refusal comes from.
     pub(super) fn check_builds(&self) -> Result<(), SceneError> {
-        let all = std::iter::once(("reference", &self.reference)).chain(self.settings.iter().map(|s| ("knobs", s)));
-        for (table, s) in all {
-            let built = self.build(s).map_err(|e| {
-                let knob = Knob::ALL.into_iter().find(|k| s.set(*k) && e.key.starts_with(k.scene_key()));
-                match knob {
-                    Some(k) => SceneError::new(format!("{table}.{}", k.name()), e.message),
-                    None => SceneError::new(format!("scene ({})", e.key), e.message),
+        for (kind, s) in self.jobs()? {
+            let table = if kind == RowKind::Sweep { "knobs" } else { "reference" };
+            let named = |e| refusal(table, &s, e);
+            let built = self.build(&s).map_err(named)?;
+            match self.quantity {
+                Quantity::Restitution => {
+                    let c = binary_collision(&self.scene, &built)?;
+                    impacts(&self.scene_of(&s), &built, c, self.phases).map_err(named)?;
                 }
-            })?;
-            if self.quantity == Quantity::Restitution {
-                binary_collision(&self.scene, &built)?;
-            }
-            if self.quantity == Quantity::Haff {
-                haff_law(&built.sim, &built)?;
+                Quantity::Haff => {
+                    haff_law(&built.sim, &built)?;
+                }
+                Quantity::GranularTemperature => {}
             }
         }
         Ok(())
     }
 
+    /// The rows in the order they run: the reference, the noise floor (if asked), the sweep.
+    pub(super) fn jobs(&self) -> Result<Vec<(RowKind, Setting)>, SceneError> {
+        let mut jobs = vec![(RowKind::Reference, self.reference.clone())];
+        if self.noise_floor {
+            let base =
+                self.build(&self.reference).map_err(|e| refusal("reference", &self.reference, e))?.report.dt_ratio;
+            jobs.push((RowKind::Floor, Setting { dt_ratio: Some(base * FLOOR_DT_SCALE), ..self.reference.clone() }));
+        }
+        jobs.extend(self.settings.iter().map(|s| (RowKind::Sweep, s.clone())));
+        Ok(jobs)
+    }
+
+    /// The base scene with `s` written into it.
+    pub(super) fn scene_of(&self, s: &Setting) -> Scene {
+        s.apply(&self.scene, self.end_time)
+    }
+
     pub(super) fn build(&self, s: &Setting) -> Result<Built, SceneError> {
-        s.apply(&self.scene, self.end_time).build(&Overrides::default())
+        self.scene_of(s).build(&Overrides::default())
+    }
+}
+
+/// The scene's refusal `e` of setting `s` (of the spec's `[table]`), under the knob that set
+/// the refused scene key.
+fn refusal(table: &str, s: &Setting, e: SceneError) -> SceneError {
+    match Knob::ALL.into_iter().find(|k| s.set(*k) && e.key.starts_with(k.scene_key())) {
+        Some(k) => SceneError::new(format!("{table}.{}", k.name()), e.message),
+        None => SceneError::new(format!("scene ({})", e.key), e.message),
     }
 }
 
