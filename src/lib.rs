@@ -14,6 +14,7 @@ pub mod chunks;
 pub mod codec;
 pub mod contact;
 pub mod controller;
+pub mod csv;
 pub mod domain;
 pub mod error;
 pub mod gas;

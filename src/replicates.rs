@@ -3,6 +3,7 @@
 //! the mean across runs with its two-sided 95% Student-t interval, at every step the runs
 //! share, and of each run's average over a time window (the seed's error bars).
 
+use crate::csv;
 use crate::error::SceneError;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::path::{Path, PathBuf};
@@ -44,8 +45,12 @@ impl Interval {
 fn read_one(path: &Path, column: &str, filter: Option<(&str, &str)>) -> Result<Vec<(u64, f64, f64)>, SceneError> {
     let key = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| SceneError::new(&key, format!("cannot read it: {e}")))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let malformed = |why: String| SceneError::new(&key, why);
+    let mut records = csv::records(&text);
+    let header: Vec<String> = match records.next() {
+        Some(r) => r.map_err(malformed)?.fields.iter().map(|f| f.to_string()).collect(),
+        None => Vec::new(),
+    };
     let col = |name: &str| {
         header.iter().position(|h| *h == name).ok_or_else(|| {
             SceneError::new(&key, format!("has no column `{name}` (its columns: {})", header.join(", ")))
@@ -54,14 +59,15 @@ fn read_one(path: &Path, column: &str, filter: Option<(&str, &str)>) -> Result<V
     let (c_step, c_time, c_value) = (col("step")?, col("time")?, col(column)?);
     let c_filter = filter.map(|(name, value)| col(name).map(|c| (c, value))).transpose()?;
     let mut rows = Vec::new();
-    for (k, line) in lines.enumerate() {
-        let f: Vec<&str> = line.split(',').collect();
+    for record in records {
+        let record = record.map_err(malformed)?;
+        let f = &record.fields;
         if let Some((c, want)) = c_filter {
-            if f.get(c) != Some(&want) {
+            if f.get(c).map(|v| v.as_ref()) != Some(want) {
                 continue;
             }
         }
-        let at = format!("{key}:{}", k + 2);
+        let at = format!("{key}:{}", record.line);
         let number = |c: usize| -> Result<f64, SceneError> {
             f.get(c)
                 .and_then(|v| v.parse::<f64>().ok())

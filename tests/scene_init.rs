@@ -300,6 +300,46 @@ species = "a"
     assert!(e.message.contains("line 3"), "{}", e.message);
 }
 
+/// `state.csv` (what `--write-state` writes) reads back bit for bit through a `kind = "csv"`
+/// init, whatever the species are called: a comma or a quote in a name is quoted (RFC 4180).
+#[test]
+fn written_state_reads_back_with_commas_and_quotes_in_species_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let species = r#"
+[[species]]
+name = "sand, coarse"
+radius = 0.5
+density = 1000.0
+
+[[species]]
+name = "the \"fine\" sand"
+radius = 0.25
+density = 3000.0
+"#;
+    let listed = r#"
+[[init]]
+kind = "particles"
+particles = [
+  { species = "the \"fine\" sand", position = [1.0, 2.0, 3.0], velocity = [0.1, -0.2, 0.3] },
+  { species = "sand, coarse", position = [5.0, 5.0, 5.0], velocity = [-1.0, 0.0, 1.0e-17], angular_velocity = [0.0, 4.0, 0.0] },
+  { species = "the \"fine\" sand", position = [8.0, 1.0, 7.0] },
+]
+"#;
+    let first = build(&scene(10.0, false, &format!("{species}{listed}")));
+    let path = dir.path().join("state.csv");
+    polydem::io::state::write(&path, &first.sim.particles, &first.plan.species).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains(",\"sand, coarse\",") && text.contains(",\"the \"\"fine\"\" sand\","), "{text}");
+    let again = build(&scene(10.0, false, &format!("{species}[[init]]\nkind = \"csv\"\nfile = {path:?}\n")));
+    let (p, q) = (&first.sim.particles, &again.sim.particles);
+    assert_eq!(q.len(), p.len());
+    for id in 0..p.len() as u32 {
+        let (i, j) = (p.index_of_id(id).unwrap(), q.index_of_id(id).unwrap());
+        assert_eq!((q.pos[j], q.vel[j], q.omega[j]), (p.pos[i], p.vel[i], p.omega[i]), "particle {id}");
+        assert_eq!((q.radius[j], q.species[j]), (p.radius[i], p.species[i]), "particle {id}");
+    }
+}
+
 #[test]
 fn inline_particle_lists() {
     let b = build(&scene(

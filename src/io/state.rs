@@ -1,7 +1,9 @@
 //! The final particle state as a CSV that a scene's `kind = "csv"` init reads back (every
 //! digit kept: Rust prints the shortest decimal that parses to the same f64), in stable-id
-//! order. Starts a new run from where one ended, or hands the state to another code.
+//! order. Starts a new run from where one ended, or hands the state to another code. Species
+//! names are quoted where CSV needs it (`"sand, coarse"`).
 
+use crate::csv;
 use crate::particles::Particles;
 use std::io::Write;
 use std::path::Path;
@@ -15,7 +17,17 @@ pub fn write(path: &Path, p: &Particles, species: &[String]) -> std::io::Result<
         writeln!(
             w,
             "{:?},{:?},{:?},{:?},{},{:?},{:?},{:?},{:?},{:?},{:?}",
-            x.x, x.y, x.z, p.radius[i], species[p.species[i] as usize], v.x, v.y, v.z, o.x, o.y, o.z
+            x.x,
+            x.y,
+            x.z,
+            p.radius[i],
+            csv::field(&species[p.species[i] as usize]),
+            v.x,
+            v.y,
+            v.z,
+            o.x,
+            o.y,
+            o.z
         )?;
     }
     w.flush()

@@ -80,11 +80,10 @@ impl BinsReading {
     /// The CSV header of [`Self::write_rows`].
     pub fn header(species: &[String]) -> String {
         let mut h = String::from("step,time,bin,lo,hi,total_mass");
-        for s in species {
-            h.push_str(&format!(",mass_{s}"));
-        }
-        for s in species {
-            h.push_str(&format!(",fraction_{s}"));
+        for prefix in ["mass", "fraction"] {
+            for s in species {
+                h.push_str(&format!(",{}", crate::csv::field(&format!("{prefix}_{s}"))));
+            }
         }
         h
     }

@@ -1,6 +1,7 @@
 //! Initial-condition generators: lattices, random packings, CSV import, explicit lists.
 
 use super::spec::{DistributionSpec, LatticeKind, RegionSpec, VelocitySpec};
+use crate::csv;
 use crate::domain::Domain;
 use crate::error::SceneError;
 use crate::particles::{flags, ParticleInit};
@@ -460,11 +461,15 @@ pub fn read_csv(
     key: &str,
 ) -> Result<Vec<(usize, ParticleInit)>, SceneError> {
     const KNOWN: [&str; 11] = ["x", "y", "z", "radius", "species", "vx", "vy", "vz", "wx", "wy", "wz"];
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (_, header) = lines.next().ok_or_else(|| {
-        SceneError::new(key, format!("`{path}` is empty: it needs a header row such as `x,y,z,radius`"))
-    })?;
-    let cols: Vec<String> = header.trim_start_matches('\u{feff}').split(',').map(|c| c.trim().to_string()).collect();
+    let malformed = |why: String| SceneError::new(key, format!("`{path}` {why}"));
+    let mut records = csv::records(text.trim_start_matches('\u{feff}'));
+    let header = records
+        .next()
+        .ok_or_else(|| {
+            SceneError::new(key, format!("`{path}` is empty: it needs a header row such as `x,y,z,radius`"))
+        })?
+        .map_err(malformed)?;
+    let cols: Vec<String> = header.fields.iter().map(|c| c.to_string()).collect();
     for (n, c) in cols.iter().enumerate() {
         if !KNOWN.contains(&c.as_str()) {
             return Err(SceneError::new(
@@ -486,12 +491,13 @@ pub fn read_csv(
         }
     }
     let mut out = Vec::new();
-    for (ln, line) in lines {
+    for record in records {
         if out.len() == max_rows {
             return Err(SceneError::new(key, format!("`{path}` holds more than the limit of {max_rows} particles")));
         }
-        let fields: Vec<&str> = line.split(',').map(|f| f.trim()).collect();
-        let here = format!("`{path}` line {}", ln + 1);
+        let record = record.map_err(malformed)?;
+        let fields = &record.fields;
+        let here = format!("`{path}` line {}", record.line);
         if fields.len() != cols.len() {
             return Err(SceneError::new(
                 key,
@@ -510,7 +516,7 @@ pub fn read_csv(
             }
         };
         let def = match col("species") {
-            Some(k) => species_by_name.get(fields[k]).ok_or_else(|| {
+            Some(k) => species_by_name.get(fields[k].as_ref()).ok_or_else(|| {
                 let mut known: Vec<&str> = species_by_name.keys().map(String::as_str).collect();
                 known.sort_unstable();
                 SceneError::new(key, format!("{here}: unknown species `{}` (defined: {})", fields[k], known.join(", ")))
@@ -541,7 +547,7 @@ pub fn read_csv(
         let mut p = make(def, radius, v3("x", "y", "z")?);
         p.velocity = v3("vx", "vy", "vz")?;
         p.omega = v3("wx", "wy", "wz")?;
-        out.push((ln + 1, p));
+        out.push((record.line, p));
     }
     Ok(out)
 }
