@@ -1,14 +1,17 @@
 //! The checkpoint's byte format: little-endian fields (f64 as its bits, so every value comes
 //! back bit for bit) framed by a magic header, a format version, the payload length and a
-//! checksum, so that a truncated or corrupted file is refused instead of misread.
+//! checksum, so that a truncated or corrupted file is refused instead of misread. The same
+//! encoding, one way only ([`Encode`]), is what the scene fingerprint hashes: it changes with
+//! a value, never with a Rust name or a dependency's `Debug` output.
 
 use glam::DVec3;
 
 /// The first bytes of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"PDEMCKPT";
 
-/// Bumped whenever the payload layout changes: an older file is refused, never misread.
-pub const VERSION: u32 = 5;
+/// Bumped whenever the payload layout or the scene fingerprint changes: an older file is
+/// refused, never misread.
+pub const VERSION: u32 = 6;
 
 /// Magic, version, payload length, checksum.
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;
@@ -20,7 +23,7 @@ pub struct Writer {
 }
 
 impl Writer {
-    pub fn put<T: Codec>(&mut self, v: &T) -> &mut Self {
+    pub fn put<T: Encode>(&mut self, v: &T) -> &mut Self {
         v.put(self);
         self
     }
@@ -113,18 +116,24 @@ impl<'a> Reader<'a> {
     }
 }
 
-/// A value with a fixed byte encoding.
-pub trait Codec: Sized {
+/// A value with a fixed byte encoding: what a fingerprint hashes.
+pub trait Encode {
     fn put(&self, w: &mut Writer);
+}
+
+/// A value that is also read back (a checkpoint's fields).
+pub trait Codec: Encode + Sized {
     fn get(r: &mut Reader) -> Result<Self, String>;
 }
 
 macro_rules! codec_number {
     ($($t:ty),*) => {$(
-        impl Codec for $t {
+        impl Encode for $t {
             fn put(&self, w: &mut Writer) {
                 w.bytes(&self.to_le_bytes());
             }
+        }
+        impl Codec for $t {
             fn get(r: &mut Reader) -> Result<Self, String> {
                 let b = r.take(std::mem::size_of::<$t>())?;
                 Ok(<$t>::from_le_bytes(b.try_into().expect("sized")))
@@ -136,19 +145,25 @@ macro_rules! codec_number {
 // f64::to_le_bytes is the bit pattern: NaN payloads and signed zeros survive
 codec_number!(u8, u16, u32, u64, f64);
 
-impl Codec for usize {
+impl Encode for usize {
     fn put(&self, w: &mut Writer) {
         (*self as u64).put(w);
     }
+}
+
+impl Codec for usize {
     fn get(r: &mut Reader) -> Result<Self, String> {
         usize::try_from(u64::get(r)?).map_err(|_| "malformed: a count too large for this machine".to_string())
     }
 }
 
-impl Codec for bool {
+impl Encode for bool {
     fn put(&self, w: &mut Writer) {
         (*self as u8).put(w);
     }
+}
+
+impl Codec for bool {
     fn get(r: &mut Reader) -> Result<Self, String> {
         match u8::get(r)? {
             0 => Ok(false),
@@ -158,33 +173,42 @@ impl Codec for bool {
     }
 }
 
-impl Codec for DVec3 {
+impl Encode for DVec3 {
     fn put(&self, w: &mut Writer) {
         w.put(&self.x).put(&self.y).put(&self.z);
     }
+}
+
+impl Codec for DVec3 {
     fn get(r: &mut Reader) -> Result<Self, String> {
         Ok(DVec3::new(r.get()?, r.get()?, r.get()?))
     }
 }
 
-impl Codec for String {
+impl Encode for String {
     fn put(&self, w: &mut Writer) {
         self.len().put(w);
         w.bytes(self.as_bytes());
     }
+}
+
+impl Codec for String {
     fn get(r: &mut Reader) -> Result<Self, String> {
         let n = r.get()?;
         String::from_utf8(r.take(n)?.to_vec()).map_err(|_| "malformed: a name that is not UTF-8".to_string())
     }
 }
 
-impl<T: Codec> Codec for Vec<T> {
+impl<T: Encode> Encode for Vec<T> {
     fn put(&self, w: &mut Writer) {
         self.len().put(w);
         for v in self {
             v.put(w);
         }
     }
+}
+
+impl<T: Codec> Codec for Vec<T> {
     fn get(r: &mut Reader) -> Result<Self, String> {
         let n: usize = r.get()?;
         // every element takes at least a byte: a corrupt count cannot allocate past the file
@@ -196,33 +220,42 @@ impl<T: Codec> Codec for Vec<T> {
     }
 }
 
-impl<T: Codec> Codec for Option<T> {
+impl<T: Encode> Encode for Option<T> {
     fn put(&self, w: &mut Writer) {
         self.is_some().put(w);
         if let Some(v) = self {
             v.put(w);
         }
     }
+}
+
+impl<T: Codec> Codec for Option<T> {
     fn get(r: &mut Reader) -> Result<Self, String> {
         Ok(if r.get()? { Some(r.get()?) } else { None })
     }
 }
 
-impl<A: Codec, B: Codec> Codec for (A, B) {
+impl<A: Encode, B: Encode> Encode for (A, B) {
     fn put(&self, w: &mut Writer) {
         w.put(&self.0).put(&self.1);
     }
+}
+
+impl<A: Codec, B: Codec> Codec for (A, B) {
     fn get(r: &mut Reader) -> Result<Self, String> {
         Ok((r.get()?, r.get()?))
     }
 }
 
-impl<T: Codec + Copy + Default, const N: usize> Codec for [T; N] {
+impl<T: Encode, const N: usize> Encode for [T; N] {
     fn put(&self, w: &mut Writer) {
         for v in self {
             v.put(w);
         }
     }
+}
+
+impl<T: Codec + Copy + Default, const N: usize> Codec for [T; N] {
     fn get(r: &mut Reader) -> Result<Self, String> {
         let mut a = [T::default(); N];
         for v in &mut a {
@@ -232,13 +265,23 @@ impl<T: Codec + Copy + Default, const N: usize> Codec for [T; N] {
     }
 }
 
-/// `Codec` for a struct as its fields in order: `codec_struct!(Type { a, b, c });`.
-macro_rules! codec_struct {
+/// `Encode` for a struct as the listed fields in order: `encode_struct!(Type { a, b, c });`.
+macro_rules! encode_struct {
     ($t:ty { $($f:ident),* $(,)? }) => {
-        impl $crate::codec::Codec for $t {
+        impl $crate::codec::Encode for $t {
             fn put(&self, w: &mut $crate::codec::Writer) {
                 $( w.put(&self.$f); )*
             }
+        }
+    };
+}
+pub(crate) use encode_struct;
+
+/// `Codec` for a struct as all its fields in order: `codec_struct!(Type { a, b, c });`.
+macro_rules! codec_struct {
+    ($t:ty { $($f:ident),* $(,)? }) => {
+        $crate::codec::encode_struct!($t { $($f),* });
+        impl $crate::codec::Codec for $t {
             fn get(r: &mut $crate::codec::Reader) -> Result<Self, String> {
                 Ok(Self { $( $f: r.get()? ),* })
             }
@@ -246,6 +289,20 @@ macro_rules! codec_struct {
     };
 }
 pub(crate) use codec_struct;
+
+/// `Encode` for a field-less enum as a tag byte per variant, written out so that reordering
+/// the variants changes no encoding: `encode_enum!(Type { A = 0, B = 1 });`.
+macro_rules! encode_enum {
+    ($t:ty { $($v:ident = $tag:literal),* $(,)? }) => {
+        impl $crate::codec::Encode for $t {
+            fn put(&self, w: &mut $crate::codec::Writer) {
+                let tag: u8 = match self { $( <$t>::$v => $tag ),* };
+                w.put(&tag);
+            }
+        }
+    };
+}
+pub(crate) use encode_enum;
 
 #[cfg(test)]
 mod tests {

@@ -106,6 +106,19 @@ pub struct MaterialTable {
     walls: Vec<PairMaterial>,
 }
 
+// every parameter changes results: all of them go into the scene fingerprint
+crate::codec::encode_struct!(PairMaterial {
+    kn,
+    restitution,
+    damping_factor,
+    friction,
+    rolling_friction,
+    kt,
+    eta_t_ratio,
+    fixed_eta_n
+});
+crate::codec::encode_struct!(MaterialTable { n_species, pairs, walls });
+
 impl MaterialTable {
     /// `pairs` is row-major n×n and must be symmetric; `walls` is n_walls×n_species.
     pub fn new(n_species: usize, pairs: Vec<PairMaterial>, walls: Vec<PairMaterial>) -> Self {

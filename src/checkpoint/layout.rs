@@ -1,16 +1,16 @@
 //! The payload layout: every stored type as its fields in order. Changing anything here
-//! changes the format: bump [`crate::codec::VERSION`].
+//! changes the format: bump [`crate::codec::VERSION`]. The particles and the prescribed
+//! motions are encoded in `sim::snapshot`, whose scene fingerprint hashes them too (`sim`
+//! does not depend on `checkpoint`).
 
 use super::Checkpoint;
-use crate::codec::{codec_struct, Codec, Reader, Writer};
+use crate::codec::{codec_struct, Codec, Encode, Reader, Writer};
 use crate::contact::{ContactStats, HistoryKey, WallHistoryKey};
 use crate::controller::{ControllerReport, ControllerSnapshot, Decision, Scope};
 use crate::gas::couple::CouplingState;
 use crate::gas::GasState;
 use crate::guard::EnergyHistory;
 use crate::neighbor::BuildStats;
-use crate::particles::Particles;
-use crate::prescribed::{GroupState, RigidMotion, Rotation, Translation};
 use crate::sim::SimState;
 use polydem_strategies::{CostModel, Counts};
 
@@ -38,12 +38,8 @@ codec_struct!(SimState {
 });
 codec_struct!(CouplingState { gas, due, fluid_steps, nsub });
 codec_struct!(GasState { u, p, p_drag, eps, time, steps });
-codec_struct!(Particles { pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, species, flags, id });
 codec_struct!(HistoryKey { id_a, id_b, xi });
 codec_struct!(WallHistoryKey { id, wall, xi });
-codec_struct!(GroupState { motion, ids, reference });
-codec_struct!(Rotation { axis, center, omega, start });
-codec_struct!(Translation { velocity, start, stop });
 codec_struct!(ContactStats { contacts, wall_contacts, max_overlap_ratio, max_overlap_ids, elastic_energy, excess });
 codec_struct!(EnergyHistory { initial, lowest, last });
 codec_struct!(BuildStats { candidate_tests, pairs });
@@ -78,24 +74,7 @@ codec_struct!(ControllerReport {
     cost_model,
 });
 
-impl Codec for RigidMotion {
-    fn put(&self, w: &mut Writer) {
-        match self {
-            RigidMotion::Rotate(r) => w.put(&0u8).put(r),
-            RigidMotion::Translate(m) => w.put(&1u8).put(m),
-        };
-    }
-
-    fn get(r: &mut Reader) -> Result<Self, String> {
-        match r.get::<u8>()? {
-            0 => Ok(RigidMotion::Rotate(r.get()?)),
-            1 => Ok(RigidMotion::Translate(r.get()?)),
-            t => Err(format!("malformed: prescribed motion kind {t}")),
-        }
-    }
-}
-
-impl Codec for Scope {
+impl Encode for Scope {
     fn put(&self, w: &mut Writer) {
         let (tag, b) = match *self {
             Scope::Box(b) => (0u8, b),
@@ -104,7 +83,9 @@ impl Codec for Scope {
         };
         w.put(&tag).put(&b);
     }
+}
 
+impl Codec for Scope {
     fn get(r: &mut Reader) -> Result<Self, String> {
         let (tag, b): (u8, usize) = (r.get()?, r.get()?);
         match tag {
