@@ -385,3 +385,74 @@ fn bench_and_accuracy_exit_1_when_a_run_fails_and_2_on_bad_input() {
     assert!(err.contains("`knobs.dt_ratio`") && err.contains("outside the domain"), "{err}");
     assert!(!out.exists(), "nothing is written");
 }
+
+/// Whether `bytes` is a whole legacy VTK file as `io::vtk` writes it: the last section, a
+/// vector field over every point (particles) or cell (gas), ends the file.
+fn vtk_is_complete(bytes: &[u8]) -> bool {
+    let find = |needle: &[u8]| bytes.windows(needle.len()).position(|w| w == needle);
+    let count = |key: &[u8]| {
+        let from = find(key)? + key.len();
+        let digits = bytes[from..].iter().take_while(|b| b.is_ascii_digit()).count();
+        std::str::from_utf8(&bytes[from..from + digits]).ok()?.parse::<usize>().ok()
+    };
+    let (Some(n), Some(last)) = (
+        count(b"POINTS ").or(count(b"CELL_DATA ")),
+        find(b"VECTORS angular_velocity double\n").or(find(b"VECTORS velocity double\n")),
+    ) else {
+        return false;
+    };
+    let data = last + bytes[last..].iter().position(|&b| b == b'\n').unwrap() + 1;
+    bytes.starts_with(b"# vtk DataFile Version 3.0\n") && bytes.len() == data + 24 * n + 1 && bytes.ends_with(b"\n")
+}
+
+/// Every output file is written under a temporary name and renamed: after a run with gas,
+/// checkpoints, the state file and the controller's log, no `.NAME.part` is left in the
+/// output folders and every VTK file (particles and gas) is complete.
+#[test]
+fn a_run_leaves_no_temporary_file_and_only_complete_vtk_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/goldschmidt/goldschmidt-tiny.toml");
+    let scene = tmp.path().join("bed.toml");
+    let toml = std::fs::read_to_string(source).unwrap();
+    std::fs::write(&scene, toml.replace("interval = 500", "interval = 50")).unwrap();
+    let out = tmp.path().join("x");
+    let res = polydem(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--steps",
+        "200",
+        "--checkpoint-every",
+        "100",
+        "--write-state",
+        "--neighbor",
+        "dynamic",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(res.status.code(), Some(0), "stderr: {}", text(&res.stderr));
+    let mut files = Vec::new();
+    let mut dirs = vec![out.clone()];
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else {
+                files.push(path);
+            }
+        }
+    }
+    let name = |p: &PathBuf| p.file_name().unwrap().to_string_lossy().into_owned();
+    let left: Vec<String> = files.iter().map(name).filter(|n| n.starts_with('.') && n.ends_with(".part")).collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+    for f in ["summary.json", "series.csv", "state.csv", "decisions.csv", "checkpoint.bin"] {
+        assert!(out.join(f).exists(), "no {f}");
+    }
+    let vtk: Vec<&PathBuf> = files.iter().filter(|p| p.extension().is_some_and(|e| e == "vtk")).collect();
+    assert_eq!(vtk.len(), 2 * 4, "particles and gas at steps 50, 100, 150 and 200: {vtk:?}");
+    for f in vtk {
+        assert!(vtk_is_complete(&std::fs::read(f).unwrap()), "{} is incomplete", f.display());
+    }
+    let checkpoint = std::fs::read(out.join("checkpoint.bin")).unwrap();
+    polydem::checkpoint::Checkpoint::decode(&checkpoint).expect("the checkpoint reads back");
+}
