@@ -15,6 +15,7 @@ pub mod codec;
 pub mod config;
 pub mod contact;
 pub mod controller;
+pub mod csv;
 pub mod domain;
 pub mod error;
 pub mod gas;

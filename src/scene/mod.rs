@@ -32,7 +32,8 @@ use search::neighbor_search;
 use spec::*;
 use std::path::{Path, PathBuf};
 
-pub use de::{option_name, parse_toml};
+pub use crate::codec::option_name;
+pub use de::parse_toml;
 pub use placement::MAX_PARTICLES;
 pub use report::{PairReport, Report, SpeciesReport};
 

@@ -4,14 +4,21 @@
 //! build changes no results (docs/ARCHITECTURE.md, invariant 1).
 
 use super::{RunCounters, Simulation};
-use crate::codec::Writer;
-use crate::contact::{ContactStats, HistoryKey, WallHistoryKey};
+use crate::codec::{codec_struct, encode_by_name, encode_struct, Codec, Encode, Reader, Writer};
+use crate::contact::{ContactLaw, ContactStats, ContactTiming, HistoryKey, Tangential, TorqueArms, WallHistoryKey};
+use crate::domain::Domain;
+use crate::gas::boundary::{Boundaries, Face, InletSchedule};
 use crate::gas::couple::CouplingState;
+use crate::gas::drag::DragLaw;
+use crate::gas::grid::Grid;
+use crate::gas::GasConfig;
 use crate::guard::EnergyHistory;
+use crate::integrate::Integrator;
 use crate::neighbor::BuildStats;
 use crate::particles::Particles;
-use crate::prescribed::{GroupState, Prescribed};
+use crate::prescribed::{GroupState, Prescribed, RigidMotion, Rotation, Translation};
 use crate::timers::{Stage, StageTimers};
+use crate::wall::Wall;
 use glam::DVec3;
 use std::time::Duration;
 
@@ -172,25 +179,70 @@ impl Simulation {
         Ok(())
     }
 
-    /// A hash of the scene as built (time step, gravity, integrator, contact law, domain,
-    /// walls, materials, prescribed motions and every particle's initial state), telling
-    /// whether a checkpoint belongs to it. Neighbor and output settings are left out: they
-    /// change no results. Meaningful before the first step only.
+    /// A hash of everything in the scene as built that changes results (time step, gravity,
+    /// integrator, contact law, domain, walls, materials, prescribed motions, every
+    /// particle's initial state, the gas and its drag law), telling whether a checkpoint
+    /// belongs to it. Neighbor, output and guard settings and names are left out: they
+    /// change no results. Hashed from the values' encoding, so that renaming a Rust field or
+    /// upgrading a dependency keeps every checkpoint. Meaningful before the first step only.
     pub fn fingerprint(&self) -> u64 {
-        let setup = format!(
-            "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
-            self.config.integrator,
-            self.config.law,
-            self.domain,
-            self.walls,
-            self.materials,
-            self.prescribed.state()
-        );
+        let c = &self.config;
         let mut w = Writer::default();
-        w.put(&setup).put(&self.config.dt).put(&self.config.gravity).put(&by_id(&self.particles));
+        w.put(&c.dt).put(&c.gravity).put(&c.integrator).put(&c.law);
+        w.put(&self.domain).put(&self.walls).put(&self.materials).put(&self.prescribed.state());
+        w.put(&by_id(&self.particles));
+        // last, so that a scene without gas hashes a strict prefix of one with gas
         if let Some(g) = &self.gas {
-            w.put(&format!("{:?}|{:?}", g.gas.config(), g.law));
+            w.put(g.gas.config()).put(&g.law);
         }
         crate::hash::fnv1a(&w.into_inner())
+    }
+}
+
+// Stored in a checkpoint and hashed into the fingerprint.
+codec_struct!(Particles { pos, vel, omega, force, torque, radius, mass, inv_mass, inv_inertia, species, flags, id });
+codec_struct!(GroupState { motion, ids, reference });
+codec_struct!(Rotation { axis, center, omega, start });
+codec_struct!(Translation { velocity, start, stop });
+
+impl Encode for RigidMotion {
+    fn put(&self, w: &mut Writer) {
+        match self {
+            RigidMotion::Rotate(r) => w.put(&0u8).put(r),
+            RigidMotion::Translate(m) => w.put(&1u8).put(m),
+        };
+    }
+}
+
+impl Codec for RigidMotion {
+    fn get(r: &mut Reader) -> Result<Self, String> {
+        match r.get::<u8>()? {
+            0 => Ok(RigidMotion::Rotate(r.get()?)),
+            1 => Ok(RigidMotion::Translate(r.get()?)),
+            t => Err(format!("malformed: prescribed motion kind {t}")),
+        }
+    }
+}
+
+// Hashed into the fingerprint only. A wall's name changes no result; the grid's strides
+// follow from its cell counts.
+encode_by_name!(Integrator, Tangential, TorqueArms, ContactTiming, DragLaw);
+encode_struct!(ContactLaw { tangential, arms, timing });
+encode_struct!(Domain { lo, hi, periodic });
+encode_struct!(Wall { point, normal });
+encode_struct!(GasConfig { grid, boundaries, density, viscosity, cfl, gravity, velocity, smoothing });
+encode_struct!(Grid { n, h, lo, periodic });
+encode_struct!(Boundaries { faces });
+encode_struct!(InletSchedule { points });
+
+impl Encode for Face {
+    fn put(&self, w: &mut Writer) {
+        match self {
+            Face::Periodic => w.put(&0u8),
+            Face::Inlet(schedule) => w.put(&1u8).put(schedule),
+            Face::Outlet { pressure } => w.put(&2u8).put(pressure),
+            Face::NoSlip => w.put(&3u8),
+            Face::FreeSlip => w.put(&4u8),
+        };
     }
 }
