@@ -73,7 +73,7 @@ mod with_hdf5 {
     fn writes_every_step_and_the_last_is_the_final_state_bit_for_bit() {
         let _files = one_at_a_time();
         let built = tiny_box("hdf5 = true\nstate = true", "").build(&Overrides::default()).unwrap();
-        let n = built.sim.particles.len();
+        let n = built.sim.particles().len();
         let tmp = tempfile::tempdir().unwrap();
         let out = tmp.path();
         run(built, out, None).unwrap();

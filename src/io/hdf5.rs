@@ -78,14 +78,18 @@ impl Hdf5Series {
 
     /// Writes the current step's file, then names it in the `.xmf`.
     pub fn write(&mut self, sim: &Simulation) -> Result<(), RunError> {
-        let name = format!("step_{:09}.h5", sim.steps);
+        let name = format!("step_{:09}.h5", sim.steps());
         let path = self.dir.join(&name);
         let tmp = atomic_file::temp_path(&path);
         let io = |e| RunError::io(path.display().to_string(), e);
         write_step(&tmp, sim).map_err(|e| io(std::io::Error::other(e)))?;
         atomic_file::commit(&tmp, &path, Durability::Process).map_err(io)?;
-        let step =
-            Step { step: sim.steps, file: format!("hdf5/{name}"), time: sim.time, particles: sim.particles.len() };
+        let step = Step {
+            step: sim.steps(),
+            file: format!("hdf5/{name}"),
+            time: sim.time(),
+            particles: sim.particles().len(),
+        };
         self.xdmf.push(step).map_err(|e| RunError::io(self.xdmf.path().display().to_string(), e))
     }
 }
@@ -102,14 +106,14 @@ fn read_step(path: &Path) -> ::hdf5::Result<(f64, usize)> {
 /// are closed first, so the close is not deferred to a drop that cannot report).
 fn write_step(path: &Path, sim: &Simulation) -> ::hdf5::Result<()> {
     let file = ::hdf5::File::create(path)?;
-    file.new_attr::<u64>().create("step")?.write_scalar(&sim.steps)?;
-    file.new_attr::<f64>().create("time")?.write_scalar(&sim.time)?;
+    file.new_attr::<u64>().create("step")?.write_scalar(&sim.steps())?;
+    file.new_attr::<f64>().create("time")?.write_scalar(&sim.time())?;
     write_particles(&file.create_group(GROUP)?, sim)?;
     file.close()
 }
 
 fn write_particles(g: &::hdf5::Group, sim: &Simulation) -> ::hdf5::Result<()> {
-    let p = &sim.particles;
+    let p = sim.particles();
     let order = p.id_order();
     let vectors = |name: &str, v: &[DVec3]| -> ::hdf5::Result<()> {
         let flat: Vec<f64> = order.iter().flat_map(|&i| v[i].to_array()).collect();
