@@ -105,14 +105,6 @@ pub(super) fn fields<'de, D: Deserializer<'de>, T: DeserializeOwned>(t: toml::Ta
     })
 }
 
-/// The name a scene gives an option (its serde name: one definition for reading and writing).
-pub fn option_name<T: serde::Serialize>(v: &T) -> String {
-    match serde_json::to_value(v) {
-        Ok(serde_json::Value::String(s)) => s,
-        other => unreachable!("an option serializes to its name, not {other:?}"),
-    }
-}
-
 /// Reads an axis name (`x`, `y` or `z`) as the axis index the engine uses.
 pub(super) fn axis<'de, D: Deserializer<'de>>(d: D) -> Result<usize, D::Error> {
     const AXES: &[&str] = &["x", "y", "z"];
