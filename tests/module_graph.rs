@@ -145,7 +145,7 @@ fn top_level_modules_import_no_module_that_imports_them_back() {
 #[test]
 fn stages_and_data_never_import_the_layers_above_them() {
     let g = graph(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"));
-    let above = ["sim", "scene", "run", "bench", "accuracy", "checkpoint", "io", "probe", "replicates"];
+    let above = ["sim", "scene", "run", "bench", "accuracy", "checkpoint", "io", "probe", "progress", "replicates"];
     let below = [
         "atomic_file",
         "bucket",
@@ -154,7 +154,9 @@ fn stages_and_data_never_import_the_layers_above_them() {
         "config",
         "contact",
         "controller",
+        "csv",
         "domain",
+        "error",
         "gas",
         "guard",
         "hash",
@@ -166,6 +168,9 @@ fn stages_and_data_never_import_the_layers_above_them() {
         "timers",
         "wall",
     ];
+    let unplaced: Vec<&String> =
+        g.keys().filter(|m| !above.contains(&m.as_str()) && !below.contains(&m.as_str())).collect();
+    assert!(unplaced.is_empty(), "modules in no layer (place each in `above` or `below` here): {unplaced:?}");
     let mut wrong = Vec::new();
     for m in below {
         for (b, at) in g.get(m).into_iter().flatten() {
