@@ -53,9 +53,20 @@ pub struct ControllerConfig {
     /// use a few trial binnings on global grids; every build's counts and time are then
     /// observations that refine the fit.
     pub calibrate: bool,
-    /// Keep per-box grids even where one global binning is predicted cheaper (for studies
-    /// and tests of the per-box machinery).
-    pub always_per_box: bool,
+    /// Where per-box grids are used (`neighbor.controller.grids`).
+    pub grids: GridChoice,
+}
+
+/// Where the controller uses per-box grids.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GridChoice {
+    /// Only where the cost model says they pay for their halos.
+    #[default]
+    Auto,
+    /// Always, even where one global binning is predicted cheaper (for studies and tests of
+    /// the per-box machinery).
+    PerBox,
 }
 
 impl ControllerConfig {
@@ -69,7 +80,7 @@ impl ControllerConfig {
             box_size: None,
             histogram_bins: 32,
             calibrate: true,
-            always_per_box: false,
+            grids: GridChoice::Auto,
         }
     }
 
@@ -267,8 +278,8 @@ impl Controlled {
         // per-box grids only where they pay for their halos: otherwise one global binning
         let uniform_total = uniform_cost(&uniform);
         let all_equal = proposed.windows(2).all(|w| w[0] == w[1]);
-        let use_boxes =
-            self.config.always_per_box || (proposed.len() > 1 && !all_equal && boxed_total < (1.0 - h) * uniform_total);
+        let use_boxes = self.config.grids == GridChoice::PerBox
+            || (proposed.len() > 1 && !all_equal && boxed_total < (1.0 - h) * uniform_total);
         self.decisions.push(Decision {
             step: self.step,
             build: self.builds,

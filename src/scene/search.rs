@@ -90,7 +90,7 @@ pub(super) fn neighbor_search(
     if let Some(cal) = c.calibrate {
         config.calibrate = cal;
     }
-    config.always_per_box = c.grids == Some(spec::GridsName::PerBox);
+    config.grids = c.grids.unwrap_or_default();
     Ok(Box::new(Controlled::new(config)))
 }
 

@@ -8,6 +8,7 @@
 use super::de::{axis, fields, tagged};
 use super::gas::GasSpec;
 use crate::contact::{ContactTiming, Tangential, TorqueArms};
+use crate::controller::GridChoice;
 use crate::integrate::Integrator;
 use crate::neighbor::RebuildRule;
 use serde::de::Deserializer;
@@ -343,7 +344,7 @@ pub struct ControllerSpec {
     pub log: Option<bool>,
     /// `auto` (default): per-box grids only where the cost model says they pay for their
     /// halos; `per-box`: always (to study or test them).
-    pub grids: Option<GridsName>,
+    pub grids: Option<GridChoice>,
     /// Every other key (`max_types`, `ratio`, `edges`, ...): the chosen binning strategy's
     /// settings, checked by the strategy, which refuses those it does not read. Unknown keys
     /// land here too, so this table has no `deny_unknown_fields`.
@@ -355,13 +356,6 @@ pub struct ControllerSpec {
 /// (the flattened `strategy` leaves serde no list to give).
 pub const CONTROLLER_KEYS: &[&str] =
     &["every", "hysteresis", "box_size", "histogram_bins", "calibrate", "log", "grids"];
-
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum GridsName {
-    Auto,
-    PerBox,
-}
 
 fn default_method() -> String {
     "single-grid".into()
