@@ -10,8 +10,8 @@ tmp=$(mktemp -d target/bench.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 echo "scene,neighbor,binary,round,seconds_per_step,cpu_seconds_per_step,state_hash"
 for round in $(seq 1 "$rounds"); do
-  for spec in "experiments/granular-gas/granular-gas.toml:single-grid:200" \
-              "experiments/mixing-layer/lambda8-N97k.toml:multi-grid:40"; do
+  for spec in "experiments/granular-gas/granular-gas.toml:single-grid:2000" \
+              "experiments/mixing-layer/lambda8-N97k.toml:multi-grid:500"; do
     IFS=: read -r scene neighbor steps <<<"$spec"
     for which in old new; do
       bin=$old; [ "$which" = new ] && bin=$new
