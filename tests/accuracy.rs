@@ -1,6 +1,6 @@
 //! `polydem accuracy` on small sweeps: the reference measures the analytic restitution and
 //! the scene's initial temperature, the restitution error falls monotonically as dt_ratio
-//! grows (at PHYSICS.md's figures for the MFIX-Exa scheme), speed knobs (neighbor strategy,
+//! grows (at the published figures for the MFIX-Exa scheme, below), speed knobs (neighbor strategy,
 //! skin, rebuild policy) change no bit, the Pareto front is non-empty and non-dominated, and
 //! the CLI writes its CSVs or refuses a bad spec with exit code 2.
 
@@ -71,7 +71,7 @@ fn restitution_error_falls_with_dt_ratio_and_speed_knobs_change_no_bit() {
     let r = run(&spec);
     let reference = &r.rows[0];
     assert_eq!(reference.kind, RowKind::Reference);
-    // a linear spring-dashpot with PHYSICS.md's eta_n restitutes exactly e: the reference (tc/1000,
+    // a linear spring-dashpot with eta_n = 2 c_e sqrt(kn m_eff) restitutes exactly e: the reference (tc/1000,
     // resolved timing) must measure the pair's 0.9 (off by 4.9e-7 today), better than any sweep row
     let worst = reference.error_analytic_max.expect("restitution has an analytic answer");
     assert!(worst < 2e-6, "the reference measures e off the scene's 0.9 by up to {worst:e}");

@@ -223,7 +223,7 @@ pub fn sphere_mass(radius: f64, density: f64) -> f64 {
     density * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
 }
 
-/// PHYSICS.md's collision time of a linear spring-dashpot, written out here so that the code's
+/// The collision time of a linear spring-dashpot, written out here so that the code's
 /// own figure is checked against an independent one: eta_n from e, then
 /// t_c = pi / sqrt(kn/m_eff − eta_n²/(4 m_eff²)).
 pub fn linear_spring_tcoll(kn: f64, e: f64, m_eff: f64) -> f64 {
