@@ -1,4 +1,4 @@
-//! Gas–particle drag laws as MFIX-Exa codes them (shared/PHYSICS.md, Drag), pure functions.
+//! Gas–particle drag laws as MFIX-Exa codes them, pure functions.
 //!
 //! Each returns `f` (kg/(m³ s)) such that the drag coefficient of one particle is
 //! beta_p = V_p f and its drag force beta_p (u_g − v_p); `eps` is the gas void fraction,

@@ -1,5 +1,5 @@
 //! Neighbor-count estimates for single-grid and multi-grid search (seed paper, Appendix A,
-//! with the mixed term as corrected in shared/PHYSICS.md), under the paper's cutoff rule.
+//! with the mixed term as corrected in papers/dynamic-mgns/derivation.md), under the paper's cutoff rule.
 //!
 //! Assuming spatial homogeneity, a particle has 27 phi_l lambda_l³ neighbors of class l inside
 //! a sphere of radius 3 R_max (lambda_l = R_max / R_l). Multi-grid search shrinks the search
