@@ -1,4 +1,5 @@
-//! The two kinds of failure a user sees: bad input (exit code 2) and a run that fails (exit code 1).
+//! The kinds of failure a user sees: bad input (exit code 2), a run that fails (exit code 1)
+//! and a run a signal interrupted (128 + the signal's number, as a shell reports it).
 
 use thiserror::Error;
 
@@ -27,11 +28,22 @@ pub enum RunError {
         #[source]
         source: std::io::Error,
     },
+    /// Stopped on request (SIGINT, SIGTERM) after a whole step, its checkpoint written.
+    #[error("interrupted by {signal} at step {step}")]
+    Interrupted { step: u64, signal: &'static str, exit_code: u8 },
 }
 
 impl RunError {
     pub fn io(path: impl Into<String>, source: std::io::Error) -> Self {
         RunError::Io { path: path.into(), source }
+    }
+
+    /// 1 for a run that failed, 128 + the signal for an interrupted one (README, exit codes).
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            RunError::Interrupted { exit_code, .. } => *exit_code,
+            RunError::Unstable { .. } | RunError::Io { .. } => 1,
+        }
     }
 }
 
@@ -59,7 +71,7 @@ impl Failure {
     pub fn exit_code(&self) -> u8 {
         match self {
             Failure::Input(_) => 2,
-            Failure::Run { .. } => 1,
+            Failure::Run { source, .. } => source.exit_code(),
         }
     }
 }

@@ -1,7 +1,9 @@
 //! The `polydem` command line: `run`, `bench`, `accuracy`, `replicates`, `check`.
 
 use clap::{Parser, Subcommand};
-use polydem::error::{Failure, SceneError};
+use polydem::error::{Failure, RunError, SceneError};
+use polydem::run::folder::{Claim, RunFolder};
+use polydem::run::interrupt::Interrupt;
 use polydem::scene::{Overrides, Report, Scene};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -49,6 +51,10 @@ enum Command {
         /// (DIR defaults to the checkpoint's folder).
         #[arg(long, value_name = "CHECKPOINT")]
         restart: Option<PathBuf>,
+        /// Replace the run in DIR: removes the files its run.json lists (its checkpoint only
+        /// once this run has written its own, or has ended).
+        #[arg(long, conflicts_with = "restart")]
+        overwrite: bool,
     },
     /// Run a scene with each of several neighbor strategies from the same initial state
     /// (interleaved repetitions) and report time per step and list statistics.
@@ -150,6 +156,7 @@ fn main() -> ExitCode {
             write_state,
             checkpoint_every,
             restart,
+            overwrite,
         } => {
             let pool = match worker_pool(threads) {
                 Ok(p) => p,
@@ -177,6 +184,16 @@ fn main() -> ExitCode {
                 None => Path::new("out").join(&built.plan.name),
             };
             let out = out.unwrap_or(default_out);
+            let claim = match (&restart, resumed) {
+                (Some(checkpoint), Some(r)) => Claim::Restart { checkpoint, step: r.step },
+                _ if overwrite => Claim::Overwrite,
+                _ => Claim::Fresh,
+            };
+            let fingerprint = resumed.map_or_else(|| built.sim.fingerprint(), |r| r.fingerprint);
+            let folder = match RunFolder::claim(&out, claim, &built.plan, fingerprint) {
+                Ok(f) => f,
+                Err(e) => return bad_input(&e),
+            };
             if let (Some(r), Some(path)) = (resumed, &restart) {
                 eprintln!("polydem: restarting at step {} from {}", r.step, path.display());
             }
@@ -192,7 +209,15 @@ fn main() -> ExitCode {
             for w in overlap_warnings(&built.report) {
                 eprintln!("{w}");
             }
-            match pool.install(|| polydem::run::run(built, &out, resumed)) {
+            // from here on the first SIGINT or SIGTERM ends the run after a whole step
+            let interrupt = match Interrupt::on_signals() {
+                Ok(i) => i,
+                Err(e) => {
+                    eprintln!("error: cannot catch SIGINT and SIGTERM: {e}");
+                    return ExitCode::from(1);
+                }
+            };
+            match pool.install(|| polydem::run::run(built, folder, resumed, &interrupt)) {
                 Ok(s) => {
                     let per = s.wall_seconds / (s.steps.max(1) as f64 * s.particles.max(1) as f64);
                     println!(
@@ -206,9 +231,17 @@ fn main() -> ExitCode {
                     );
                     ExitCode::SUCCESS
                 }
+                Err(e @ RunError::Interrupted { .. }) => {
+                    let checkpoint = out.join(polydem::checkpoint::FILE_NAME);
+                    eprintln!(
+                        "polydem: {e}; continue with `--restart {}` (summary.json, status \"interrupted\")",
+                        checkpoint.display()
+                    );
+                    ExitCode::from(e.exit_code())
+                }
                 Err(e) => {
                     eprintln!("error: {e}");
-                    ExitCode::from(1)
+                    ExitCode::from(e.exit_code())
                 }
             }
         }

@@ -1,105 +1,77 @@
-//! The run driver: steps a built scene to its end, writing outputs at their interval,
-//! checkpoints at theirs (and the final state when asked); a restarted run appends to the
-//! outputs of the run it continues.
+//! The run driver: steps a built scene to its end in the folder it claimed ([`folder`]: one
+//! run per folder, every file it writes listed in the folder's [`manifest`]), writing outputs
+//! at their interval, checkpoints at theirs (and the final state when asked); a restarted run
+//! appends to the outputs of the run it continues; a run asked to stop ([`interrupt`]) ends
+//! after a whole step with a checkpoint it can be continued from to the same bits.
 
+pub mod folder;
+pub mod interrupt;
+pub mod manifest;
+
+use crate::atomic_file::{self, Durability};
 use crate::checkpoint::{self, Checkpoint, Resumed};
 use crate::error::RunError;
 use crate::io::series::{SeriesWriter, StepCsv};
 use crate::io::summary::Summary;
 use crate::io::vtk;
+use crate::probe::Probe;
 use crate::progress::Progress;
 use crate::scene::{Built, RunPlan};
 use crate::sim::Simulation;
-use std::path::Path;
+use folder::RunFolder;
+use interrupt::Interrupt;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Runs `built` and writes `out/summary.json`, `out/series.csv`, `out/vtk/*.vtk` (and with
-/// gas `out/gas/*.vtk`), every
-/// `output.checkpoint_interval` steps `out/checkpoint.bin` and, with `output.state`,
-/// `out/state.csv`; per `[[probe]]`, `out/probe-<name>.csv` at every output; with `output.hdf5`, `out/hdf5/*.h5` and `out/particles.xmf`; with a
-/// binning controller, `out/decisions.csv`. `resumed`: `built` was restored from a checkpoint
-/// ([`checkpoint::resume`]), whose run's series and VTK files go on from its step. On a
-/// failing run the summary records the diagnosis and the error is returned.
-pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary, RunError> {
+/// Runs `built` in `folder` and writes `summary.json`, `series.csv`, `vtk/*.vtk` (and with
+/// gas `gas/*.vtk`), every `output.checkpoint_interval` steps `checkpoint.bin` and, with
+/// `output.state`, `state.csv`; per `[[probe]]`, `probe-<name>.csv` at every output; with
+/// `output.hdf5`, `hdf5/*.h5` and `particles.xmf`; with a binning controller, `decisions.csv`;
+/// and `run.json`, the manifest listing them. `resumed`: `built` was restored from a
+/// checkpoint ([`checkpoint::resume`]), whose run's series and VTK files go on from its step.
+/// Once `interrupt` fires the run stops after the step it is in, writes the time series' rows
+/// and a checkpoint of that step and returns [`RunError::Interrupted`]. Whatever ends the run,
+/// the summary records how (where it can still be written) and the error is returned.
+pub fn run(
+    built: Built,
+    folder: RunFolder,
+    resumed: Option<Resumed>,
+    interrupt: &Interrupt,
+) -> Result<Summary, RunError> {
     let Built { mut sim, plan, .. } = built;
-    std::fs::create_dir_all(out).map_err(io_error(out))?;
-    let vtk_dir = out.join("vtk");
-    if plan.vtk {
-        std::fs::create_dir_all(&vtk_dir).map_err(io_error(&vtk_dir))?;
+    let mut outputs = Outputs::new(&plan, folder, &sim, resumed)?;
+    let mut result =
+        outputs.begin(resumed.map(|r| r.step)).and_then(|()| step_to_end(&mut sim, &plan, &mut outputs, interrupt));
+    if let Err(RunError::Unstable { .. }) = result {
+        // the state where the run stopped, for diagnosis; the run's own error is what matters,
+        // so a failure to write this is not reported over it
+        let _ = outputs.snapshots(&mut sim).and_then(|()| outputs.rows(&mut sim));
     }
-    // the gas fields, a series of their own beside the particles'
-    let gas_dir = out.join("gas");
-    let gas_vtk = plan.vtk && sim.gas().is_some();
-    if gas_vtk {
-        std::fs::create_dir_all(&gas_dir).map_err(io_error(&gas_dir))?;
+    // the end of the run (or where the guard stopped it), not after a failed write or a stop
+    if matches!(result, Ok(()) | Err(RunError::Unstable { .. })) {
+        if let Err(e) = outputs.end_files(&sim) {
+            result = result.and(Err(e));
+        }
     }
-    let series_path = out.join("series.csv");
-    let checkpoint_path = out.join(checkpoint::FILE_NAME);
-    let resumed_step = resumed.map(|r| r.step);
-    let mut series = if plan.csv {
-        Some(SeriesWriter::open(&series_path, resumed_step).map_err(io_error(&series_path))?)
-    } else {
-        None
-    };
-    let mut probes = Vec::new();
-    for probe in &plan.probes {
-        let path = out.join(format!("probe-{}.csv", probe.name()));
-        let header = probe.header(&plan.free_species);
-        probes.push((probe, StepCsv::open(&path, resumed_step, &header).map_err(io_error(&path))?, path));
-    }
-    match resumed {
-        Some(r) => {
-            remove_vtk_after(&vtk_dir, &plan.name, r.step).map_err(io_error(&vtk_dir))?;
-            remove_vtk_after(&gas_dir, &plan.name, r.step).map_err(io_error(&gas_dir))?;
-        }
-        // a checkpoint left by an earlier run in this folder does not belong to this one
-        None => match std::fs::remove_file(&checkpoint_path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io_error(&checkpoint_path)(e)),
-            _ => {}
-        },
-    }
-    let fingerprint =
-        (plan.checkpoint_interval > 0).then(|| resumed.map_or_else(|| sim.fingerprint(), |r| r.fingerprint));
-    let wall_before = resumed.map_or(0.0, |r| r.wall_seconds);
-    #[cfg(feature = "hdf5")]
-    let mut hdf5 =
-        if plan.hdf5 { Some(crate::io::hdf5::Hdf5Series::create(out, resumed.map(|r| r.step))?) } else { None };
-    let start = Instant::now();
-    let mut write_output = |sim: &mut Simulation| -> Result<(), RunError> {
-        let t = Instant::now();
-        if plan.vtk {
-            let path = vtk_dir.join(vtk_name(&plan.name, sim.steps()));
-            vtk::write_particles(&path, sim.particles(), sim.steps(), sim.time()).map_err(io_error(&path))?;
-        }
-        if let (true, Some(gas)) = (gas_vtk, sim.gas()) {
-            let path = gas_dir.join(vtk_name(&plan.name, sim.steps()));
-            vtk::write_gas(&path, &gas.gas, sim.steps(), sim.time()).map_err(io_error(&path))?;
-        }
-        #[cfg(feature = "hdf5")]
-        if let Some(h) = hdf5.as_mut() {
-            h.write(sim)?;
-        }
-        if let Some(s) = series.as_mut() {
-            s.row(sim).map_err(io_error(&series_path))?;
-        }
-        for (probe, csv, path) in &mut probes {
-            let reading = probe.read(sim, &plan.free_species);
-            csv.append(|f| reading.write_rows(f, sim.steps(), sim.time())).map_err(io_error(path))?;
-        }
-        sim.add_output_time(t.elapsed());
-        Ok(())
-    };
-    let write_checkpoint = |sim: &mut Simulation, fingerprint: u64| -> Result<(), RunError> {
-        let t = Instant::now();
-        let wall_seconds = wall_before + start.elapsed().as_secs_f64();
-        let c = Checkpoint { fingerprint, scene: plan.name.clone(), wall_seconds, state: sim.snapshot() };
-        c.write(&checkpoint_path).map_err(io_error(&checkpoint_path))?;
-        sim.add_output_time(t.elapsed());
-        Ok(())
-    };
+    let summary = summarize(&sim, &plan, outputs.wall_seconds(), result.as_ref().err());
+    let written = outputs.summary(&summary).and_then(|()| match result {
+        // files kept from an overwritten run go once this one is complete
+        Ok(()) => outputs.folder.finish(),
+        Err(_) => Ok(()),
+    });
+    result.and(written).map(|()| summary)
+}
+
+/// Steps to the end of the plan, writing outputs and checkpoints at their steps, or until
+/// `interrupt` fires: then the rows and a checkpoint of the step the run stopped at.
+fn step_to_end(
+    sim: &mut Simulation,
+    plan: &RunPlan,
+    outputs: &mut Outputs,
+    interrupt: &Interrupt,
+) -> Result<(), RunError> {
     let progress = Progress::new(sim.steps(), plan.steps, sim.particles().len());
-    let mut result = Ok(());
-    while sim.steps() < plan.steps {
+    while sim.steps() < plan.steps && !interrupt.requested() {
         // advance in one go up to the next output, checkpoint or progress update (the state
         // is a full step's there, and the bits do not depend on where a run is split)
         let mut next = plan.steps.min(next_multiple(sim.steps(), plan.output_interval));
@@ -107,48 +79,218 @@ pub fn run(built: Built, out: &Path, resumed: Option<Resumed>) -> Result<Summary
         if let Some(n) = progress.chunk(sim.steps()) {
             next = next.min(sim.steps() + n);
         }
-        if let Err(e) = sim.advance(next - sim.steps()) {
-            result = Err(e);
-            break;
-        }
+        sim.advance_until(next - sim.steps(), || interrupt.requested())?;
         progress.update(sim.steps(), sim.time());
         let end = sim.steps() == plan.steps;
         if end || is_multiple(sim.steps(), plan.output_interval) {
-            write_output(&mut sim)?;
+            outputs.snapshots(sim)?;
+            outputs.rows(sim)?;
         }
         // after the outputs, so that a restart keeps the series row of its own step
-        if let Some(f) = fingerprint.filter(|_| end || is_multiple(sim.steps(), plan.checkpoint_interval)) {
-            write_checkpoint(&mut sim, f)?;
+        if plan.checkpoint_interval > 0 && (end || is_multiple(sim.steps(), plan.checkpoint_interval)) {
+            outputs.checkpoint(sim)?;
         }
     }
     if plan.steps == 0 {
-        write_output(&mut sim)?;
+        outputs.snapshots(sim)?;
+        outputs.rows(sim)?;
     }
-    if result.is_err() {
-        // the state where the run stopped, for diagnosis; the run's own error is what matters,
-        // so a failure to write this is not reported over it
-        let _ = write_output(&mut sim);
+    match interrupt.signal().filter(|_| sim.steps() < plan.steps) {
+        None => Ok(()),
+        Some((signal, exit_code)) => {
+            if outputs.rows_at != Some(sim.steps()) {
+                outputs.rows(sim)?;
+            }
+            if outputs.checkpoint_at != Some(sim.steps()) {
+                outputs.checkpoint(sim)?;
+            }
+            Err(RunError::Interrupted { step: sim.steps(), signal, exit_code })
+        }
     }
-    if plan.state {
-        let path = out.join("state.csv");
-        crate::io::state::write(&path, sim.particles(), &plan.species)
-            .map_err(|e| RunError::io(path.display().to_string(), e))?;
+}
+
+/// The files a run writes as it goes, listed in its folder's manifest before each is written.
+struct Outputs<'a> {
+    plan: &'a RunPlan,
+    folder: RunFolder,
+    out: PathBuf,
+    /// The particles' VTK folder (with `output.vtk`) and the gas fields' (with gas too).
+    vtk_dir: Option<PathBuf>,
+    gas_dir: Option<PathBuf>,
+    series: Option<(SeriesWriter, PathBuf)>,
+    probes: Vec<(&'a Probe, StepCsv, PathBuf)>,
+    #[cfg(feature = "hdf5")]
+    hdf5: Option<crate::io::hdf5::Hdf5Series>,
+    checkpoint_path: PathBuf,
+    fingerprint: u64,
+    /// The steps of the last rows and checkpoint written (a restart's own step at first).
+    rows_at: Option<u64>,
+    checkpoint_at: Option<u64>,
+    /// Wall seconds of the runs this one continues, and when this one began.
+    wall_before: f64,
+    start: Instant,
+}
+
+impl<'a> Outputs<'a> {
+    /// Opens `folder` for the run (its manifest written: from here on the run can record how it
+    /// ended in its summary); the series are opened by [`Self::begin`].
+    fn new(
+        plan: &'a RunPlan,
+        mut folder: RunFolder,
+        sim: &Simulation,
+        resumed: Option<Resumed>,
+    ) -> Result<Self, RunError> {
+        folder.open()?;
+        let out = folder.dir().to_path_buf();
+        let resumed_step = resumed.map(|r| r.step);
+        Ok(Self {
+            plan,
+            checkpoint_path: out.join(checkpoint::FILE_NAME),
+            fingerprint: folder.fingerprint(),
+            folder,
+            vtk_dir: plan.vtk.then(|| out.join("vtk")),
+            // the gas fields, a series of their own beside the particles'
+            gas_dir: (plan.vtk && sim.gas().is_some()).then(|| out.join("gas")),
+            out,
+            series: None,
+            probes: Vec::new(),
+            #[cfg(feature = "hdf5")]
+            hdf5: None,
+            rows_at: resumed_step,
+            checkpoint_at: resumed_step,
+            wall_before: resumed.map_or(0.0, |r| r.wall_seconds),
+            start: Instant::now(),
+        })
     }
-    if let Some(r) = sim.search_report().filter(|_| plan.decisions) {
-        let path = out.join("decisions.csv");
-        let write = |path: &Path| -> std::io::Result<()> {
-            let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-            crate::neighbor::write_decisions(&mut f, r.decisions)?;
-            std::io::Write::flush(&mut f)
+
+    /// Opens the series: a restarted run goes on with those of the run it continues (saying
+    /// which rows were lost, if any) and drops its snapshots after the checkpoint's step.
+    fn begin(&mut self, resumed_step: Option<u64>) -> Result<(), RunError> {
+        let (plan, out) = (self.plan, &self.out);
+        for dir in self.vtk_dir.iter().chain(&self.gas_dir) {
+            std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+        }
+        if plan.csv {
+            let path = out.join("series.csv");
+            self.folder.will_write(&[&path])?;
+            let s = SeriesWriter::open(&path, resumed_step).map_err(io_error(&path))?;
+            warn(self.folder.lost_rows(&path, s.last_step())?);
+            self.series = Some((s, path));
+        }
+        for probe in &plan.probes {
+            let path = out.join(format!("probe-{}.csv", probe.name()));
+            self.folder.will_write(&[&path])?;
+            let csv = StepCsv::open(&path, resumed_step, &probe.header(&plan.free_species)).map_err(io_error(&path))?;
+            warn(self.folder.lost_rows(&path, csv.last_step())?);
+            self.probes.push((probe, csv, path));
+        }
+        if let Some(step) = resumed_step {
+            for dir in [out.join("vtk"), out.join("gas")] {
+                remove_vtk_after(&dir, &plan.name, step).map_err(io_error(&dir))?;
+            }
+        }
+        #[cfg(feature = "hdf5")]
+        if plan.hdf5 {
+            self.folder.will_write(&[&out.join("particles.xmf")])?;
+            self.hdf5 = Some(crate::io::hdf5::Hdf5Series::create(out, resumed_step)?);
+        }
+        // the snapshots of a continued run after its checkpoint are gone
+        self.folder.forget_missing()
+    }
+
+    fn wall_seconds(&self) -> f64 {
+        self.wall_before + self.start.elapsed().as_secs_f64()
+    }
+
+    /// The snapshot files of the current step: VTK (particles, gas) and HDF5.
+    fn snapshots(&mut self, sim: &mut Simulation) -> Result<(), RunError> {
+        let t = Instant::now();
+        let name = vtk_name(&self.plan.name, sim.steps());
+        let particles = self.vtk_dir.as_ref().map(|d| d.join(&name));
+        let gas = self.gas_dir.as_ref().map(|d| d.join(&name));
+        #[cfg(feature = "hdf5")]
+        let h5 = self.hdf5.as_ref().map(|_| self.out.join(crate::io::hdf5::Hdf5Series::step_file(sim.steps())));
+        #[cfg(not(feature = "hdf5"))]
+        let h5: Option<PathBuf> = None;
+        let files: Vec<&Path> = [&particles, &gas, &h5].into_iter().flatten().map(PathBuf::as_path).collect();
+        self.folder.will_write(&files)?;
+        if let Some(path) = &particles {
+            vtk::write_particles(path, sim.particles(), sim.steps(), sim.time()).map_err(io_error(path))?;
+        }
+        if let (Some(path), Some(g)) = (&gas, sim.gas()) {
+            vtk::write_gas(path, &g.gas, sim.steps(), sim.time()).map_err(io_error(path))?;
+        }
+        #[cfg(feature = "hdf5")]
+        if let Some(h) = self.hdf5.as_mut() {
+            h.write(sim)?;
+        }
+        sim.add_output_time(t.elapsed());
+        Ok(())
+    }
+
+    /// The rows of the current step: the time series and each probe's.
+    fn rows(&mut self, sim: &mut Simulation) -> Result<(), RunError> {
+        let t = Instant::now();
+        if let Some((s, path)) = self.series.as_mut() {
+            s.row(sim).map_err(io_error(path))?;
+        }
+        for (probe, csv, path) in &mut self.probes {
+            let reading = probe.read(sim, &self.plan.free_species);
+            csv.append(|f| reading.write_rows(f, sim.steps(), sim.time())).map_err(io_error(path))?;
+        }
+        self.rows_at = Some(sim.steps());
+        sim.add_output_time(t.elapsed());
+        Ok(())
+    }
+
+    /// A checkpoint of the current step, replacing the last (a kept one of an overwritten run too).
+    fn checkpoint(&mut self, sim: &mut Simulation) -> Result<(), RunError> {
+        let t = Instant::now();
+        let path = &self.checkpoint_path;
+        self.folder.will_write(&[path])?;
+        let wall_seconds = self.wall_before + self.start.elapsed().as_secs_f64();
+        let c = Checkpoint {
+            fingerprint: self.fingerprint,
+            scene: self.plan.name.clone(),
+            wall_seconds,
+            state: sim.snapshot(),
         };
-        write(&path).map_err(|e| RunError::io(path.display().to_string(), e))?;
+        c.write(path).map_err(io_error(path))?;
+        self.folder.wrote(path)?;
+        self.checkpoint_at = Some(sim.steps());
+        sim.add_output_time(t.elapsed());
+        Ok(())
     }
-    let wall_seconds = wall_before + start.elapsed().as_secs_f64();
-    let summary = summarize(&sim, &plan, wall_seconds, result.as_ref().err().map(|e| e.to_string()));
-    let path = out.join("summary.json");
-    let json = serde_json::to_string_pretty(&summary).expect("summary serializes");
-    std::fs::write(&path, json + "\n").map_err(|e| RunError::io(path.display().to_string(), e))?;
-    result.map(|_| summary)
+
+    /// The files of the run's end: the final state and the controller's decisions.
+    fn end_files(&mut self, sim: &Simulation) -> Result<(), RunError> {
+        if self.plan.state {
+            let path = self.out.join("state.csv");
+            self.folder.will_write(&[&path])?;
+            crate::io::state::write(&path, sim.particles(), &self.plan.species).map_err(io_error(&path))?;
+        }
+        if let Some(r) = sim.search_report().filter(|_| self.plan.decisions) {
+            let path = self.out.join("decisions.csv");
+            self.folder.will_write(&[&path])?;
+            atomic_file::write(&path, Durability::Process, |f| crate::neighbor::write_decisions(f, r.decisions))
+                .map_err(io_error(&path))?;
+        }
+        Ok(())
+    }
+
+    fn summary(&mut self, summary: &Summary) -> Result<(), RunError> {
+        let path = self.out.join("summary.json");
+        self.folder.will_write(&[&path])?;
+        let json = serde_json::to_string_pretty(summary).expect("summary serializes") + "\n";
+        atomic_file::write_bytes(&path, Durability::Process, json.as_bytes()).map_err(io_error(&path))
+    }
+}
+
+/// Says what a restart found lost.
+fn warn(warning: Option<String>) {
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
+    }
 }
 
 /// The error of an i/o operation on `path`.
@@ -186,13 +328,19 @@ fn remove_vtk_after(dir: &Path, scene: &str, step: u64) -> std::io::Result<()> {
     Ok(())
 }
 
-/// The run summary at the current state.
-pub fn summarize(sim: &Simulation, plan: &RunPlan, wall_seconds: f64, error: Option<String>) -> Summary {
+/// The run summary at the current state, after a run that ended with `error` (`None`: the
+/// run reached its end).
+pub fn summarize(sim: &Simulation, plan: &RunPlan, wall_seconds: f64, error: Option<&RunError>) -> Summary {
     let c = sim.contact_stats();
+    let status = match error {
+        None => "ok",
+        Some(RunError::Interrupted { .. }) => "interrupted",
+        Some(_) => "failed",
+    };
     Summary {
         scene: plan.name.clone(),
-        status: if error.is_some() { "failed".into() } else { "ok".into() },
-        error,
+        status: status.into(),
+        error: error.filter(|e| !matches!(e, RunError::Interrupted { .. })).map(ToString::to_string),
         neighbor: sim.neighbor_name().into(),
         threads: rayon::current_num_threads(),
         steps: sim.steps(),

@@ -200,9 +200,16 @@ impl Simulation {
     /// Velocity Verlet fuses each step's closing half kick with the next step's opening one
     /// (one pass over the particles instead of two, bitwise the same result).
     pub fn advance(&mut self, n: u64) -> Result<(), RunError> {
+        self.advance_until(n, || false)
+    }
+
+    /// [`Self::advance`], ending early with the step before whose forces `stop()` first holds
+    /// (asked once a step: a run asked to stop finishes the step it is in). The steps taken
+    /// are the same bits as `advance` of as many, the state at the end a full step's.
+    pub fn advance_until(&mut self, n: u64, stop: impl Fn() -> bool) -> Result<(), RunError> {
         let verlet = self.config.integrator == Integrator::VelocityVerlet;
         for k in 0..n {
-            let last = k + 1 == n;
+            let last = k + 1 == n || stop();
             if verlet && k == 0 {
                 if !self.forces_current {
                     self.forces(None)?;
@@ -213,6 +220,9 @@ impl Simulation {
             self.steps += 1;
             self.time = self.steps as f64 * self.config.dt;
             self.rebuild.stepped();
+            if last {
+                break;
+            }
         }
         // the last drift's positions meet no force evaluation in this call
         self.check_escapes()

@@ -29,8 +29,24 @@ fn without_the_feature_the_key_is_refused_by_name() {
 #[cfg(feature = "hdf5")]
 mod with_hdf5 {
     use super::*;
-    use polydem::run::run;
+    use polydem::checkpoint::Resumed;
+    use polydem::run::folder::{Claim, RunFolder};
+    use polydem::run::interrupt::Interrupt;
+    use polydem::scene::Built;
     use std::sync::{Mutex, MutexGuard};
+
+    /// Runs `built` in `dir` as a fresh run or, with `resumed`, continuing from the folder's
+    /// own checkpoint (as `polydem run` claims its folder).
+    fn run(built: Built, dir: &Path, resumed: Option<Resumed>) -> Result<(), polydem::error::RunError> {
+        let checkpoint = dir.join("checkpoint.bin");
+        let claim = match resumed {
+            Some(r) => Claim::Restart { checkpoint: &checkpoint, step: r.step },
+            None => Claim::Fresh,
+        };
+        let fingerprint = resumed.map_or_else(|| built.sim.fingerprint(), |r| r.fingerprint);
+        let folder = RunFolder::claim(dir, claim, &built.plan, fingerprint).unwrap_or_else(|e| panic!("{e}"));
+        polydem::run::run(built, folder, resumed, &Interrupt::never()).map(|_| ())
+    }
 
     /// Held for the whole of every test here: HDF5 opens its files without `O_CLOEXEC`, so a
     /// child (`h5dump`, `python3`) spawned while another test's run holds a file open inherits

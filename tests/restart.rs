@@ -1,8 +1,13 @@
 //! Checkpoint/restart through the command line: a run killed with SIGKILL at pseudo-random
 //! moments, and restarted each time from its last checkpoint, ends with the state_hash, the
-//! series rows and the VTK files of the run that never stopped: both integrators, pair and
-//! wall tangential histories, the dynamic controller, a rotating drum, a chute whose hopper
-//! gate translates (with its bin probe's CSV). Truncated, corrupted
+//! series rows and the VTK files of the run that never stopped, and no kill leaves a torn
+//! file: both integrators, pair and wall tangential histories, the dynamic controller, a
+//! rotating drum, a chute whose hopper gate translates (with its bin probe's CSV), twenty
+//! kills with VTK files every 5 steps. A run stopped by SIGINT or SIGTERM writes its
+//! checkpoint and summary (`status = "interrupted"`), exits 130 or 143 and restarts to the
+//! same bits; a fresh run that replaces a folder's run (`--overwrite`) and is killed early
+//! leaves the old checkpoint; a restart after its time series was cut short or deleted says
+//! which rows are lost. Truncated, corrupted
 //! and foreign checkpoints are refused with exit code 2 and a message naming `--restart`.
 //! In process: `advance` gives the same bits however a run is split into chunks (the run
 //! driver splits at outputs, checkpoints and progress updates), and a state that went through
@@ -17,7 +22,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStderr, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-/// Kills per case: at least this many, and then the run is let finish.
+/// Kills per case (at least this many, and then the run is let finish), unless it says otherwise.
 const KILLS: u32 = 6;
 
 fn fixture(name: &str) -> PathBuf {
@@ -38,11 +43,12 @@ fn summary(out: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary.json")).unwrap()
 }
 
-/// A scene, the flags of its runs and the steps between checkpoints.
+/// A scene, the flags of its runs, the steps between checkpoints and the kills.
 struct Case {
     scene: PathBuf,
     flags: Vec<&'static str>,
     every: u64,
+    kills: u32,
 }
 
 impl Case {
@@ -86,11 +92,19 @@ fn next(state: &mut u64) -> f64 {
     (z ^ (z >> 31)) as f64 / u64::MAX as f64
 }
 
-/// Runs the case into `out`, killing it with SIGKILL `KILLS` times, each a pseudo-random
+/// Runs the case into `out`, killing it with SIGKILL `case.kills` times, each a pseudo-random
 /// share of the uninterrupted run's stepping time after the run began stepping, and
-/// restarting it from its last checkpoint (from scratch while there is none); then lets it
-/// finish. Also returns the steps the runs restarted at.
-fn killed_and_restarted(case: &Case, out: &Path, stepping: Duration, seed: u64) -> (Output, Vec<u64>) {
+/// restarting it from its last checkpoint (from scratch, replacing what the killed run wrote,
+/// while there is none); then lets it finish. After every kill nothing in `out` is torn
+/// (against the uninterrupted run's folder `reference`). Also returns the steps the runs
+/// restarted at.
+fn killed_and_restarted(
+    case: &Case,
+    out: &Path,
+    reference: &Path,
+    stepping: Duration,
+    seed: u64,
+) -> (Output, Vec<u64>) {
     let (mut state, mut kills, mut restarts) = (seed, 0, Vec::new());
     let ckpt = out.join("checkpoint.bin");
     let every = case.every.to_string();
@@ -99,8 +113,10 @@ fn killed_and_restarted(case: &Case, out: &Path, stepping: Duration, seed: u64) 
         let ckpt_arg = ckpt.to_str().unwrap().to_string();
         if ckpt.exists() {
             args.extend(["--restart", &ckpt_arg]);
+        } else if out.exists() {
+            args.push("--overwrite");
         }
-        if kills == KILLS {
+        if kills == case.kills {
             return (polydem(&args).output().unwrap(), restarts);
         }
         let (mut child, _stderr, head) = start(&args);
@@ -116,9 +132,47 @@ fn killed_and_restarted(case: &Case, out: &Path, stepping: Duration, seed: u64) 
                 child.kill().unwrap();
                 child.wait().unwrap();
                 kills += 1;
+                assert_nothing_torn(out, reference, &format!("after kill {kills} of {}", case.scene.display()));
             }
         }
     }
+}
+
+/// Every file a run left in `out` under its final name is whole: each snapshot is the one of
+/// the same name the uninterrupted run left in `reference`, byte for byte; the checkpoint
+/// reads back; the JSON files parse; the CSV files hold whole rows, the reference's first ones.
+/// (Temporary `.NAME.part` files of an unfinished write may be left: the next run removes them.)
+fn assert_nothing_torn(out: &Path, reference: &Path, context: &str) {
+    for dir in ["vtk", "gas", "hdf5"] {
+        let Ok(entries) = std::fs::read_dir(out.join(dir)) else { continue };
+        for e in entries.map(Result::unwrap).filter(|e| !e.file_name().to_string_lossy().starts_with('.')) {
+            let theirs = std::fs::read(reference.join(dir).join(e.file_name())).unwrap_or_default();
+            assert!(std::fs::read(e.path()).unwrap() == theirs, "{context}: {} is torn", e.path().display());
+        }
+    }
+    if let Ok(bytes) = std::fs::read(out.join("checkpoint.bin")) {
+        Checkpoint::decode(&bytes).unwrap_or_else(|e| panic!("{context}: the checkpoint is torn: {e}"));
+    }
+    for json in ["summary.json", "run.json"] {
+        if let Ok(text) = std::fs::read_to_string(out.join(json)) {
+            serde_json::from_str::<Value>(&text).unwrap_or_else(|e| panic!("{context}: {json} is torn: {e}"));
+        }
+    }
+    for e in std::fs::read_dir(out).unwrap().map(Result::unwrap) {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if !name.ends_with(".csv") || name.starts_with('.') || name == "decisions.csv" {
+            continue;
+        }
+        let text = std::fs::read_to_string(e.path()).unwrap();
+        assert!(text.is_empty() || text.ends_with('\n'), "{context}: {name} ends in a torn row");
+        let rows = |dir: &Path| if name == "series.csv" { series(dir) } else { lines(&dir.join(&name)) };
+        let (ours, theirs) = (rows(out), rows(reference));
+        assert!(theirs.starts_with(&ours), "{context}: {name} holds rows the uninterrupted run does not");
+    }
+}
+
+fn lines(path: &Path) -> Vec<String> {
+    std::fs::read_to_string(path).unwrap().lines().map(String::from).collect()
 }
 
 /// The step a run's stderr says it restarted at.
@@ -155,7 +209,7 @@ fn check(case: &Case, seed: u64) -> (Value, Value) {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("uninterrupted"), tmp.path().join("killed"));
     let (reference, stepping) = uninterrupted(case, &a);
-    let (res, mut restarts) = killed_and_restarted(case, &b, stepping, seed);
+    let (res, mut restarts) = killed_and_restarted(case, &b, &a, stepping, seed);
     assert!(res.status.success(), "stderr: {}", text(&res.stderr));
     let last = restarted_at(&text(&res.stderr));
     assert!(last.is_some(), "the last run restarted: {}", text(&res.stderr));
@@ -166,7 +220,7 @@ fn check(case: &Case, seed: u64) -> (Value, Value) {
     assert!(distinct.len() >= 3, "restarted at steps {restarts:?}");
     let restarted = summary(&b);
     for key in ["state_hash", "steps", "sim_time", "kinetic_energy", "rotational_energy", "contacts", "wall_contacts"] {
-        assert_eq!(restarted[key], reference[key], "{key} after {KILLS} kills of {}", case.scene.display());
+        assert_eq!(restarted[key], reference[key], "{key} after {} kills of {}", case.kills, case.scene.display());
     }
     assert!(reference["contacts"].as_u64().unwrap() > 0, "no contacts: {reference}");
     assert_eq!(series(&b), series(&a), "series.csv");
@@ -188,10 +242,11 @@ fn check(case: &Case, seed: u64) -> (Value, Value) {
         assert!(!va.is_empty() && va == vb, "{dir}/ VTK files differ (or there are none)");
     }
     eprintln!(
-        "{} {:?}: {KILLS} kills, restarted at steps {restarts:?}, state_hash {} ({} rebuilds uninterrupted, {} \
+        "{} {:?}: {} kills, restarted at steps {restarts:?}, state_hash {} ({} rebuilds uninterrupted, {} \
          restarted)",
         case.scene.file_name().unwrap().to_string_lossy(),
         case.flags,
+        case.kills,
         reference["state_hash"],
         reference["rebuilds"],
         restarted["rebuilds"]
@@ -205,7 +260,7 @@ fn walled_box() -> PathBuf {
 
 #[test]
 fn symplectic_euler_with_wall_and_pair_history() {
-    let case = Case { scene: walled_box(), flags: vec!["--threads", "1"], every: 50 };
+    let case = Case { scene: walled_box(), flags: vec!["--threads", "1"], every: 50, kills: KILLS };
     check(&case, 1);
 }
 
@@ -217,7 +272,7 @@ fn velocity_verlet_with_wall_and_pair_history() {
     let verlet = text.replace("integrator = \"symplectic-euler\"", "integrator = \"velocity-verlet\"");
     assert_ne!(text, verlet);
     std::fs::write(&scene, verlet).unwrap();
-    check(&Case { scene, flags: vec!["--threads", "1"], every: 70 }, 2);
+    check(&Case { scene, flags: vec!["--threads", "1"], every: 70, kills: KILLS }, 2);
 }
 
 /// Hertz–Mindlin with the elastic–plastic rolling resistance: the restart must carry the rolling
@@ -233,12 +288,13 @@ fn hertz_mindlin_with_rolling_springs_in_the_history() {
     );
     assert_ne!(text, hertz);
     std::fs::write(&scene, hertz).unwrap();
-    check(&Case { scene, flags: vec!["--threads", "1"], every: 50 }, 4);
+    check(&Case { scene, flags: vec!["--threads", "1"], every: 50, kills: KILLS }, 4);
 }
 
 #[test]
 fn dynamic_controller_resumes_its_binnings() {
-    let case = Case { scene: walled_box(), flags: vec!["--threads", "1", "--neighbor", "dynamic"], every: 60 };
+    let case =
+        Case { scene: walled_box(), flags: vec!["--threads", "1", "--neighbor", "dynamic"], every: 60, kills: KILLS };
     let (reference, restarted) = check(&case, 3);
     let (r, s) = (&reference["controller"], &restarted["controller"]);
     assert_eq!(r["boxes"], 54, "{r}");
@@ -252,13 +308,13 @@ fn dynamic_controller_resumes_its_binnings() {
 #[test]
 fn rotating_drum() {
     let scene = fixture("experiments/rotating-drum/rotating-drum-small.toml");
-    check(&Case { scene, flags: vec!["--threads", "1"], every: 100 }, 4);
+    check(&Case { scene, flags: vec!["--threads", "1"], every: 100, kills: KILLS }, 4);
 }
 
 #[test]
 fn chute_with_a_translating_gate_and_its_bin_probe() {
     let scene = fixture("experiments/chute/chute-small.toml");
-    let (reference, restarted) = check(&Case { scene, flags: vec!["--threads", "1"], every: 100 }, 5);
+    let (reference, restarted) = check(&Case { scene, flags: vec!["--threads", "1"], every: 100, kills: KILLS }, 5);
     assert_eq!(restarted["probes"], reference["probes"]);
 }
 
@@ -267,8 +323,143 @@ fn chute_with_a_translating_gate_and_its_bin_probe() {
 #[test]
 fn goldschmidt_bed_with_gas_and_its_probes() {
     let scene = fixture("experiments/goldschmidt/goldschmidt-tiny.toml");
-    let (reference, restarted) = check(&Case { scene, flags: vec!["--threads", "1"], every: 700 }, 6);
+    let (reference, restarted) = check(&Case { scene, flags: vec!["--threads", "1"], every: 700, kills: KILLS }, 6);
     assert_eq!(restarted["probes"], reference["probes"]);
+}
+
+/// Twenty kills of a run that writes VTK files every 5 steps (so that many land inside a
+/// write): none leaves a torn file, and the run restarted after each ends as the one that
+/// never stopped.
+#[test]
+fn twenty_kills_with_vtk_files_every_5_steps() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("walled-box-vtk5.toml");
+    let text = std::fs::read_to_string(walled_box()).unwrap();
+    let often = text.replace("interval = 500", "interval = 5");
+    assert_ne!(text, often);
+    std::fs::write(&scene, often).unwrap();
+    check(&Case { scene, flags: vec!["--threads", "1", "--steps", "600"], every: 50, kills: 20 }, 7);
+}
+
+/// SIGINT and SIGTERM stop a run after a whole step: exit codes 130 and 143, the summary says
+/// "interrupted" at that step, the series ends with that step's row and a checkpoint holds
+/// it (none was asked for); restarted from it, the run ends with the state_hash, VTK files
+/// and series rows of the run that never stopped (the stop's own row besides).
+#[test]
+fn sigint_and_sigterm_stop_after_a_step_with_a_checkpoint_that_restarts_to_the_same_bits() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = Case { scene: walled_box(), flags: vec!["--threads", "1", "--steps", "1500"], every: 0, kills: 0 };
+    let a = tmp.path().join("uninterrupted");
+    let (reference, stepping) = uninterrupted(&case, &a);
+    for (signal, code) in [("INT", 130), ("TERM", 143)] {
+        let out = tmp.path().join(signal);
+        let (mut child, _stderr, head) = start(&case.args(out.to_str().unwrap(), "0"));
+        std::thread::sleep(stepping.mul_f64(0.4));
+        let pid = child.id().to_string();
+        assert!(Command::new("kill").args(["-s", signal, &pid]).status().unwrap().success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(code), "SIG{signal}: {status:?}, {head}");
+        let stopped = summary(&out);
+        assert_eq!(stopped["status"], "interrupted", "{stopped}");
+        let step = stopped["steps"].as_u64().unwrap();
+        assert!(step > 0 && step < 1500, "SIG{signal} stopped the run at step {step}");
+        let rows = series(&out);
+        assert_eq!(rows.last().unwrap().split(',').next(), Some(step.to_string().as_str()), "series.csv");
+        let ckpt = out.join("checkpoint.bin");
+        assert_eq!(Checkpoint::decode(&std::fs::read(&ckpt).unwrap()).unwrap().state.steps, step);
+
+        let ckpt_arg = ckpt.to_str().unwrap();
+        let res =
+            polydem(&[case.args(out.to_str().unwrap(), "0"), vec!["--restart", ckpt_arg]].concat()).output().unwrap();
+        assert!(res.status.success(), "stderr: {}", text(&res.stderr));
+        let restarted = summary(&out);
+        assert_eq!(restarted["status"], "ok");
+        for key in ["state_hash", "steps", "kinetic_energy", "contacts"] {
+            assert_eq!(restarted[key], reference[key], "{key} after SIG{signal} at step {step} and a restart");
+        }
+        assert_eq!(vtk_files(&out, "vtk"), vtk_files(&a, "vtk"), "VTK files after SIG{signal}");
+        let stop_row = |r: &String| r.split(',').next() == Some(step.to_string().as_str()) && step % 500 != 0;
+        let rows: Vec<String> = series(&out).into_iter().filter(|r| !stop_row(r)).collect();
+        assert_eq!(rows, series(&a), "series.csv after SIG{signal}");
+    }
+}
+
+/// A fresh run into a folder that holds a run is refused and changes nothing there; told to
+/// replace it (`--overwrite`) and killed before its own first checkpoint, it leaves the old
+/// run's checkpoint as it was (kept in the new run's manifest), and the old run restarts from
+/// it.
+#[test]
+fn a_run_that_replaces_another_and_is_killed_early_leaves_the_old_checkpoint() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (scene, out) = (walled_box(), tmp.path().join("x"));
+    let (scene, o) = (scene.to_str().unwrap(), out.to_str().unwrap());
+    let first = ["run", scene, "--threads", "1", "--steps", "200", "--checkpoint-every", "100", "--out", o];
+    let res = polydem(&first).output().unwrap();
+    assert!(res.status.success(), "stderr: {}", text(&res.stderr));
+    let ckpt = out.join("checkpoint.bin");
+    let bytes = std::fs::read(&ckpt).unwrap();
+
+    let res = polydem(&["run", scene, "--out", o]).output().unwrap();
+    let err = text(&res.stderr);
+    assert_eq!(res.status.code(), Some(2), "{err}");
+    assert!(err.contains(o) && err.contains("--overwrite") && err.contains("--restart"), "{err}");
+    assert_eq!(std::fs::read(&ckpt).unwrap(), bytes, "a refused run changed the checkpoint");
+
+    // 3000 steps, the first checkpoint due at step 2000
+    let replace = ["run", scene, "--threads", "1", "--checkpoint-every", "2000", "--overwrite", "--out", o];
+    let (mut child, _stderr, head) = start(&replace);
+    assert!(head.contains("output in"), "the replacing run did not start: {head}");
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(std::fs::read(&ckpt).unwrap(), bytes, "the replacing run removed the checkpoint");
+    assert!(child.try_wait().unwrap().is_none(), "the replacing run ended early: {head}");
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(std::fs::read(&ckpt).unwrap(), bytes, "the checkpoint after the kill");
+    let manifest: Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(manifest["kept"], serde_json::json!(["checkpoint.bin"]), "{manifest}");
+    assert!(!out.join("summary.json").exists(), "the replaced run's summary is still there");
+
+    let res = polydem(&["run", scene, "--threads", "1", "--steps", "300", "--restart", ckpt.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(res.status.success(), "stderr: {}", text(&res.stderr));
+    assert_eq!(summary(&out)["steps"], 300);
+}
+
+/// A restart after its time series was cut short, or deleted, says which rows are lost and
+/// records the gap in `run.json`, then goes on.
+#[test]
+fn a_restart_after_a_torn_or_deleted_series_says_which_rows_are_lost() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (scene, out) = (fixture("tests/fixtures/scenes/tiny-box.toml"), tmp.path().join("x"));
+    let (scene, o) = (scene.to_str().unwrap(), out.to_str().unwrap());
+    let ckpt = out.join("checkpoint.bin");
+    let c = ckpt.to_str().unwrap();
+    // rows every 10 steps, the checkpoint at the end
+    let res = polydem(&["run", scene, "--steps", "20", "--checkpoint-every", "20", "--out", o]).output().unwrap();
+    assert!(res.status.success(), "stderr: {}", text(&res.stderr));
+    let path = out.join("series.csv");
+    let full = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &full[..full.len() - 30]).unwrap();
+    let res = polydem(&["run", scene, "--steps", "30", "--checkpoint-every", "30", "--restart", c]).output().unwrap();
+    let err = text(&res.stderr);
+    assert!(res.status.success(), "stderr: {err}");
+    assert!(err.contains("warning:") && err.contains("series.csv` ends at step 10"), "{err}");
+    assert!(err.contains("rows after step 10 up to step 20 are lost"), "{err}");
+    let rows: Vec<String> = series(&out).into_iter().map(|r| r.split(',').next().unwrap().to_string()).collect();
+    assert_eq!(rows, ["step", "10", "30"]);
+
+    std::fs::remove_file(&path).unwrap();
+    let res = polydem(&["run", scene, "--steps", "40", "--restart", c]).output().unwrap();
+    let err = text(&res.stderr);
+    assert!(res.status.success(), "stderr: {err}");
+    assert!(err.contains("series.csv` is missing or holds no rows") && err.contains("rows up to step 30"), "{err}");
+    let manifest: Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let gaps = serde_json::json!([
+        { "file": "series.csv", "after": 10, "to": 20, "restart": 20 },
+        { "file": "series.csv", "after": null, "to": 30, "restart": 30 },
+    ]);
+    assert_eq!(manifest["gaps"], gaps, "{manifest}");
 }
 
 #[test]

@@ -38,7 +38,7 @@ const FIELDS: &[Field] = &[
 
 /// Writes `out/hdf5/step_*.h5` and `out/particles.xmf`.
 pub struct Hdf5Series {
-    dir: PathBuf,
+    out: PathBuf,
     xdmf: TimeSeries,
 }
 
@@ -73,23 +73,26 @@ impl Hdf5Series {
         }
         earlier.sort_by_key(|s| s.step);
         let xdmf = TimeSeries::new(out.join("particles.xmf"), GROUP, "position", FIELDS).with_steps(earlier);
-        Ok(Self { dir, xdmf })
+        Ok(Self { out: out.to_path_buf(), xdmf })
+    }
+
+    /// The file of `step`, relative to the output folder.
+    pub fn step_file(step: u64) -> String {
+        format!("hdf5/step_{step:09}.h5")
     }
 
     /// Writes the current step's file, then names it in the `.xmf`.
     pub fn write(&mut self, sim: &Simulation) -> Result<(), RunError> {
-        let name = format!("step_{:09}.h5", sim.steps());
-        let path = self.dir.join(&name);
+        let file = Self::step_file(sim.steps());
+        let path = self.out.join(&file);
         let tmp = atomic_file::temp_path(&path);
         let io = |e| RunError::io(path.display().to_string(), e);
-        write_step(&tmp, sim).map_err(|e| io(std::io::Error::other(e)))?;
+        if let Err(e) = write_step(&tmp, sim) {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(io(std::io::Error::other(e)));
+        }
         atomic_file::commit(&tmp, &path, Durability::Process).map_err(io)?;
-        let step = Step {
-            step: sim.steps(),
-            file: format!("hdf5/{name}"),
-            time: sim.time(),
-            particles: sim.particles().len(),
-        };
+        let step = Step { step: sim.steps(), file, time: sim.time(), particles: sim.particles().len() };
         self.xdmf.push(step).map_err(|e| RunError::io(self.xdmf.path().display().to_string(), e))
     }
 }

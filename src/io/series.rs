@@ -1,22 +1,23 @@
 //! The CSV time series of a run: energies, contacts and per-stage times at each output step.
 
+use crate::atomic_file::AppendFile;
 use crate::sim::Simulation;
 use crate::timers::Stage;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::Path;
 
-/// A CSV file whose rows start with their step, appended at output steps; a restarted run
-/// goes on with it.
+/// A CSV file whose rows start with their step, appended at output steps ([`AppendFile`]: a
+/// failed append leaves no part of a row); a restarted run goes on with it.
 pub struct StepCsv {
-    out: BufWriter<std::fs::File>,
+    file: AppendFile,
+    /// The step of the last row a restarted run kept (`None`: no rows).
+    last_step: Option<u64>,
 }
 
 impl StepCsv {
     /// A new file holding `header`.
     pub fn create(path: &Path, header: &str) -> std::io::Result<Self> {
-        let mut out = BufWriter::new(std::fs::File::create(path)?);
-        writeln!(out, "{header}")?;
-        Ok(Self { out })
+        Ok(Self { file: AppendFile::create(path, format!("{header}\n").as_bytes())?, last_step: None })
     }
 
     /// Goes on with the file of a restarted run: keeps the header and the complete rows up
@@ -26,21 +27,21 @@ impl StepCsv {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Self::create(path, header),
             r => r?,
         };
-        let mut keep = 0;
+        let (mut keep, mut last_step) = (0, None);
         for (k, line) in text.split_inclusive(|&b| b == b'\n').enumerate() {
-            let row_step = || std::str::from_utf8(line).ok()?.split(',').next()?.parse::<u64>().ok();
-            if !line.ends_with(b"\n") || (k > 0 && row_step().is_none_or(|s| s > step)) {
+            let row_step = std::str::from_utf8(line).ok().and_then(|l| l.split(',').next()?.parse::<u64>().ok());
+            if !line.ends_with(b"\n") || (k > 0 && row_step.is_none_or(|s| s > step)) {
                 break;
             }
             keep += line.len();
+            if k > 0 {
+                last_step = row_step;
+            }
         }
         if keep == 0 {
             return Self::create(path, header);
         }
-        let f = std::fs::OpenOptions::new().write(true).open(path)?;
-        f.set_len(keep as u64)?;
-        let f = std::fs::OpenOptions::new().append(true).open(path)?;
-        Ok(Self { out: BufWriter::new(f) })
+        Ok(Self { file: AppendFile::open_at(path, keep as u64)?, last_step })
     }
 
     /// `create` for a fresh run, `resume` from `step` for a restarted one.
@@ -51,13 +52,17 @@ impl StepCsv {
         }
     }
 
-    /// Appends rows written by `rows`, flushed.
-    pub fn append(
-        &mut self,
-        rows: impl FnOnce(&mut BufWriter<std::fs::File>) -> std::io::Result<()>,
-    ) -> std::io::Result<()> {
-        rows(&mut self.out)?;
-        self.out.flush()
+    /// The step of the last row kept from the run a restarted one continues (`None` for a
+    /// new file, or one that held no rows): whether rows were lost before the restart.
+    pub fn last_step(&self) -> Option<u64> {
+        self.last_step
+    }
+
+    /// Appends the rows written by `rows`, whole or not at all.
+    pub fn append(&mut self, rows: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>) -> std::io::Result<()> {
+        let mut buf = Vec::new();
+        rows(&mut buf)?;
+        self.file.append(&buf)
     }
 }
 
@@ -80,6 +85,11 @@ impl SeriesWriter {
     /// The series of a fresh run, or of a restarted one from `resumed`'s step.
     pub fn open(path: &Path, resumed: Option<u64>) -> std::io::Result<Self> {
         Ok(Self { csv: StepCsv::open(path, resumed, &Self::header())? })
+    }
+
+    /// The step of the last row kept from the run a restarted one continues ([`StepCsv::last_step`]).
+    pub fn last_step(&self) -> Option<u64> {
+        self.csv.last_step()
     }
 
     pub fn row(&mut self, sim: &Simulation) -> std::io::Result<()> {

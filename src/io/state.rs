@@ -3,14 +3,18 @@
 //! order. Starts a new run from where one ended, or hands the state to another code. Species
 //! names are quoted where CSV needs it (`"sand, coarse"`).
 
+use crate::atomic_file::{self, Durability};
 use crate::csv;
 use crate::particles::Particles;
 use std::io::Write;
 use std::path::Path;
 
-/// Writes `path`; `species` names species by index.
+/// Writes `path` (atomically); `species` names species by index.
 pub fn write(path: &Path, p: &Particles, species: &[String]) -> std::io::Result<()> {
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+    atomic_file::write(path, Durability::Process, |w| rows(w, p, species))
+}
+
+fn rows(w: &mut impl Write, p: &Particles, species: &[String]) -> std::io::Result<()> {
     writeln!(w, "x,y,z,radius,species,vx,vy,vz,wx,wy,wz")?;
     for i in p.id_order() {
         let (x, v, o) = (p.pos[i], p.vel[i], p.omega[i]);
@@ -30,5 +34,5 @@ pub fn write(path: &Path, p: &Particles, species: &[String]) -> std::io::Result<
             o.z
         )?;
     }
-    w.flush()
+    Ok(())
 }

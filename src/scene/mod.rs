@@ -82,6 +82,8 @@ pub struct RunPlan {
     pub probes: Vec<Probe>,
     /// The species that are not wall particles (the ones a probe collects), by index.
     pub free_species: Vec<(u16, String)>,
+    /// The `seed` of every generated `[[init]]` block, in order (the run's manifest records them).
+    pub seeds: Vec<u64>,
 }
 
 /// A ready simulation with its plan and report.
@@ -340,6 +342,14 @@ impl Scene {
             species: species.iter().map(|d| d.name.clone()).collect(),
             probes,
             free_species: species.iter().filter(|d| !d.fixed).map(|d| (d.index, d.name.clone())).collect(),
+            seeds: s
+                .init
+                .iter()
+                .filter_map(|b| match b {
+                    InitSpec::Lattice { seed, .. } | InitSpec::Random { seed, .. } => Some(*seed),
+                    InitSpec::Csv { .. } | InitSpec::Particles { .. } => None,
+                })
+                .collect(),
         };
         let wall_list = walls.into_iter().map(|w| w.wall).collect();
         let mut sim = Simulation::new(particles, domain, wall_list, materials, config, search, prescribed);
