@@ -67,7 +67,7 @@ impl Failure {
         Failure::Run { context: context.into(), source }
     }
 
-    /// 2 for bad input, 1 for a run that failed (README, exit codes).
+    /// 2 for bad input, the run's own code for a run that failed (1; README, exit codes).
     pub fn exit_code(&self) -> u8 {
         match self {
             Failure::Input(_) => 2,

@@ -10,8 +10,8 @@
 //! which rows are lost. Truncated, corrupted
 //! and foreign checkpoints are refused with exit code 2 and a message naming `--restart`.
 //! In process: `advance` gives the same bits however a run is split into chunks (the run
-//! driver splits at outputs, checkpoints and progress updates), and a state that went through
-//! the checkpoint's bytes continues to the same bits.
+//! driver splits at outputs, checkpoints, progress updates and a request to stop), and a state
+//! that went through the checkpoint's bytes continues to the same bits.
 
 use polydem::checkpoint::Checkpoint;
 use polydem::scene::{Overrides, Scene};
@@ -387,7 +387,7 @@ fn sigint_and_sigterm_stop_after_a_step_with_a_checkpoint_that_restarts_to_the_s
 /// A fresh run into a folder that holds a run is refused and changes nothing there; told to
 /// replace it (`--overwrite`) and killed before its own first checkpoint, it leaves the old
 /// run's checkpoint as it was (kept in the new run's manifest), and the old run restarts from
-/// it.
+/// it (which makes it the restarted run's own).
 #[test]
 fn a_run_that_replaces_another_and_is_killed_early_leaves_the_old_checkpoint() {
     let tmp = tempfile::tempdir().unwrap();
@@ -405,8 +405,9 @@ fn a_run_that_replaces_another_and_is_killed_early_leaves_the_old_checkpoint() {
     assert!(err.contains(o) && err.contains("--overwrite") && err.contains("--restart"), "{err}");
     assert_eq!(std::fs::read(&ckpt).unwrap(), bytes, "a refused run changed the checkpoint");
 
-    // 3000 steps, the first checkpoint due at step 2000
-    let replace = ["run", scene, "--threads", "1", "--checkpoint-every", "2000", "--overwrite", "--out", o];
+    // 30000 steps (some 5 s here), the first checkpoint due at step 20000
+    let replace =
+        ["run", scene, "--threads", "1", "--steps", "30000", "--checkpoint-every", "20000", "--overwrite", "--out", o];
     let (mut child, _stderr, head) = start(&replace);
     assert!(head.contains("output in"), "the replacing run did not start: {head}");
     std::thread::sleep(Duration::from_millis(300));
@@ -424,6 +425,10 @@ fn a_run_that_replaces_another_and_is_killed_early_leaves_the_old_checkpoint() {
         .unwrap();
     assert!(res.status.success(), "stderr: {}", text(&res.stderr));
     assert_eq!(summary(&out)["steps"], 300);
+    // the checkpoint it restarted from is the restarted run's own
+    let manifest: Value = serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert!(manifest.get("kept").is_none(), "{manifest}");
+    assert!(manifest["files"].as_array().unwrap().contains(&"checkpoint.bin".into()), "{manifest}");
 }
 
 /// A restart after its time series was cut short, or deleted, says which rows are lost and
@@ -526,9 +531,18 @@ fn chunked_and_restored_runs_match_one_advance() {
             // irregular chunks, and a trip through the checkpoint's bytes into a fresh build
             let mut sim = build(&walled_box(), integrator, neighbor);
             let fingerprint = sim.fingerprint();
-            for n in [1, 2, 3, 50, 7, 137] {
+            for n in [1, 2, 3, 50, 7] {
                 sim.advance(n).unwrap();
             }
+            // a run asked to stop (as by a signal) before the forces of its 41st step of this call
+            let asked = std::cell::Cell::new(0);
+            sim.advance_until(1000, || {
+                asked.set(asked.get() + 1);
+                asked.get() == 41
+            })
+            .unwrap();
+            assert_eq!(sim.steps(), 63 + 41);
+            sim.advance(96).unwrap();
             let c = Checkpoint { fingerprint, scene: "restart".into(), wall_seconds: 0.0, state: sim.snapshot() };
             let mut restored = build(&walled_box(), integrator, neighbor);
             assert_eq!(restored.fingerprint(), fingerprint);

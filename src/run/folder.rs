@@ -174,6 +174,9 @@ impl RunFolder {
         folder.continues = Some(Continued { step: from_step, interval, files: old.files.clone() });
         folder.manifest = old;
         folder.manifest.sessions.push(session);
+        // a checkpoint kept from an overwritten run of this scene is now this run's
+        let kept = std::mem::take(&mut folder.manifest.kept);
+        folder.manifest.files.extend(kept);
         if folder.manifest.files.remove(STATE_FILE) {
             folder.replaced.push(STATE_FILE.into());
         }
