@@ -378,7 +378,7 @@ fn sigint_and_sigterm_stop_after_a_step_with_a_checkpoint_that_restarts_to_the_s
             assert_eq!(restarted[key], reference[key], "{key} after SIG{signal} at step {step} and a restart");
         }
         assert_eq!(vtk_files(&out, "vtk"), vtk_files(&a, "vtk"), "VTK files after SIG{signal}");
-        let stop_row = |r: &String| r.split(',').next() == Some(step.to_string().as_str()) && step % 500 != 0;
+        let stop_row = |r: &String| r.split(',').next() == Some(step.to_string().as_str()) && !step.is_multiple_of(500);
         let rows: Vec<String> = series(&out).into_iter().filter(|r| !stop_row(r)).collect();
         assert_eq!(rows, series(&a), "series.csv after SIG{signal}");
     }

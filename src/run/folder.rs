@@ -102,10 +102,10 @@ impl RunFolder {
             return Ok(folder.with_leftovers(found));
         }
         let checkpoint = dir.join(checkpoint::FILE_NAME);
-        let restart_hint = checkpoint
-            .exists()
-            .then(|| format!("continue it with `--restart {}`, ", checkpoint.display()))
-            .unwrap_or_default();
+        let restart_hint = match checkpoint.exists() {
+            true => format!("continue it with `--restart {}`, ", checkpoint.display()),
+            false => String::new(),
+        };
         let old = match (manifest, claim) {
             (Some(Err(e)), _) => {
                 return Err(refuse(format!(
