@@ -153,7 +153,7 @@ fn step_0_is_the_initial_state_in_the_series_and_the_probes() {
 /// `output.particle_format = "legacy"` writes legacy VTK files and no collection; a fresh run
 /// into a folder removes the particle files and the collection an earlier run left there.
 #[test]
-fn particle_format_legacy_writes_vtk_and_a_fresh_run_clears_the_folder() {
+fn particle_format_legacy_writes_vtk_and_an_overwriting_run_clears_the_folder() {
     let tmp = tempfile::tempdir().unwrap();
     let toml = std::fs::read_to_string(scene("tiny-box.toml")).unwrap();
     let legacy = tmp.path().join("legacy.toml");
@@ -162,7 +162,11 @@ fn particle_format_legacy_writes_vtk_and_a_fresh_run_clears_the_folder() {
     std::fs::write(&vtu, toml.replace("[output]\n", "[output]\nparticle_format = \"vtu\"\n")).unwrap();
     let out = tmp.path().join("x");
     let run = |scene: &Path, steps: &str| {
-        let res = polydem(&["run", scene.to_str().unwrap(), "--steps", steps, "--out", out.to_str().unwrap()]);
+        let mut args = vec!["run", scene.to_str().unwrap(), "--steps", steps, "--out", out.to_str().unwrap()];
+        if out.exists() {
+            args.push("--overwrite");
+        }
+        let res = polydem(&args);
         assert_eq!(res.status.code(), Some(0), "stderr: {}", text(&res.stderr));
     };
     // both scenes are named `tiny-box` (the `name` key), so their files share names

@@ -3,6 +3,8 @@
 //! `particles.xmf` that is XML and names only datasets that exist with the shapes it gives;
 //! without the feature, the key is refused with a scene error that names the feature.
 
+mod common;
+
 use polydem::scene::{Overrides, Scene};
 use std::path::{Path, PathBuf};
 
@@ -29,7 +31,7 @@ fn without_the_feature_the_key_is_refused_by_name() {
 #[cfg(feature = "hdf5")]
 mod with_hdf5 {
     use super::*;
-    use polydem::run::run;
+    use common::run_in as run;
     use std::sync::{Mutex, MutexGuard};
 
     /// Held for the whole of every test here: HDF5 opens its files without `O_CLOEXEC`, so a

@@ -9,6 +9,9 @@
 
 #![allow(dead_code)]
 
+use polydem::checkpoint::Resumed;
+use polydem::run::folder::{Claim, RunFolder};
+use polydem::run::interrupt::Interrupt;
 use polydem::scene::{Built, Overrides, Scene};
 use polydem::sim::Simulation;
 use polydem::DVec3;
@@ -362,4 +365,17 @@ pub fn spring_energy(sim: &Simulation, kn: f64) -> f64 {
         }
     }
     e
+}
+
+/// Runs `built` in `dir` as a fresh run or, with `resumed`, continuing from the folder's own
+/// checkpoint, claiming the folder as `polydem run` does.
+pub fn run_in(built: Built, dir: &Path, resumed: Option<Resumed>) -> Result<(), polydem::error::RunError> {
+    let checkpoint = dir.join("checkpoint.bin");
+    let claim = match resumed {
+        Some(r) => Claim::Restart { checkpoint: &checkpoint, step: r.step },
+        None => Claim::Fresh,
+    };
+    let fingerprint = resumed.map_or_else(|| built.sim.fingerprint(), |r| r.fingerprint);
+    let folder = RunFolder::claim(dir, claim, &built.plan, fingerprint).unwrap_or_else(|e| panic!("{e}"));
+    polydem::run::run(built, folder, resumed, &Interrupt::never()).map(|_| ())
 }
