@@ -1,5 +1,5 @@
-//! Prescribed motion of wall particles (a rotating drum's shell, a hopper gate sliding open).
-//! Their state is a function of time alone, computed from their positions at the start of the
+//! Prescribed motion of wall particles and planar walls (a rotating drum's shell, a hopper
+//! gate sliding open, a shaken floor). Their state is a function of time alone, computed from their positions at the start of the
 //! motion, never integrated: no drift accumulates, and the state is the same whatever the step
 //! count or thread count.
 
@@ -70,11 +70,61 @@ impl Translation {
     }
 }
 
-/// The rigid motion of one group of wall particles.
+/// A sinusoidal translation along the unit `direction` from `start` seconds, at rest before:
+/// the displacement is `amplitude · (sin(ω t' + phase) − sin phase)` with ω = 2π `frequency`
+/// and t' = t − start, so that the moving body starts where it was put whatever the phase.
+/// A floor shaken vertically this way reaches the peak acceleration Γ g with Γ = A ω² / g.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Oscillation {
+    pub direction: DVec3,
+    pub amplitude: f64,
+    pub frequency: f64,
+    pub phase: f64,
+    pub start: f64,
+}
+
+impl Oscillation {
+    /// Angular frequency ω = 2π f (rad/s).
+    pub fn omega(&self) -> f64 {
+        std::f64::consts::TAU * self.frequency
+    }
+
+    /// Seconds spent moving by time `t`.
+    fn moving_time(&self, t: f64) -> f64 {
+        (t - self.start).max(0.0)
+    }
+
+    /// Displacement along `direction` at time `t` (m).
+    fn offset(&self, t: f64) -> f64 {
+        self.amplitude * ((self.omega() * self.moving_time(t) + self.phase).sin() - self.phase.sin())
+    }
+
+    /// Where the point at `x0` at the start lies at time `t`.
+    pub fn position(&self, x0: DVec3, t: f64) -> DVec3 {
+        x0 + self.direction * self.offset(t)
+    }
+
+    /// Velocity at time `t`: A ω cos(ω t' + phase) along `direction` from the start (included).
+    pub fn velocity_at(&self, t: f64) -> DVec3 {
+        if t >= self.start {
+            self.direction * (self.amplitude * self.omega() * (self.omega() * (t - self.start) + self.phase).cos())
+        } else {
+            DVec3::ZERO
+        }
+    }
+
+    /// The peak speed A ω.
+    pub fn peak_speed(&self) -> f64 {
+        self.amplitude * self.omega()
+    }
+}
+
+/// The rigid motion of one group of wall particles, or of a planar wall.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum RigidMotion {
     Rotate(Rotation),
     Translate(Translation),
+    Oscillate(Oscillation),
 }
 
 impl RigidMotion {
@@ -83,6 +133,7 @@ impl RigidMotion {
         match self {
             RigidMotion::Rotate(r) => r.position(x0, t),
             RigidMotion::Translate(m) => m.position(x0, t),
+            RigidMotion::Oscillate(o) => o.position(x0, t),
         }
     }
 
@@ -94,6 +145,7 @@ impl RigidMotion {
                 (w.cross(x - r.center), w)
             }
             RigidMotion::Translate(m) => (m.velocity_at(t), DVec3::ZERO),
+            RigidMotion::Oscillate(o) => (o.velocity_at(t), DVec3::ZERO),
         }
     }
 
@@ -102,6 +154,10 @@ impl RigidMotion {
         match self {
             RigidMotion::Rotate(r) => reach * (r.angle(t1) - r.angle(t0)).abs(),
             RigidMotion::Translate(m) => m.velocity.length() * (m.moving_time(t1) - m.moving_time(t0)).abs(),
+            // the path at the peak speed, and never more than the stroke 2A
+            RigidMotion::Oscillate(o) => {
+                (o.peak_speed() * (o.moving_time(t1) - o.moving_time(t0)).abs()).min(2.0 * o.amplitude)
+            }
         }
     }
 
@@ -110,18 +166,21 @@ impl RigidMotion {
         match self {
             RigidMotion::Rotate(r) => reach * r.angular_velocity(t).length(),
             RigidMotion::Translate(m) => m.velocity_at(t).length(),
+            RigidMotion::Oscillate(o) => o.velocity_at(t).length(),
         }
     }
 
     /// The fastest member's speed at any time.
-    fn peak_speed(&self, reach: f64) -> f64 {
+    pub fn peak_speed(&self, reach: f64) -> f64 {
         match self {
             RigidMotion::Rotate(r) => reach * r.omega.abs(),
             RigidMotion::Translate(m) => m.velocity.length(),
+            RigidMotion::Oscillate(o) => o.peak_speed(),
         }
     }
 
-    /// The largest distance of a point of `points` from a rotation's axis (0 for a translation).
+    /// The largest distance of a point of `points` from a rotation's axis (0 for a translation
+    /// or an oscillation).
     fn reach(&self, points: &[DVec3]) -> f64 {
         let RigidMotion::Rotate(r) = self else { return 0.0 };
         let radial = |&x: &DVec3| {
@@ -270,5 +329,43 @@ mod tests {
         assert!((m.max_step(0.0, 0.5, 1.25) - 0.075).abs() < 1e-15);
         assert_eq!(m.max_step(0.0, 1.6, 2.0), 0.0);
         assert_eq!((m.max_speed(0.0, 1.2), m.max_speed(0.0, 1.6), m.peak_speed(0.0)), (0.3, 0.0, 0.3));
+    }
+
+    #[test]
+    fn oscillation_starts_in_place_and_its_velocity_is_the_derivative_of_its_position() {
+        let o = Oscillation { direction: DVec3::Z, amplitude: 2e-3, frequency: 25.0, phase: 0.7, start: 0.1 };
+        let m = RigidMotion::Oscillate(o);
+        let x0 = DVec3::new(0.3, -0.2, 0.05);
+        let w = std::f64::consts::TAU * 25.0;
+        // at rest before the start, and in place at it whatever the phase
+        assert_eq!(m.position(x0, 0.05), x0);
+        assert_eq!(m.position(x0, 0.1), x0);
+        assert_eq!(m.velocities(x0, 0.099), (DVec3::ZERO, DVec3::ZERO));
+        for k in 0..40 {
+            let t = 0.1 + 0.0013 * k as f64;
+            // the displacement A (sin(ω t' + φ) − sin φ), along the direction only
+            let d = m.position(x0, t) - x0;
+            assert!((d.z - 2e-3 * ((w * (t - 0.1) + 0.7).sin() - 0.7f64.sin())).abs() < 1e-15, "{t}");
+            assert_eq!((d.x, d.y), (0.0, 0.0));
+            // a central difference of the position is the velocity, to O(h²)
+            let h = 1e-7;
+            let fd = (m.position(x0, t + h) - m.position(x0, t - h)) / (2.0 * h);
+            let (v, spin) = m.velocities(x0, t);
+            assert!((fd - v).length() < 1e-7 * o.peak_speed(), "{t}: {fd} against {v}");
+            assert_eq!(spin, DVec3::ZERO);
+            assert!(v.length() <= o.peak_speed() * (1.0 + 1e-15));
+            assert_eq!(m.max_speed(0.0, t), v.length());
+        }
+        // the peak speed A ω, reached where ω t' + φ = 2π
+        assert!((m.peak_speed(0.0) - 2e-3 * w).abs() < 1e-15);
+        let t_peak = 0.1 + (std::f64::consts::TAU - 0.7) / w;
+        assert!((m.velocities(x0, t_peak).0.z - 2e-3 * w).abs() < 1e-12);
+        // the rebuild bound covers the path, and never exceeds the stroke
+        for (t0, t1) in [(0.0, 0.1), (0.1, 0.1001), (0.12, 0.125), (0.0, 5.0)] {
+            let moved = (m.position(x0, t1) - m.position(x0, t0)).length();
+            let bound = m.max_step(0.0, t0, t1);
+            assert!(moved <= bound * (1.0 + 1e-12) && bound <= 4e-3, "{t0}..{t1}: {moved} > {bound}");
+        }
+        assert_eq!(m.max_step(0.0, 0.0, 0.1), 0.0);
     }
 }

@@ -73,19 +73,21 @@ impl Simulation {
     pub fn new(
         mut particles: Particles,
         domain: Domain,
-        walls: Vec<Wall>,
+        mut walls: Vec<Wall>,
         materials: MaterialTable,
         config: SimConfig,
         neighbor: Box<dyn NeighborSearch>,
         prescribed: Prescribed,
     ) -> Self {
         prescribed.set(&mut particles, &domain, 0.0);
+        walls.iter_mut().for_each(|w| w.set(0.0));
         let contacts = ContactStage::new(config.law, particles.len(), walls.len());
         let reserve =
             if config.law.timing == ContactTiming::Resolved { NEAR_CONTACT_RESERVE * config.skin } else { 0.0 };
         let rebuild = RebuildTracker::new(config.rebuild, config.skin, reserve);
         let max_speed = particles.vel.iter().map(|v| v.length()).fold(0.0, f64::max);
-        let guard = Guard::new(&config, &particles, &domain, !prescribed.is_empty());
+        let moving = !prescribed.is_empty() || walls.iter().any(|w| w.motion.is_some());
+        let guard = Guard::new(&config, &particles, &domain, moving);
         Self {
             particles,
             domain,
@@ -265,8 +267,8 @@ impl Simulation {
     }
 
     /// Records a pass: blow-ups and the displacement since the last list build. A drift also
-    /// moves the prescribed wall particles to the new time, so that the next forces see every
-    /// position and wall velocity at the same time level.
+    /// moves the prescribed wall particles and the moving walls to the new time, so that the
+    /// next forces see every position and wall velocity at the same time level.
     fn moved(&mut self, motion: Motion) {
         self.guard.moved(motion.finite, motion.max_step.unwrap_or(0.0));
         self.kicked = true;
@@ -275,9 +277,17 @@ impl Simulation {
             let (t0, t1) = (self.drifts as f64 * dt, (self.drifts + 1) as f64 * dt);
             self.drifts += 1;
             self.prescribed.set(&mut self.particles, &self.domain, t1);
+            self.set_walls(t1);
             self.rebuild.moved_at_most(step.max(self.prescribed.max_step(t0, t1)));
-            self.max_speed = (step / dt).max(self.prescribed.max_speed(t1));
+            let walls = self.walls.iter().map(|w| w.velocity.length()).fold(0.0, f64::max);
+            self.max_speed = (step / dt).max(self.prescribed.max_speed(t1)).max(walls);
         }
+    }
+
+    /// Moves the moving walls to time `t` (walls take no part in the neighbor list: every
+    /// particle is tested against every wall at every step).
+    fn set_walls(&mut self, t: f64) {
+        self.walls.iter_mut().for_each(|w| w.set(t));
     }
 
     /// Neighbor stage (when due) and contact stage at the current state, with the integration

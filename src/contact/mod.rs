@@ -615,8 +615,9 @@ impl ContactStage {
                             arm_b: 0.0,
                             radius_a: radius[i],
                             radius_b: 0.0,
-                            dv: vs[o],
-                            normal_rate: -vs[o].dot(wall.normal),
+                            // relative to the wall, which moves with its prescribed velocity
+                            dv: vs[o] - wall.velocity,
+                            normal_rate: -(vs[o] - wall.velocity).dot(wall.normal),
                             omega_a: ws[o],
                             omega_b: DVec3::ZERO,
                             m_eff: 1.0 / inv_mass[i],

@@ -1,10 +1,10 @@
-//! The box, the planar walls and the prescribed motions of wall particles, checked.
+//! The box, the planar walls and the prescribed motions of walls and wall particles, checked.
 
 use super::init::SpeciesDef;
 use super::spec::*;
 use crate::domain::Domain;
 use crate::error::SceneError;
-use crate::prescribed::{RigidMotion, Rotation, Translation};
+use crate::prescribed::{Oscillation, RigidMotion, Rotation, Translation};
 use crate::wall::Wall;
 use glam::DVec3;
 
@@ -56,72 +56,98 @@ pub(super) fn build_motions(list: &[SpeciesSpec]) -> Result<Vec<(u16, RigidMotio
                 ),
             ));
         }
-        let start_at = |start: f64| {
-            if start.is_finite() && start >= 0.0 {
-                Ok(start)
-            } else {
-                Err(SceneError::new(
-                    format!("{key}.start"),
-                    format!("must be a time ≥ 0 (s) at which the motion starts, got {start}"),
-                ))
-            }
-        };
-        let motion = match *motion {
-            MotionSpec::Rotate { axis, center, omega, start } => {
-                let axis = vec3(axis, &format!("{key}.axis"))?;
-                if !(axis.length() > 0.0 && axis.length().is_finite()) {
-                    return Err(SceneError::new(
-                        format!("{key}.axis"),
-                        "must not be the zero vector: give the direction of the rotation axis, e.g. [0, 1, 0]",
-                    ));
-                }
-                let center = vec3(center, &format!("{key}.center"))?;
-                if !omega.is_finite() {
-                    return Err(SceneError::new(
-                        format!("{key}.omega"),
-                        format!("must be a finite angular speed (rad/s, right-handed about the axis), got {omega}"),
-                    ));
-                }
-                RigidMotion::Rotate(Rotation { axis: axis.normalize(), center, omega, start: start_at(start)? })
-            }
-            MotionSpec::Translate { velocity, start, end, distance } => {
-                let velocity = vec3(velocity, &format!("{key}.velocity"))?;
-                let start = start_at(start)?;
-                let stop = match (end, distance) {
-                    (Some(_), Some(_)) => {
-                        return Err(SceneError::new(
-                            &key,
-                            "both `end` and `distance` are set: the motion stops at one of them, keep one",
-                        ))
-                    }
-                    (None, None) => f64::INFINITY,
-                    (Some(end), None) if end.is_finite() && end > start => end,
-                    (Some(end), None) => {
-                        return Err(SceneError::new(
-                            format!("{key}.end"),
-                            format!("must be a time (s) after the start {start}, got {end}"),
-                        ))
-                    }
-                    (None, Some(d)) if d.is_finite() && d > 0.0 && velocity.length() > 0.0 => {
-                        start + d / velocity.length()
-                    }
-                    (None, Some(d)) => {
-                        return Err(SceneError::new(
-                            format!("{key}.distance"),
-                            format!(
-                                "must be a positive length (m) travelled at a nonzero velocity, got {d} at \
-                                 speed {}",
-                                velocity.length()
-                            ),
-                        ))
-                    }
-                };
-                RigidMotion::Translate(Translation { velocity, start, stop })
-            }
-        };
-        out.push((k as u16, motion));
+        out.push((k as u16, build_motion(motion, &key)?));
     }
     Ok(out)
+}
+
+/// One prescribed motion, checked; errors name the keys under `key`.
+fn build_motion(motion: &MotionSpec, key: &str) -> Result<RigidMotion, SceneError> {
+    let start_at = |start: f64| {
+        if start.is_finite() && start >= 0.0 {
+            Ok(start)
+        } else {
+            Err(SceneError::new(
+                format!("{key}.start"),
+                format!("must be a time ≥ 0 (s) at which the motion starts, got {start}"),
+            ))
+        }
+    };
+    let direction = |v: [f64; 3], name: &str, example: &str| {
+        let v = vec3(v, &format!("{key}.{name}"))?;
+        if v.length() > 0.0 && v.length().is_finite() {
+            Ok(v.normalize())
+        } else {
+            Err(SceneError::new(
+                format!("{key}.{name}"),
+                format!("must not be the zero vector: give the direction of the {example}"),
+            ))
+        }
+    };
+    Ok(match *motion {
+        MotionSpec::Rotate { axis, center, omega, start } => {
+            let axis = direction(axis, "axis", "rotation axis, e.g. [0, 1, 0]")?;
+            let center = vec3(center, &format!("{key}.center"))?;
+            if !omega.is_finite() {
+                return Err(SceneError::new(
+                    format!("{key}.omega"),
+                    format!("must be a finite angular speed (rad/s, right-handed about the axis), got {omega}"),
+                ));
+            }
+            RigidMotion::Rotate(Rotation { axis, center, omega, start: start_at(start)? })
+        }
+        MotionSpec::Translate { velocity, start, end, distance } => {
+            let velocity = vec3(velocity, &format!("{key}.velocity"))?;
+            let start = start_at(start)?;
+            let stop = match (end, distance) {
+                (Some(_), Some(_)) => {
+                    return Err(SceneError::new(
+                        key,
+                        "both `end` and `distance` are set: the motion stops at one of them, keep one",
+                    ))
+                }
+                (None, None) => f64::INFINITY,
+                (Some(end), None) if end.is_finite() && end > start => end,
+                (Some(end), None) => {
+                    return Err(SceneError::new(
+                        format!("{key}.end"),
+                        format!("must be a time (s) after the start {start}, got {end}"),
+                    ))
+                }
+                (None, Some(d)) if d.is_finite() && d > 0.0 && velocity.length() > 0.0 => start + d / velocity.length(),
+                (None, Some(d)) => {
+                    return Err(SceneError::new(
+                        format!("{key}.distance"),
+                        format!(
+                            "must be a positive length (m) travelled at a nonzero velocity, got {d} at speed {}",
+                            velocity.length()
+                        ),
+                    ))
+                }
+            };
+            RigidMotion::Translate(Translation { velocity, start, stop })
+        }
+        MotionSpec::Oscillate { direction: dir, amplitude, frequency, phase, start } => {
+            let direction = direction(dir, "direction", "oscillation, e.g. [0, 0, 1] to shake vertically")?;
+            let positive = |v: f64, name: &str, what: &str| {
+                // the product A ω must stay finite too: it is the peak speed
+                if v.is_finite() && v > 0.0 && (amplitude * frequency).is_finite() {
+                    Ok(v)
+                } else {
+                    Err(SceneError::new(format!("{key}.{name}"), format!("must be a positive {what}, got {v}")))
+                }
+            };
+            let amplitude = positive(amplitude, "amplitude", "length (m): the peak displacement A")?;
+            let frequency = positive(frequency, "frequency", "frequency (Hz): ω = 2π f, and Γ = A ω² / g")?;
+            if !phase.is_finite() {
+                return Err(SceneError::new(
+                    format!("{key}.phase"),
+                    format!("must be a finite phase (rad) of the sine at the start, got {phase}"),
+                ));
+            }
+            RigidMotion::Oscillate(Oscillation { direction, amplitude, frequency, phase, start: start_at(start)? })
+        }
+    })
 }
 
 pub(super) struct WallDef {
@@ -155,8 +181,21 @@ pub(super) fn build_walls(list: &[WallSpec], species: &[SpeciesDef]) -> Result<V
                  [0, 0, 1] for a floor",
             ));
         }
+        let mut wall = Wall::fixed(w.name.clone(), point, normal.normalize());
+        if let Some(motion) = &w.motion {
+            let key = format!("{key}.motion");
+            let motion = build_motion(motion, &key)?;
+            if let RigidMotion::Rotate(_) = motion {
+                return Err(SceneError::new(
+                    format!("{key}.kind"),
+                    "a planar wall translates or oscillates, it cannot rotate (its normal is fixed): turn wall \
+                     particles (`fixed = true` species) instead",
+                ));
+            }
+            wall.motion = Some((point, motion));
+        }
         out.push(WallDef {
-            wall: Wall { name: w.name.clone(), point, normal: normal.normalize() },
+            wall,
             kn: w.kn,
             restitution: w.restitution,
             friction: w.friction,

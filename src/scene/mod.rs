@@ -231,7 +231,8 @@ impl Scene {
                 ),
             ));
         }
-        let speed = estimated_impact_speed(&particles, &domain, gravity, prescribed.top_speed());
+        let wall_speed = walls.iter().map(|w| w.wall.peak_speed()).fold(prescribed.top_speed(), f64::max);
+        let speed = estimated_impact_speed(&particles, &domain, gravity, wall_speed);
         let PairTimes { pairs, tmin, limiting, tmin_walls, limiting_walls } =
             pair_reports(law.model, &particles, &species, &walls, &materials, speed);
         if !tmin.is_finite() && r.dt.is_none() {

@@ -134,7 +134,8 @@ pub struct SpeciesSpec {
     pub motion: Option<MotionSpec>,
 }
 
-/// A prescribed motion of wall particles (`kind = "rotate" | "translate"`).
+/// A prescribed motion of wall particles or a wall (`rotate = {..}`, `translate = {..}` or
+/// `oscillate = {..}`; walls translate or oscillate only).
 #[derive(Clone, Debug, PartialEq)]
 pub enum MotionSpec {
     /// A rigid rotation at `omega` rad/s about `axis` (normalised on build) through `center`,
@@ -143,6 +144,10 @@ pub enum MotionSpec {
     /// A translation at `velocity` (m/s) from `start` seconds, stopping at time `end` or after
     /// travelling `distance` (m), whichever is given (neither: for ever).
     Translate { velocity: [f64; 3], start: f64, end: Option<f64>, distance: Option<f64> },
+    /// A sinusoidal translation along `direction` (normalised on build): displacement
+    /// `amplitude · (sin(2π frequency t' + phase) − sin phase)`, t' = t − `start` (m, Hz, rad, s).
+    /// Shaking a floor vertically gives the peak acceleration Γ g, Γ = A (2π f)² / g.
+    Oscillate { direction: [f64; 3], amplitude: f64, frequency: f64, phase: f64, start: f64 },
 }
 
 /// A measurement at every output step (`kind = "bins" | "segregation" | "pressure"`).
@@ -193,6 +198,8 @@ pub struct WallSpec {
     /// The wall's Young's modulus (Pa) and Poisson ratio (Hertz–Mindlin); neither: rigid.
     pub young_modulus: Option<f64>,
     pub poisson_ratio: Option<f64>,
+    /// A prescribed translation or oscillation of the plane (`point` is where it starts).
+    pub motion: Option<MotionSpec>,
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -491,15 +498,40 @@ struct TranslateFields {
     distance: Option<f64>,
 }
 
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OscillateFields {
+    direction: [f64; 3],
+    amplitude: f64,
+    frequency: f64,
+    #[serde(default)]
+    phase: f64,
+    #[serde(default)]
+    start: f64,
+}
+
 impl<'de> Deserialize<'de> for MotionSpec {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let (kind, t) = tagged(d, "motion", &["rotate", "translate"])?;
-        Ok(if kind == "rotate" {
-            let f: RotateFields = fields::<D, _>(t)?;
-            MotionSpec::Rotate { axis: f.axis, center: f.center, omega: f.omega, start: f.start }
-        } else {
-            let f: TranslateFields = fields::<D, _>(t)?;
-            MotionSpec::Translate { velocity: f.velocity, start: f.start, end: f.end, distance: f.distance }
+        let (kind, t) = tagged(d, "motion", &["rotate", "translate", "oscillate"])?;
+        Ok(match kind.as_str() {
+            "rotate" => {
+                let f: RotateFields = fields::<D, _>(t)?;
+                MotionSpec::Rotate { axis: f.axis, center: f.center, omega: f.omega, start: f.start }
+            }
+            "translate" => {
+                let f: TranslateFields = fields::<D, _>(t)?;
+                MotionSpec::Translate { velocity: f.velocity, start: f.start, end: f.end, distance: f.distance }
+            }
+            _ => {
+                let f: OscillateFields = fields::<D, _>(t)?;
+                MotionSpec::Oscillate {
+                    direction: f.direction,
+                    amplitude: f.amplitude,
+                    frequency: f.frequency,
+                    phase: f.phase,
+                    start: f.start,
+                }
+            }
         })
     }
 }

@@ -16,7 +16,7 @@ use crate::guard::EnergyHistory;
 use crate::integrate::Integrator;
 use crate::neighbor::BuildStats;
 use crate::particles::Particles;
-use crate::prescribed::{GroupState, Prescribed, RigidMotion, Rotation, Translation};
+use crate::prescribed::{GroupState, Oscillation, Prescribed, RigidMotion, Rotation, Translation};
 use crate::timers::{Stage, StageTimers};
 use crate::wall::Wall;
 use glam::DVec3;
@@ -165,6 +165,8 @@ impl Simulation {
         self.guard.resume(s.guard);
         let identity: Vec<usize> = (0..n).collect();
         self.prescribed = Prescribed::from_state(s.prescribed, &identity);
+        // a wall's state is a function of the time of the positions, as the wall particles'
+        self.set_walls(self.drifts as f64 * self.config.dt);
         self.contacts.import_wall_history(&s.wall_history, &self.particles);
         self.contacts.stats = s.contact_stats;
         self.counters = RunCounters { candidate_tests: s.candidate_tests, last_build: s.last_build };
@@ -204,12 +206,14 @@ codec_struct!(Particles { pos, vel, omega, force, torque, radius, mass, inv_mass
 codec_struct!(GroupState { motion, ids, reference });
 codec_struct!(Rotation { axis, center, omega, start });
 codec_struct!(Translation { velocity, start, stop });
+codec_struct!(Oscillation { direction, amplitude, frequency, phase, start });
 
 impl Encode for RigidMotion {
     fn put(&self, w: &mut Writer) {
         match self {
             RigidMotion::Rotate(r) => w.put(&0u8).put(r),
             RigidMotion::Translate(m) => w.put(&1u8).put(m),
+            RigidMotion::Oscillate(o) => w.put(&2u8).put(o),
         };
     }
 }
@@ -219,17 +223,27 @@ impl Codec for RigidMotion {
         match r.get::<u8>()? {
             0 => Ok(RigidMotion::Rotate(r.get()?)),
             1 => Ok(RigidMotion::Translate(r.get()?)),
+            2 => Ok(RigidMotion::Oscillate(r.get()?)),
             t => Err(format!("malformed: prescribed motion kind {t}")),
         }
     }
 }
 
 // Hashed into the fingerprint only. A wall's name changes no result; the grid's strides
-// follow from its cell counts.
+// follow from its cell counts. A moving wall adds its motion after its plane (a static
+// wall's encoding, and so every scene's fingerprint without moving walls, is unchanged).
 encode_by_name!(Integrator, Model, TorqueArms, ContactTiming, Rolling, DragLaw);
 encode_struct!(ContactLaw { model, arms, timing, rolling });
 encode_struct!(Domain { lo, hi, periodic });
-encode_struct!(Wall { point, normal });
+impl Encode for Wall {
+    fn put(&self, w: &mut Writer) {
+        w.put(&self.point).put(&self.normal);
+        if let Some((_, motion)) = &self.motion {
+            w.put(motion);
+        }
+    }
+}
+
 encode_struct!(GasConfig { grid, boundaries, density, viscosity, cfl, gravity, velocity, smoothing });
 encode_struct!(Grid { n, h, lo, periodic });
 encode_struct!(Boundaries { faces });
