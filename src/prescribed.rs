@@ -342,7 +342,7 @@ mod tests {
         assert_eq!(m.position(x0, 0.1), x0);
         assert_eq!(m.velocities(x0, 0.099), (DVec3::ZERO, DVec3::ZERO));
         for k in 0..40 {
-            let t = 0.1 + 0.0013 * k as f64;
+            let t = 0.1 + 0.0013 * (k + 1) as f64;
             // the displacement A (sin(ω t' + φ) − sin φ), along the direction only
             let d = m.position(x0, t) - x0;
             assert!((d.z - 2e-3 * ((w * (t - 0.1) + 0.7).sin() - 0.7f64.sin())).abs() < 1e-15, "{t}");

@@ -3,7 +3,7 @@
 //! series rows, the particle and gas files and the `.pvd` collection of the run that never
 //! stopped: both integrators, pair and
 //! wall tangential histories, the dynamic controller, a rotating drum, a chute whose hopper
-//! gate translates (with its bin probe's CSV). Truncated, corrupted
+//! gate translates (with its bin probe's CSV), a bed on an oscillating floor. Truncated, corrupted
 //! and foreign checkpoints are refused with exit code 2 and a message naming `--restart`.
 //! In process: `advance` gives the same bits however a run is split into chunks (the run
 //! driver splits at outputs, checkpoints and progress updates), and a state that went through
@@ -264,6 +264,14 @@ fn chute_with_a_translating_gate_and_its_bin_probe() {
     let scene = fixture("experiments/chute/chute-small.toml");
     let (reference, restarted) = check(&Case { scene, flags: vec!["--threads", "1"], every: 100 }, 5);
     assert_eq!(restarted["probes"], reference["probes"]);
+}
+
+/// A bed on a floor wall that oscillates from the first step: the wall's position and velocity
+/// come back from the restored time, not from the checkpoint.
+#[test]
+fn vibrated_bed_with_an_oscillating_floor() {
+    let scene = fixture("experiments/vibrated-bed/vibrated-bed-small.toml");
+    check(&Case { scene, flags: vec!["--threads", "1"], every: 100 }, 7);
 }
 
 /// A fluidized bed: the gas fields, the pressure solves' starting points and the force the
