@@ -3,11 +3,12 @@
 //! series rows, the particle and gas files and the `.pvd` collection of the run that never
 //! stopped, and no kill leaves a torn file: both integrators, pair and wall tangential
 //! histories, the dynamic controller, a rotating drum, a chute whose hopper gate translates
-//! (with its bin probe's CSV), twenty kills with particle files every 5 steps. A run stopped
-//! by SIGINT or SIGTERM writes its checkpoint and summary (`status = "interrupted"`), exits
-//! 130 or 143 and restarts to the same bits; a fresh run that replaces a folder's run
-//! (`--overwrite`) and is killed early leaves the old checkpoint; a restart after its time
-//! series was cut short or deleted says which rows are lost. Truncated, corrupted
+//! (with its bin probe's CSV), a bed on an oscillating floor, twenty kills with particle files
+//! every 5 steps. A run stopped by SIGINT or SIGTERM writes its checkpoint and summary
+//! (`status = "interrupted"`), exits 130 or 143 and restarts to the same bits; a fresh run
+//! that replaces a folder's run (`--overwrite`) and is killed early leaves the old checkpoint;
+//! a restart after its time series was cut short or deleted says which rows are lost.
+//! Truncated, corrupted
 //! and foreign checkpoints are refused with exit code 2 and a message naming `--restart`.
 //! In process: `advance` gives the same bits however a run is split into chunks (the run
 //! driver splits at outputs, checkpoints, progress updates and a request to stop), and a state
@@ -322,6 +323,14 @@ fn chute_with_a_translating_gate_and_its_bin_probe() {
     let scene = fixture("experiments/chute/chute-small.toml");
     let (reference, restarted) = check(&Case { scene, flags: vec!["--threads", "1"], every: 100, kills: KILLS }, 5);
     assert_eq!(restarted["probes"], reference["probes"]);
+}
+
+/// A bed on a floor wall that oscillates from the first step: the wall's position and velocity
+/// come back from the restored time, not from the checkpoint.
+#[test]
+fn vibrated_bed_with_an_oscillating_floor() {
+    let scene = fixture("experiments/vibrated-bed/vibrated-bed-small.toml");
+    check(&Case { scene, flags: vec!["--threads", "1"], every: 100, kills: KILLS }, 8);
 }
 
 /// A fluidized bed: the gas fields, the pressure solves' starting points and the force the
