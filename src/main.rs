@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use polydem::error::{Failure, SceneError};
-use polydem::scene::{Overrides, Report, Scene};
+use polydem::scene::{human_bytes, Overrides, Report, Scene};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -177,6 +177,10 @@ fn main() -> ExitCode {
                 None => Path::new("out").join(&built.plan.name),
             };
             let out = out.unwrap_or(default_out);
+            let volume = polydem::scene::output_volume(&built.plan, built.report.particles, built.report.gas_cells);
+            if let Err(e) = polydem::scene::check_disk(volume, &out) {
+                return bad_input(&e);
+            }
             if let (Some(r), Some(path)) = (resumed, &restart) {
                 eprintln!("polydem: restarting at step {} from {}", r.step, path.display());
             }
@@ -422,8 +426,15 @@ fn main() -> ExitCode {
 /// The pool a run executes inside (all cores when `threads` is not given): parallel stages
 /// called from a worker thread cost far less than stages injected from outside it.
 fn worker_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, ExitCode> {
-    if threads == Some(0) {
-        return Err(bad_input(&SceneError::new("--threads", "must be at least 1")));
+    match threads {
+        Some(0) => return Err(bad_input(&SceneError::new("--threads", "must be at least 1"))),
+        Some(n) if n > polydem::scene::MAX_THREADS => {
+            return Err(bad_input(&SceneError::new(
+                "--threads",
+                format!("{n} is more than the limit of {} worker threads", polydem::scene::MAX_THREADS),
+            )))
+        }
+        _ => {}
     }
     rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build().map_err(|e| {
         eprintln!("error: cannot start the worker threads: {e}");
@@ -506,5 +517,11 @@ fn print_report(r: &Report) {
         println!("{w}");
     }
     println!("steps: {} (simulated time {:.4e} s)", r.steps, r.sim_time);
+    let limit = r
+        .memory_limit
+        .as_ref()
+        .map_or(String::new(), |l| format!(" of {} the process may use ({})", human_bytes(l.bytes), l.source));
+    println!("estimated memory: {}{limit}", human_bytes(r.memory_bytes));
+    println!("outputs: {} files, about {}", r.output.files, human_bytes(r.output.bytes));
     println!("neighbor: {}, skin {:.4e} m, rebuilt {}", r.neighbor, r.skin, r.rebuild);
 }

@@ -47,6 +47,26 @@ impl Particles {
         self.pos.is_empty()
     }
 
+    /// The particles of `inits` in order, their arrays reserved fallibly first so that an
+    /// allocation past the memory estimate is an error, not an abort.
+    pub fn try_from_inits(inits: &[ParticleInit]) -> Result<Self, std::collections::TryReserveError> {
+        let n = inits.len();
+        let mut p = Particles::default();
+        for v in [&mut p.pos, &mut p.vel, &mut p.omega, &mut p.force, &mut p.torque] {
+            v.try_reserve_exact(n)?;
+        }
+        for v in [&mut p.radius, &mut p.mass, &mut p.inv_mass, &mut p.inv_inertia] {
+            v.try_reserve_exact(n)?;
+        }
+        p.species.try_reserve_exact(n)?;
+        p.flags.try_reserve_exact(n)?;
+        p.id.try_reserve_exact(n)?;
+        for q in inits {
+            p.push(q);
+        }
+        Ok(p)
+    }
+
     /// Appends a particle; its stable id is its insertion index. Inertia is 0.4 m r²
     /// (solid sphere); fixed particles get zero inverse mass and inertia.
     pub fn push(&mut self, p: &ParticleInit) {

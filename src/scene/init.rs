@@ -1,5 +1,6 @@
 //! Initial-condition generators: lattices, random packings, CSV import, explicit lists.
 
+use super::budget::reserve;
 use super::spec::{DistributionSpec, LatticeKind, RegionSpec, VelocitySpec};
 use crate::csv;
 use crate::domain::Domain;
@@ -199,6 +200,9 @@ pub enum SiteLimit {
 /// Lattice sites inside the region at the spacing that gives `phi` for particles of radius
 /// `r_max`, each site at least `r_max` from the region faces. The lattice's own (bulk)
 /// volume fraction is `phi`; the region's is a little lower, by the margins at its faces.
+/// `admit` is asked, before the sites are allocated, whether the scene has memory for that
+/// many more particles.
+#[allow(clippy::too_many_arguments)]
 pub fn lattice_sites(
     reg: &RegionSpec,
     kind: LatticeKind,
@@ -207,6 +211,7 @@ pub fn lattice_sites(
     mean_volume: f64,
     limit: SiteLimit,
     key: &str,
+    admit: impl FnOnce(usize) -> Result<(), SceneError>,
 ) -> Result<Vec<DVec3>, SceneError> {
     let (lo, hi) = region(reg);
     let (a, close) = match kind {
@@ -256,7 +261,10 @@ pub fn lattice_sites(
             n
         }
     };
-    let mut sites = Vec::with_capacity((estimate as usize).min(cap));
+    let n = (estimate as usize).min(cap);
+    admit(n)?;
+    let mut sites = Vec::new();
+    reserve(&mut sites, n, &format!("{key}.region"))?;
     let mut k = 0usize;
     'layers: loop {
         let z = start.z + dz * k as f64;
@@ -416,7 +424,8 @@ pub fn random_packing(
 ) -> Result<Vec<ParticleInit>, SceneError> {
     const ATTEMPTS: usize = 20_000;
     let (lo, hi) = region(reg);
-    let mut out = Vec::with_capacity(count);
+    let mut out = Vec::new();
+    reserve(&mut out, count, key)?;
     for k in 0..count {
         let r = def.radius.sample(rng);
         let span = hi - lo - DVec3::splat(2.0 * r);
@@ -447,6 +456,27 @@ pub fn random_packing(
         }
     }
     Ok(out)
+}
+
+/// The lines and bytes of a file, counted without reading it into memory: an upper bound on
+/// the rows of a CSV file, for the memory estimate before it is read. None where it cannot
+/// be read (reading it then says why).
+pub fn count_lines(path: &std::path::Path) -> Option<(usize, u64)> {
+    use std::io::Read;
+    let mut f = std::fs::File::open(path).ok()?;
+    let mut buf = vec![0u8; 1 << 16];
+    let (mut lines, mut bytes) = (0usize, 0u64);
+    loop {
+        match f.read(&mut buf) {
+            Ok(0) => return Some((lines, bytes)),
+            Ok(n) => {
+                lines += buf[..n].iter().filter(|&&b| b == b'\n').count();
+                bytes += n as u64;
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(_) => return None,
+        }
+    }
 }
 
 /// Reads particles from CSV (header required), with the 1-based line of each. Unknown or
@@ -491,6 +521,8 @@ pub fn read_csv(
         }
     }
     let mut out = Vec::new();
+    // every record is at least one line (a quoted field may span more)
+    reserve(&mut out, text.bytes().filter(|&b| b == b'\n').count().min(max_rows) + 1, key)?;
     for record in records {
         if out.len() == max_rows {
             return Err(SceneError::new(key, format!("`{path}` holds more than the limit of {max_rows} particles")));

@@ -1,6 +1,7 @@
 //! Scenes: the TOML format ([`spec`]), validation with precise errors, initial-condition
 //! generators ([`init`]) and the build of a ready-to-run [`Simulation`].
 
+mod budget;
 mod de;
 pub mod gas;
 mod geometry;
@@ -13,6 +14,7 @@ mod report;
 mod search;
 pub mod spec;
 
+use crate::contact::model::Stiffness;
 use crate::contact::ContactLaw;
 use crate::error::SceneError;
 use crate::gas::couple::GasCoupling;
@@ -22,6 +24,7 @@ use crate::particles::Particles;
 use crate::prescribed::Prescribed;
 use crate::probe::Probe;
 use crate::sim::{SimConfig, Simulation};
+use budget::Budget;
 use geometry::{build_domain, build_motions, build_walls, vec3};
 use materials::{build_materials, build_species};
 use output::{check_output, plain_name};
@@ -33,6 +36,10 @@ use spec::*;
 use std::path::{Path, PathBuf};
 
 pub use crate::codec::option_name;
+pub use budget::{
+    check_disk, human as human_bytes, output_volume, Limit, OutputVolume, MAX_NAME_BYTES, MAX_STEPS, MAX_STEP_SHARE,
+    MAX_THREADS,
+};
 pub use de::parse_toml;
 pub use placement::MAX_PARTICLES;
 pub use report::{PairReport, Report, SpeciesReport};
@@ -106,6 +113,16 @@ impl Scene {
         let spec: SceneSpec = parse_toml(text, "<scene>")?;
         let name = match &spec.name {
             Some(n) => {
+                if n.len() > MAX_NAME_BYTES {
+                    return Err(SceneError::new(
+                        "name",
+                        format!(
+                            "is {} bytes long, more than the limit of {MAX_NAME_BYTES}: it names the output \
+                             folder and files, so use a short name",
+                            n.len()
+                        ),
+                    ));
+                }
                 if !plain_name(n) {
                     return Err(SceneError::new(
                         "name",
@@ -141,11 +158,15 @@ impl Scene {
             timing: s.contact.timing.unwrap_or(defaults.timing),
             rolling: s.contact.rolling_model,
         };
-        let (inits, origins) = build_particles(s, &species, &domain, &self.base_dir)?;
-        let mut particles = Particles::default();
-        for p in &inits {
-            particles.push(p);
-        }
+        // the gas grid is allocated last, but counts against the memory from the start
+        let gas_bytes = gas.as_ref().zip(s.gas.as_ref()).map(|((config, _), g)| {
+            let bytes = (config.grid.len() as u64).saturating_mul(budget::BYTES_PER_GAS_CELL);
+            (bytes, if g.cells.is_some() { "gas.cells" } else { "gas.cell_size" })
+        });
+        let budget = Budget::new(budget::memory_limit()?, gas_bytes)?;
+        let (inits, origins) = build_particles(s, &species, &domain, &self.base_dir, &budget)?;
+        let particles = Particles::try_from_inits(&inits)
+            .map_err(|e| SceneError::new("init", format!("cannot allocate the particle arrays: {e}")))?;
         let r = &s.run;
         if !(r.max_initial_overlap.is_finite()
             && r.max_initial_overlap >= 0.0
@@ -278,7 +299,7 @@ impl Scene {
                 return Err(SceneError::new("run", "both `steps` and `end_time` are set: keep one of them"))
             }
             (None, Some(n), None) => n,
-            (None, None, Some(t)) if t.is_finite() && t > 0.0 => (t / dt).ceil() as u64,
+            (None, None, Some(t)) if t.is_finite() && t > 0.0 => budget::steps_for(t, dt)?,
             (None, None, Some(t)) => {
                 return Err(SceneError::new("run.end_time", format!("must be a positive time, got {t}")))
             }
@@ -290,6 +311,12 @@ impl Scene {
                 ))
             }
         };
+
+        budget::check_steps(steps, if ov.steps.is_some() { "--steps" } else { "run.steps" })?;
+        let stiffness = if law.model.get().stiffness() == Stiffness::Elastic { "young_modulus" } else { "kn" };
+        let dt_key = if r.dt.is_some() { "run.dt" } else { "run.dt_ratio" };
+        budget::check_step_share(speed, dt, r_min, dt_key, &limiting, stiffness)?;
+        let gas_cells = gas.as_ref().map_or(0, |(config, _)| config.grid.cells());
 
         let report = Report {
             contact_model: law.model.name().to_string(),
@@ -314,6 +341,10 @@ impl Scene {
             },
             estimated_impact_speed: speed,
             max_overlap: r.max_overlap,
+            gas_cells,
+            memory_bytes: budget.bytes(particles.len()),
+            memory_limit: budget.limit().cloned(),
+            output: OutputVolume::default(),
         };
         let config = SimConfig {
             dt,
@@ -341,6 +372,7 @@ impl Scene {
             probes,
             free_species: species.iter().filter(|d| !d.fixed).map(|d| (d.index, d.name.clone())).collect(),
         };
+        let report = Report { output: output_volume(&plan, report.particles, gas_cells), ..report };
         let wall_list = walls.into_iter().map(|w| w.wall).collect();
         let mut sim = Simulation::new(particles, domain, wall_list, materials, config, search, prescribed);
         // built only when the scene has a [gas] table

@@ -1,6 +1,7 @@
 //! The initial particles of every `[[init]]` entry, generated and checked: inside the domain
 //! and in front of every wall, no overlap beyond `run.max_initial_overlap`, counts in range.
 
+use super::budget::{reserve, Budget};
 use super::geometry::{vec3, WallDef};
 
 use super::init::{self, RadiusLaw, SpeciesDef};
@@ -98,6 +99,7 @@ pub(super) fn build_particles(
     species: &[SpeciesDef],
     domain: &Domain,
     base: &Path,
+    budget: &Budget,
 ) -> Result<(Vec<ParticleInit>, Vec<Origin>), SceneError> {
     if s.init.is_empty() {
         return Err(SceneError::new(
@@ -134,8 +136,16 @@ pub(super) fn build_particles(
                     Some(n) => init::SiteLimit::Keep(*n),
                     None => init::SiteLimit::AtMost(MAX_PARTICLES - before),
                 };
-                let sites =
-                    init::lattice_sites(region, *arrangement, *volume_fraction, def.radius.max(), mean_v, limit, &key)?;
+                let sites = init::lattice_sites(
+                    region,
+                    *arrangement,
+                    *volume_fraction,
+                    def.radius.max(),
+                    mean_v,
+                    limit,
+                    &key,
+                    |n| budget.admit(before + n, 0, &format!("{key}.region")),
+                )?;
                 if let Some(n) = count {
                     if *n > sites.len() {
                         return Err(SceneError::new(
@@ -161,6 +171,7 @@ pub(super) fn build_particles(
                 let mut ps: Vec<_> =
                     sites.into_iter().map(|x| init::make(def, def.radius.sample(&mut rng), x)).collect();
                 init::assign_velocities(&mut ps, velocity, &mut rng);
+                reserve(&mut all, ps.len(), &key)?;
                 all.extend(ps);
             }
             InitSpec::Random { species: name, region, count, volume_fraction, velocity, seed } => {
@@ -223,14 +234,21 @@ pub(super) fn build_particles(
                         ),
                     ));
                 }
+                budget.admit(before + n, 0, &key)?;
                 let mut rng = init::rng(*seed, k);
                 let mut grid = init::PlacementGrid::new(domain, r_max_all, &all);
                 let mut ps = init::random_packing(def, region, n, &mut grid, &mut rng, &key)?;
                 init::assign_velocities(&mut ps, velocity, &mut rng);
+                reserve(&mut all, ps.len(), &key)?;
                 all.extend(ps);
             }
             InitSpec::Csv { file, species: name } => {
                 let path = base.join(file);
+                let fkey = format!("{key}.file");
+                // rows and text counted before the file is read
+                if let Some((rows, bytes)) = init::count_lines(&path) {
+                    budget.admit(before + rows, bytes, &fkey)?;
+                }
                 let text = std::fs::read_to_string(&path).map_err(|e| {
                     SceneError::new(
                         format!("{key}.file"),
@@ -246,8 +264,9 @@ pub(super) fn build_particles(
                     Some(n) => Some(&species[species_key(n, species, &format!("{key}.species"))?]),
                     None => None,
                 };
-                let rows =
-                    init::read_csv(&text, file, &by_name, default, MAX_PARTICLES - before, &format!("{key}.file"))?;
+                let rows = init::read_csv(&text, file, &by_name, default, MAX_PARTICLES - before, &fkey)?;
+                reserve(&mut all, rows.len(), &fkey)?;
+                reserve(&mut origins, rows.len(), &fkey)?;
                 for (line, p) in rows {
                     origins.push(Origin::Csv(k, line, file.clone()));
                     all.push(p);
@@ -260,6 +279,7 @@ pub(super) fn build_particles(
                         format!("more than the limit of {MAX_PARTICLES} particles per scene"),
                     ));
                 }
+                budget.admit(before + particles.len(), 0, &format!("{key}.particles"))?;
                 for (j, p) in particles.iter().enumerate() {
                     let pk = format!("{key}.particles[{j}]");
                     let def = &species[species_key(&p.species, species, &format!("{pk}.species"))?];

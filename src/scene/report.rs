@@ -1,6 +1,7 @@
 //! What `polydem check` prints: particles and volume fraction per species, collision time per
 //! pair, the time step and the pair that sets it, the estimated peak overlaps.
 
+use super::budget::{Limit, OutputVolume};
 use super::geometry::WallDef;
 use super::init::SpeciesDef;
 use crate::contact::model::Stiffness;
@@ -34,6 +35,14 @@ pub struct Report {
     pub estimated_impact_speed: f64,
     /// `run.max_overlap`: the overlap (fraction of the smaller radius) that stops a run.
     pub max_overlap: f64,
+    /// Cells of the gas grid (0 without gas).
+    pub gas_cells: usize,
+    /// The estimated memory of the run (`budget::BYTES_PER_PARTICLE` per particle, the gas
+    /// grid), and the most the process may use, with where that comes from.
+    pub memory_bytes: u64,
+    pub memory_limit: Option<Limit>,
+    /// The files and bytes the outputs will take (an upper estimate).
+    pub output: OutputVolume,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
