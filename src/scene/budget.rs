@@ -15,9 +15,12 @@ use std::path::Path;
 /// would take 30 years; a larger count is a mistake in `end_time` or the time step.
 pub const MAX_STEPS: u64 = 1_000_000_000_000;
 
-/// The largest share of the smallest radius a particle at the estimated impact speed may move
-/// in one step: beyond it contacts are stepped over rather than resolved.
-pub const MAX_STEP_SHARE: f64 = 0.5;
+/// The largest share of the smallest radius the fastest particle (the fastest initial particle
+/// or moving wall particle, plus free fall across the domain) may move in one step: two such
+/// particles meeting head-on then close at most a diameter per step, half of what takes them
+/// through each other unseen; a coarser step steps over contacts rather than resolving them
+/// (the stability guard still stops a run between, where an overlap grows too large).
+pub const MAX_STEP_SHARE: f64 = 1.0;
 
 /// The longest scene `name` (bytes): it names the output folder and every output file.
 pub const MAX_NAME_BYTES: usize = 200;
@@ -225,7 +228,7 @@ pub(super) fn check_step_share(
     Err(SceneError::new(
         key,
         format!(
-            "at the estimated impact speed {speed:.3e} m/s a particle moves {step:.3e} m per step of dt = {dt:.3e} s, \
+            "at the fastest speed {speed:.3e} m/s (initial velocities, free fall, moving walls) a particle moves {step:.3e} m per step of dt = {dt:.3e} s, \
              more than {MAX_STEP_SHARE} of the smallest radius {r_min:.3e} m, so contacts would be stepped over: \
              lower dt (run.dt, or raise run.dt_ratio), stiffen the {limiting} pair (its {stiffness}), or lower the \
              speeds (initial velocities and temperature, gravity, moving walls)"

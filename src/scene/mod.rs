@@ -30,7 +30,7 @@ use materials::{build_materials, build_species};
 use output::{check_output, plain_name};
 use placement::{build_particles, check_particles};
 use probes::build_probes;
-use report::{estimated_impact_speed, pair_reports, species_reports, PairTimes};
+use report::{estimated_impact_speed, estimated_particle_speed, pair_reports, species_reports, PairTimes};
 use search::neighbor_search;
 use spec::*;
 use std::path::{Path, PathBuf};
@@ -315,7 +315,8 @@ impl Scene {
         budget::check_steps(steps, if ov.steps.is_some() { "--steps" } else { "run.steps" })?;
         let stiffness = if law.model.get().stiffness() == Stiffness::Elastic { "young_modulus" } else { "kn" };
         let dt_key = if r.dt.is_some() { "run.dt" } else { "run.dt_ratio" };
-        budget::check_step_share(speed, dt, r_min, dt_key, &limiting, stiffness)?;
+        let fastest = estimated_particle_speed(&particles, &domain, gravity, prescribed.top_speed());
+        budget::check_step_share(fastest, dt, r_min, dt_key, &limiting, stiffness)?;
         let gas_cells = gas.as_ref().map_or(0, |(config, _)| config.grid.cells());
 
         let report = Report {

@@ -73,12 +73,25 @@ pub struct PairReport {
     pub sets_dt: bool,
 }
 
+/// The fastest particle (or moving wall particle) and the speed of free fall across the
+/// domain along gravity.
+fn speeds(p: &Particles, domain: &Domain, g: DVec3, wall_speed: f64) -> (f64, f64) {
+    let vmax = p.vel.iter().map(|v| v.length()).fold(wall_speed, f64::max);
+    let fall = if g.length() > 0.0 { (domain.length() * g.normalize()).length() } else { 0.0 };
+    (vmax, (2.0 * g.length() * fall).sqrt())
+}
+
 /// A conservative relative impact speed: twice the fastest particle (or moving wall particle)
 /// plus free fall across the domain along gravity.
 pub(super) fn estimated_impact_speed(p: &Particles, domain: &Domain, g: DVec3, wall_speed: f64) -> f64 {
-    let vmax = p.vel.iter().map(|v| v.length()).fold(wall_speed, f64::max);
-    let fall = if g.length() > 0.0 { (domain.length() * g.normalize()).length() } else { 0.0 };
-    2.0 * vmax + (2.0 * g.length() * fall).sqrt()
+    let (vmax, fall) = speeds(p, domain, g, wall_speed);
+    2.0 * vmax + fall
+}
+
+/// The fastest a particle can move: the fastest particle plus free fall across the domain.
+pub(super) fn estimated_particle_speed(p: &Particles, domain: &Domain, g: DVec3, wall_speed: f64) -> f64 {
+    let (vmax, fall) = speeds(p, domain, g, wall_speed);
+    vmax + fall
 }
 
 /// The collision times of a scene's pairs.
