@@ -1,6 +1,7 @@
 //! What `polydem check` prints: particles and volume fraction per species, collision time per
 //! pair, the time step and the pair that sets it, the estimated peak overlaps.
 
+use super::budget::{Limit, OutputVolume};
 use super::geometry::WallDef;
 use super::init::SpeciesDef;
 use crate::contact::model::Stiffness;
@@ -34,6 +35,14 @@ pub struct Report {
     pub estimated_impact_speed: f64,
     /// `run.max_overlap`: the overlap (fraction of the smaller radius) that stops a run.
     pub max_overlap: f64,
+    /// Cells of the gas grid (0 without gas).
+    pub gas_cells: usize,
+    /// The estimated memory of the run (`budget::BYTES_PER_PARTICLE` per particle, the gas
+    /// grid), and the most the process may use, with where that comes from.
+    pub memory_bytes: u64,
+    pub memory_limit: Option<Limit>,
+    /// The files and bytes the outputs will take (an upper estimate).
+    pub output: OutputVolume,
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -64,12 +73,25 @@ pub struct PairReport {
     pub sets_dt: bool,
 }
 
+/// The fastest particle (or moving wall particle) and the speed of free fall across the
+/// domain along gravity.
+fn speeds(p: &Particles, domain: &Domain, g: DVec3, wall_speed: f64) -> (f64, f64) {
+    let vmax = p.vel.iter().map(|v| v.length()).fold(wall_speed, f64::max);
+    let fall = if g.length() > 0.0 { (domain.length() * g.normalize()).length() } else { 0.0 };
+    (vmax, (2.0 * g.length() * fall).sqrt())
+}
+
 /// A conservative relative impact speed: twice the fastest particle (or moving wall particle)
 /// plus free fall across the domain along gravity.
 pub(super) fn estimated_impact_speed(p: &Particles, domain: &Domain, g: DVec3, wall_speed: f64) -> f64 {
-    let vmax = p.vel.iter().map(|v| v.length()).fold(wall_speed, f64::max);
-    let fall = if g.length() > 0.0 { (domain.length() * g.normalize()).length() } else { 0.0 };
-    2.0 * vmax + (2.0 * g.length() * fall).sqrt()
+    let (vmax, fall) = speeds(p, domain, g, wall_speed);
+    2.0 * vmax + fall
+}
+
+/// The fastest a particle can move: the fastest particle plus free fall across the domain.
+pub(super) fn estimated_particle_speed(p: &Particles, domain: &Domain, g: DVec3, wall_speed: f64) -> f64 {
+    let (vmax, fall) = speeds(p, domain, g, wall_speed);
+    vmax + fall
 }
 
 /// The collision times of a scene's pairs.
