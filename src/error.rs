@@ -3,17 +3,50 @@
 
 use thiserror::Error;
 
-/// A scene that cannot be run. `key` names the offending TOML key (dotted path) or particle.
+/// Bad input (exit code 2): a scene that cannot be run, a command-line argument or an input
+/// file that cannot be used. `key` names the offending TOML key (dotted path), particle, flag
+/// or file.
 #[derive(Debug, Error, Clone, PartialEq)]
-#[error("scene error at `{key}`: {message}")]
+#[error("{}", self.describe())]
 pub struct SceneError {
     pub key: String,
     pub message: String,
+    pub kind: InputKind,
+}
+
+/// What a [`SceneError`]'s key names, which its message says first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InputKind {
+    /// A key of the scene (or of an accuracy spec), or a particle.
+    Scene,
+    /// A command-line flag (`--threads`) or argument (`FILES`).
+    Argument,
+    /// A file given on the command line, other than a scene (a replicate's CSV).
+    File,
 }
 
 impl SceneError {
+    /// An error at `key`: a flag (`--name`) or an argument placeholder (`FILES`) when the key
+    /// reads as one, else a scene key.
     pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { key: key.into(), message: message.into() }
+        let key = key.into();
+        let argument = key.starts_with("--") || (!key.is_empty() && key.chars().all(|c| c.is_ascii_uppercase()));
+        let kind = if argument { InputKind::Argument } else { InputKind::Scene };
+        Self { key, message: message.into(), kind }
+    }
+
+    /// An error in the input file `path` (or `path:line`).
+    pub fn in_file(path: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { key: path.into(), message: message.into(), kind: InputKind::File }
+    }
+
+    fn describe(&self) -> String {
+        let (key, message) = (&self.key, &self.message);
+        match self.kind {
+            InputKind::Scene => format!("scene error at `{key}`: {message}"),
+            InputKind::Argument => format!("bad argument `{key}`: {message}"),
+            InputKind::File => format!("`{key}` {message}"),
+        }
     }
 }
 

@@ -18,44 +18,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Run a scene; writes DIR/summary.json, DIR/series.csv, DIR/vtk/*.vtu and DIR/particles.pvd.
-    Run {
-        scene: PathBuf,
-        /// Number of steps (overrides the scene's run.steps / run.end_time).
-        #[arg(long)]
-        steps: Option<u64>,
-        /// Output folder (default: out/<scene name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Worker threads (default: all cores). Results do not depend on it.
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Neighbor search strategy (overrides neighbor.method): a static one or `dynamic`;
-        /// `multi-grid:BINNING` or `dynamic:BINNING` also picks the binning strategy.
-        #[arg(long)]
-        neighbor: Option<String>,
-        /// Binning strategy of `multi-grid` or `dynamic` (overrides neighbor.binning).
-        #[arg(long, long_help = binning_help("overrides neighbor.binning"))]
-        binning: Option<String>,
-        /// Debug: check the neighbor list against brute force at every step and stop at the
-        /// first missed pair (O(N²) per step).
-        #[arg(long)]
-        verify_neighbors: bool,
-        /// Also write the final state as DIR/state.csv (a `kind = "csv"` init reads it back).
-        #[arg(long)]
-        write_state: bool,
-        /// Write DIR/checkpoint.bin every N steps and at the end (overrides
-        /// output.checkpoint_interval; 0: none).
-        #[arg(long, value_name = "N")]
-        checkpoint_every: Option<u64>,
-        /// Continue the run of this scene from a checkpoint it wrote, appending to its outputs
-        /// (DIR defaults to the checkpoint's folder).
-        #[arg(long, value_name = "CHECKPOINT")]
-        restart: Option<PathBuf>,
-        /// Replace the run in DIR: removes the files its run.json lists (its checkpoint only
-        /// once this run has written its own, or has ended).
-        #[arg(long, conflicts_with = "restart")]
-        overwrite: bool,
-    },
+    Run(RunArgs),
     /// Run a scene with each of several neighbor strategies from the same initial state
     /// (interleaved repetitions) and report time per step and list statistics.
     Bench {
@@ -129,6 +92,56 @@ enum Command {
     },
 }
 
+/// `polydem run`'s arguments.
+#[derive(clap::Args, Clone)]
+struct RunArgs {
+    scene: PathBuf,
+    /// Number of steps (overrides the scene's run.steps / run.end_time).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Output folder (default: out/<scene name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Neighbor search strategy (overrides neighbor.method): a static one or `dynamic`;
+    /// `multi-grid:BINNING` or `dynamic:BINNING` also picks the binning strategy.
+    #[arg(long)]
+    neighbor: Option<String>,
+    /// Binning strategy of `multi-grid` or `dynamic` (overrides neighbor.binning).
+    #[arg(long, long_help = binning_help("overrides neighbor.binning"))]
+    binning: Option<String>,
+    /// Debug: check the neighbor list against brute force at every step and stop at the
+    /// first missed pair (O(N²) per step).
+    #[arg(long)]
+    verify_neighbors: bool,
+    /// Also write the final state as DIR/state.csv (a `kind = "csv"` init reads it back).
+    #[arg(long)]
+    write_state: bool,
+    /// Write DIR/checkpoint.bin every N steps and at the end (overrides
+    /// output.checkpoint_interval; 0: none).
+    #[arg(long, value_name = "N")]
+    checkpoint_every: Option<u64>,
+    /// Continue the run of this scene from a checkpoint it wrote, appending to its outputs
+    /// (DIR defaults to the checkpoint's folder).
+    #[arg(long, value_name = "CHECKPOINT")]
+    restart: Option<PathBuf>,
+    /// Replace the run in DIR: removes the files its run.json lists (its checkpoint only
+    /// once this run has written its own, or has ended).
+    #[arg(long, conflicts_with = "restart")]
+    overwrite: bool,
+    /// Seed every generated [[init]] block with K (the scene as if `seed = K` were written in
+    /// each block).
+    #[arg(long, value_name = "K")]
+    seed: Option<u64>,
+    /// Run R replicates, seeds K..K+R-1 (K: --seed, default 1), into DIR/rep-1..R, as many at
+    /// once as the threads allow, then the statistics of every probe column across them
+    /// (DIR/replicates/).
+    #[arg(long, value_name = "R", conflicts_with = "restart")]
+    replicates: Option<u32>,
+}
+
 /// `--binning`'s long help: every registered strategy with what it does.
 fn binning_help(role: &str) -> String {
     let strategies: Vec<String> = polydem_strategies::REGISTRY
@@ -145,110 +158,7 @@ fn binning_help(role: &str) -> String {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run {
-            scene,
-            steps,
-            out,
-            threads,
-            neighbor,
-            binning,
-            verify_neighbors,
-            write_state,
-            checkpoint_every,
-            restart,
-            overwrite,
-        } => {
-            let pool = match worker_pool(threads) {
-                Ok(p) => p,
-                Err(code) => return code,
-            };
-            let mut built = match Scene::from_file(&scene)
-                .and_then(|s| s.build(&Overrides { steps, neighbor, binning, verify_neighbors }))
-            {
-                Ok(b) => b,
-                Err(e) => return bad_input(&e),
-            };
-            built.plan.state |= write_state;
-            if let Some(n) = checkpoint_every {
-                built.plan.checkpoint_interval = n;
-            }
-            let resumed = match &restart {
-                None => None,
-                Some(path) => match pool.install(|| polydem::checkpoint::resume(path, &mut built)) {
-                    Ok(r) => Some(r),
-                    Err(e) => return bad_input(&e),
-                },
-            };
-            let default_out = match &restart {
-                Some(path) => path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).into(),
-                None => Path::new("out").join(&built.plan.name),
-            };
-            let out = out.unwrap_or(default_out);
-            let volume = polydem::scene::output_volume(&built.plan, built.report.particles, built.report.gas_cells);
-            if let Err(e) = polydem::scene::check_disk(volume, &out) {
-                return bad_input(&e);
-            }
-            let claim = match (&restart, resumed) {
-                (Some(checkpoint), Some(r)) => Claim::Restart { checkpoint, step: r.step },
-                _ if overwrite => Claim::Overwrite,
-                _ => Claim::Fresh,
-            };
-            let fingerprint = resumed.map_or_else(|| built.sim.fingerprint(), |r| r.fingerprint);
-            let folder = match RunFolder::claim(&out, claim, &built.plan, fingerprint) {
-                Ok(f) => f,
-                Err(e) => return bad_input(&e),
-            };
-            if let (Some(r), Some(path)) = (resumed, &restart) {
-                eprintln!("polydem: restarting at step {} from {}", r.step, path.display());
-            }
-            eprintln!(
-                "polydem: {} particles, dt = {:.4e} s, {} steps, neighbor {} (rebuilt {}); output in {}",
-                built.report.particles,
-                built.report.dt,
-                built.plan.steps,
-                built.report.neighbor,
-                built.report.rebuild,
-                out.display()
-            );
-            for w in overlap_warnings(&built.report) {
-                eprintln!("{w}");
-            }
-            // from here on the first SIGINT or SIGTERM ends the run after a whole step
-            let interrupt = match Interrupt::on_signals() {
-                Ok(i) => i,
-                Err(e) => {
-                    eprintln!("error: cannot catch SIGINT and SIGTERM: {e}");
-                    return ExitCode::from(1);
-                }
-            };
-            match pool.install(|| polydem::run::run(built, folder, resumed, &interrupt)) {
-                Ok(s) => {
-                    let per = s.wall_seconds / (s.steps.max(1) as f64 * s.particles.max(1) as f64);
-                    println!(
-                        "done: {} steps in {:.3} s ({:.1} ns per particle-step), {} contacts, {} rebuilds, state_hash {}",
-                        s.steps,
-                        s.wall_seconds,
-                        per * 1e9,
-                        s.contacts,
-                        s.rebuilds,
-                        s.state_hash
-                    );
-                    ExitCode::SUCCESS
-                }
-                Err(e @ RunError::Interrupted { .. }) => {
-                    let checkpoint = out.join(polydem::checkpoint::FILE_NAME);
-                    eprintln!(
-                        "polydem: {e}; continue with `--restart {}` (summary.json, status \"interrupted\")",
-                        checkpoint.display()
-                    );
-                    ExitCode::from(e.exit_code())
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(e.exit_code())
-                }
-            }
-        }
+        Command::Run(args) => run_command(args),
         Command::Bench { scene, neighbor, binning, steps, threads, repeat, json, from } => {
             let pool = match worker_pool(threads) {
                 Ok(p) => p,
@@ -383,6 +293,9 @@ fn main() -> ExitCode {
                 None => {}
             }
             let out = out.unwrap_or_else(|| Path::new("out").join("accuracy").join(&spec.name));
+            if let Err(e) = polydem::run::folder::not_a_file(&out) {
+                return bad_input(&e);
+            }
             eprintln!(
                 "polydem: accuracy of {:?} on {}: reference + {} settings, {} repeats each; output in {}",
                 spec.quantity,
@@ -453,6 +366,281 @@ fn main() -> ExitCode {
             }
             Err(e) => bad_input(&e),
         },
+    }
+}
+
+/// `polydem run`: one run, or with `--replicates` a batch of them.
+fn run_command(args: RunArgs) -> ExitCode {
+    if let Some(r) = args.replicates {
+        return replicates_command(args, r);
+    }
+    let RunArgs {
+        scene,
+        steps,
+        out,
+        threads,
+        neighbor,
+        binning,
+        verify_neighbors,
+        write_state,
+        checkpoint_every,
+        restart,
+        overwrite,
+        seed,
+        replicates: _,
+    } = args;
+    let pool = match worker_pool(threads) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let mut built = match Scene::from_file(&scene).and_then(|mut s| {
+        if let Some(k) = seed {
+            s.reseed(k)?;
+        }
+        s.build(&Overrides { steps, neighbor, binning, verify_neighbors })
+    }) {
+        Ok(b) => b,
+        Err(e) => return bad_input(&e),
+    };
+    built.plan.state |= write_state;
+    if let Some(n) = checkpoint_every {
+        built.plan.checkpoint_interval = n;
+    }
+    let resumed = match &restart {
+        None => None,
+        Some(path) => match pool.install(|| polydem::checkpoint::resume(path, &mut built)) {
+            Ok(r) => Some(r),
+            Err(e) => return bad_input(&e),
+        },
+    };
+    let default_out = match &restart {
+        Some(path) => path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new(".")).into(),
+        None => Path::new("out").join(&built.plan.name),
+    };
+    let out = out.unwrap_or(default_out);
+    let volume = polydem::scene::output_volume(&built.plan, built.report.particles, built.report.gas_cells);
+    if let Err(e) = polydem::scene::check_disk(volume, &out) {
+        return bad_input(&e);
+    }
+    let claim = match (&restart, resumed) {
+        (Some(checkpoint), Some(r)) => Claim::Restart { checkpoint, step: r.step },
+        _ if overwrite => Claim::Overwrite,
+        _ => Claim::Fresh,
+    };
+    let fingerprint = resumed.map_or_else(|| built.sim.fingerprint(), |r| r.fingerprint);
+    let folder = match RunFolder::claim(&out, claim, &built.plan, fingerprint) {
+        Ok(f) => f,
+        Err(e) => return bad_input(&e),
+    };
+    if let (Some(r), Some(path)) = (resumed, &restart) {
+        eprintln!("polydem: restarting at step {} from {}", r.step, path.display());
+    }
+    eprintln!(
+        "polydem: {} particles, dt = {:.4e} s, {} steps, neighbor {} (rebuilt {}); output in {}",
+        built.report.particles,
+        built.report.dt,
+        built.plan.steps,
+        built.report.neighbor,
+        built.report.rebuild,
+        out.display()
+    );
+    for w in overlap_warnings(&built.report) {
+        eprintln!("{w}");
+    }
+    // from here on the first SIGINT or SIGTERM ends the run after a whole step
+    let interrupt = match Interrupt::on_signals() {
+        Ok(i) => i,
+        Err(e) => {
+            eprintln!("error: cannot catch SIGINT and SIGTERM: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    match pool.install(|| polydem::run::run(built, folder, resumed, &interrupt)) {
+        Ok(s) => {
+            let per = s.wall_seconds / (s.steps.max(1) as f64 * s.particles.max(1) as f64);
+            println!(
+                "done: {} steps in {:.3} s ({:.1} ns per particle-step), {} contacts, {} rebuilds, state_hash {}",
+                s.steps,
+                s.wall_seconds,
+                per * 1e9,
+                s.contacts,
+                s.rebuilds,
+                s.state_hash
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e @ RunError::Interrupted { .. }) => {
+            let checkpoint = out.join(polydem::checkpoint::FILE_NAME);
+            eprintln!(
+                "polydem: {e}; continue with `--restart {}` (summary.json, status \"interrupted\")",
+                checkpoint.display()
+            );
+            ExitCode::from(e.exit_code())
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+/// `polydem run --replicates R`: the batch's runs as child processes, then the statistics of
+/// every probe column across them (`polydem::run::batch`).
+fn replicates_command(args: RunArgs, count: u32) -> ExitCode {
+    use polydem::run::batch;
+    // the scene with the first seed, built to refuse bad input before anything runs
+    let first_seed = args.seed.unwrap_or(1);
+    let ov = Overrides {
+        steps: args.steps,
+        neighbor: args.neighbor.clone(),
+        binning: args.binning.clone(),
+        verify_neighbors: args.verify_neighbors,
+    };
+    let built = match Scene::from_file(&args.scene).and_then(|mut s| {
+        s.reseed(first_seed)?;
+        s.build(&ov)
+    }) {
+        Ok(b) => b,
+        Err(e) => return bad_input(&e),
+    };
+    let threads = match args.threads {
+        Some(n) => match worker_pool(Some(n)) {
+            Ok(_) => n,
+            Err(code) => return code,
+        },
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let dir = args.out.clone().unwrap_or_else(|| Path::new("out").join(&built.plan.name));
+    let runs = match batch::replicates(&dir, count, first_seed) {
+        Ok(r) => r,
+        Err(e) => return bad_input(&e),
+    };
+    let claim = if args.overwrite { Claim::Overwrite } else { Claim::Fresh };
+    for r in &runs {
+        if let Err(e) = RunFolder::claim(&r.dir, claim, &built.plan, built.sim.fingerprint()) {
+            return bad_input(&e);
+        }
+    }
+    let exe = match std::env::current_exe() {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("error: cannot find the polydem executable to run the replicates: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let mut shared: Vec<std::ffi::OsString> = Vec::new();
+    if let Some(n) = args.steps {
+        shared.extend(["--steps".into(), n.to_string().into()]);
+    }
+    if let Some(n) = &args.neighbor {
+        shared.extend(["--neighbor".into(), n.into()]);
+    }
+    if let Some(b) = &args.binning {
+        shared.extend(["--binning".into(), b.into()]);
+    }
+    if let Some(n) = args.checkpoint_every {
+        shared.extend(["--checkpoint-every".into(), n.to_string().into()]);
+    }
+    for (on, flag) in [
+        (args.verify_neighbors, "--verify-neighbors"),
+        (args.write_state, "--write-state"),
+        (args.overwrite, "--overwrite"),
+    ] {
+        if on {
+            shared.push(flag.into());
+        }
+    }
+    let schedule = batch::schedule(count, threads);
+    eprintln!(
+        "polydem: {count} replicates of {} (seeds {}..={}), {} at once on {} thread(s) each; output in {}/rep-1..{count}",
+        built.plan.name,
+        first_seed,
+        runs[runs.len() - 1].seed,
+        schedule.0,
+        schedule.1,
+        dir.display()
+    );
+    let interrupt = match Interrupt::on_signals() {
+        Ok(i) => i,
+        Err(e) => {
+            eprintln!("error: cannot catch SIGINT and SIGTERM: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let said = |o: &batch::Outcome| {
+        let how = match o.code {
+            Some(0) => "done".to_string(),
+            Some(c) => format!("exit code {c}"),
+            None => "killed by a signal".to_string(),
+        };
+        eprintln!("polydem: rep-{} (seed {}): {how}", o.replicate.index, o.replicate.seed);
+        if !o.ok() {
+            for line in o.stderr.lines().filter(|l| l.starts_with("error") || l.starts_with("polydem: run")) {
+                eprintln!("  {line}");
+            }
+        }
+    };
+    let outcomes = match batch::run_all(&exe, &args.scene, &shared, &runs, schedule, &interrupt, said) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: cannot start a replicate run: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let good: Vec<PathBuf> = outcomes.iter().filter(|o| o.ok()).map(|o| o.replicate.dir.clone()).collect();
+    let failed: Vec<String> =
+        outcomes.iter().filter(|o| !o.ok()).map(|o| format!("rep-{}", o.replicate.index)).collect();
+    if let Some((_, code)) = interrupt.signal() {
+        eprintln!(
+            "polydem: interrupted; {} of {count} replicates ended, the others stopped with a checkpoint (continue each \
+             with `polydem run SCENE --seed S --restart DIR/rep-R/checkpoint.bin`) or never started",
+            good.len()
+        );
+        return ExitCode::from(code);
+    }
+    let stats_dir = dir.join("replicates");
+    if good.len() >= 2 {
+        match batch::statistics(&built.plan, &good, &stats_dir) {
+            Ok(stats) if stats.is_empty() => {
+                eprintln!("polydem: the scene has no [[probe]]: no statistics (each run's series.csv is in its folder)")
+            }
+            Ok(stats) => {
+                let table = stats_dir.join("last-step.csv");
+                let written = polydem::atomic_file::write_bytes(
+                    &table,
+                    polydem::atomic_file::Durability::Process,
+                    batch::last_step_csv(&stats).as_bytes(),
+                );
+                if let Err(e) = written {
+                    eprintln!("error: cannot write `{}`: {e}", table.display());
+                    return ExitCode::from(1);
+                }
+                println!("probe,column,bin: mean ± 95% t-interval over {} runs at the last shared step", good.len());
+                for s in &stats {
+                    let bin = s.bin.map_or(String::new(), |b| format!(" bin {b}"));
+                    println!(
+                        "{} {}{bin}: {:.6e} ± {:.3e} (sd {:.3e}) at step {}, t = {:.6e} s",
+                        s.probe, s.column, s.last.mean, s.last.half_width, s.last.sd, s.step, s.time
+                    );
+                }
+                println!("per-step tables and {} in {}", table.display(), stats_dir.display());
+            }
+            Err(e) => {
+                eprintln!("error: the statistics across the replicates: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    }
+    if failed.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        eprintln!(
+            "error: {} of {count} replicates failed ({}); the statistics are of the {} that ended well",
+            failed.len(),
+            failed.join(", "),
+            good.len()
+        );
+        ExitCode::from(1)
     }
 }
 

@@ -44,8 +44,8 @@ impl Interval {
 /// Rows of one CSV whose `filter` column (if any) holds the given value: (step, time, value).
 fn read_one(path: &Path, column: &str, filter: Option<(&str, &str)>) -> Result<Vec<(u64, f64, f64)>, SceneError> {
     let key = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError::new(&key, format!("cannot read it: {e}")))?;
-    let malformed = |why: String| SceneError::new(&key, why);
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError::in_file(&key, format!("cannot be read: {e}")))?;
+    let malformed = |why: String| SceneError::in_file(&key, format!("is not a CSV file: {why}"));
     let mut records = csv::records(&text);
     let header: Vec<String> = match records.next() {
         Some(r) => r.map_err(malformed)?.fields.iter().map(|f| f.to_string()).collect(),
@@ -53,7 +53,7 @@ fn read_one(path: &Path, column: &str, filter: Option<(&str, &str)>) -> Result<V
     };
     let col = |name: &str| {
         header.iter().position(|h| *h == name).ok_or_else(|| {
-            SceneError::new(&key, format!("has no column `{name}` (its columns: {})", header.join(", ")))
+            SceneError::in_file(&key, format!("has no column `{name}` (its columns: {})", header.join(", ")))
         })
     };
     let (c_step, c_time, c_value) = (col("step")?, col("time")?, col(column)?);
@@ -71,7 +71,7 @@ fn read_one(path: &Path, column: &str, filter: Option<(&str, &str)>) -> Result<V
         let number = |c: usize| -> Result<f64, SceneError> {
             f.get(c)
                 .and_then(|v| v.parse::<f64>().ok())
-                .ok_or_else(|| SceneError::new(&at, format!("column `{}` is not a number", header[c])))
+                .ok_or_else(|| SceneError::in_file(&at, format!("has a column `{}` that is not a number", header[c])))
         };
         rows.push((number(c_step)? as u64, number(c_time)?, number(c_value)?));
     }
@@ -186,11 +186,13 @@ mod tests {
         assert_eq!(r.csv().lines().count(), 3);
         let e = Replicates::read(&[a.clone(), b.clone()], "index", None).unwrap_err();
         assert!(e.message.contains("no column `index`") && e.message.contains("step, time, bin, s"), "{e}");
+        // a file's error, not the scene's
+        assert!(e.to_string().starts_with(&format!("`{}` has no column", a.display())), "{e}");
         let e = Replicates::read(&[a.clone()], "s", None).unwrap_err();
         assert!(e.message.contains("at least two"), "{e}");
         std::fs::write(&b, "step,time,bin,s\n0,0,0,x\n").unwrap();
         let e = Replicates::read(&[a, b], "s", None).unwrap_err();
-        assert!(e.key.ends_with("b.csv:2") && e.message.contains("`s` is not a number"), "{e}");
+        assert!(e.key.ends_with("b.csv:2") && e.message.contains("`s` that is not a number"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

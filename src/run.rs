@@ -4,6 +4,7 @@
 //! appends to the outputs of the run it continues; a run asked to stop ([`interrupt`]) ends
 //! after a whole step with a checkpoint it can be continued from to the same bits.
 
+pub mod batch;
 pub mod folder;
 pub mod interrupt;
 pub mod manifest;

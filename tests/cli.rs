@@ -508,11 +508,16 @@ fn bench_and_accuracy_exit_1_when_a_run_fails_and_2_on_bad_input() {
     assert_eq!(res.status.code(), Some(1), "{err}");
     assert!(err.contains("the impact at phase 0.5 of the reference setting"), "{err}");
     assert!(err.contains("run stopped at step 6") && err.contains("overlap of particles 0 and 1"), "{err}");
-    // at tcoll/20 the run-up puts the first particle behind the domain's face
-    let res = accuracy("[60, 20]");
+    // at tcoll/40 the run-up puts the first particle behind the domain's face
+    let res = accuracy("[60, 40]");
     let err = text(&res.stderr);
     assert_eq!(res.status.code(), Some(2), "{err}");
     assert!(err.contains("`knobs.dt_ratio`") && err.contains("outside the domain"), "{err}");
+    // at tcoll/20 a step takes the particles 1.7 radii: refused before any run-up
+    let res = accuracy("[60, 20]");
+    let err = text(&res.stderr);
+    assert_eq!(res.status.code(), Some(2), "{err}");
+    assert!(err.contains("`knobs.dt_ratio`") && err.contains("more than 1 of the smallest radius"), "{err}");
     assert!(!out.exists(), "nothing is written");
 }
 
@@ -612,4 +617,36 @@ fn a_run_leaves_no_temporary_file_and_only_complete_vtk_files() {
     assert_eq!(pvd_entries(&out).len(), 5);
     let checkpoint = std::fs::read(out.join("checkpoint.bin")).unwrap();
     polydem::checkpoint::Checkpoint::decode(&checkpoint).expect("the checkpoint reads back");
+}
+
+/// What the message names comes first: a flag is a bad argument, a replicate's CSV a file,
+/// neither a "scene error"; an `--out` that is a file is called one.
+#[test]
+fn errors_name_a_flag_a_file_or_a_folder_for_what_it_is() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (scene, file) = (scene("tiny-box.toml"), tmp.path().join("a-file"));
+    std::fs::write(&file, "not a folder").unwrap();
+    let s = scene.to_str().unwrap();
+    for out in [file.clone(), file.join("below")] {
+        let res = polydem(&["run", s, "--out", out.to_str().unwrap()]);
+        let err = text(&res.stderr);
+        assert_eq!(res.status.code(), Some(2), "{err}");
+        assert!(err.contains(&format!("`{}` is a file, not a folder", file.display())), "{err}");
+        assert!(!err.contains("File exists") && !err.contains("scene error"), "{err}");
+    }
+    let res = polydem(&["run", s, "--threads", "0"]);
+    assert!(text(&res.stderr).contains("error: bad argument `--threads`: must be at least 1"), "{}", text(&res.stderr));
+
+    let out = tmp.path().join("r");
+    let res = polydem(&["run", s, "--out", out.to_str().unwrap()]);
+    assert!(res.status.success(), "{}", text(&res.stderr));
+    let series = out.join("series.csv");
+    let res = polydem(&["replicates", series.to_str().unwrap(), series.to_str().unwrap(), "--column", "WRONG"]);
+    let err = text(&res.stderr);
+    assert_eq!(res.status.code(), Some(2), "{err}");
+    assert!(
+        err.starts_with(&format!("error: `{}` has no column `WRONG` (its columns: step, time,", series.display())),
+        "{err}"
+    );
+    assert!(!err.contains("scene error"), "{err}");
 }

@@ -53,6 +53,23 @@ impl Probe {
         }
     }
 
+    /// The columns of its CSV that hold readings (not the step, time or a bin's index and
+    /// edges): those a replicate batch takes statistics of.
+    pub fn value_columns(&self, free: &[(u16, String)]) -> Vec<String> {
+        let header = self.header(free);
+        let keys = ["step", "time", "bin", "lo", "hi"];
+        let fields = crate::csv::records(&header).next().and_then(Result::ok).map(|r| r.fields).unwrap_or_default();
+        fields.into_iter().filter(|f| !keys.contains(&f.as_ref())).map(|f| f.into_owned()).collect()
+    }
+
+    /// How many bins it reads (one row each per step), for a bins probe.
+    pub fn bin_count(&self) -> Option<usize> {
+        match self {
+            Probe::Bins(p) => Some(p.edges.len() - 1),
+            Probe::Segregation(_) | Probe::Pressure(_) => None,
+        }
+    }
+
     /// The reading now (a pressure probe reads 0 Pa everywhere in a simulation without gas,
     /// which a scene never builds).
     pub fn read(&self, sim: &Simulation, free: &[(u16, String)]) -> Reading {

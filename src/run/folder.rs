@@ -75,6 +75,7 @@ impl RunFolder {
     /// Decides whether a run of `plan` (whose scene has `fingerprint`) may write in `dir` as
     /// `claim` says; writes nothing. The error names the folder, what it holds and what to do.
     pub fn claim(dir: &Path, claim: Claim, plan: &RunPlan, fingerprint: u64) -> Result<Self, SceneError> {
+        not_a_file(dir)?;
         let found = Contents::scan(dir);
         let refuse = |what: String| SceneError::new("--out", format!("`{}` {what}", dir.display()));
         let hex = format!("{fingerprint:016x}");
@@ -322,6 +323,20 @@ impl Contents {
         }
         c.outputs.sort();
         c
+    }
+}
+
+/// Refuses an output folder `dir` (`--out`) that is a file, or lies under one.
+pub fn not_a_file(dir: &Path) -> Result<(), SceneError> {
+    match dir.ancestors().find(|a| !a.as_os_str().is_empty() && a.exists()) {
+        Some(a) if !a.is_dir() => {
+            let under = if a == dir { String::new() } else { format!(" (`{}` would be under it)", dir.display()) };
+            Err(SceneError::new(
+                "--out",
+                format!("`{}` is a file, not a folder{under}: name a folder for the outputs", a.display()),
+            ))
+        }
+        _ => Ok(()),
     }
 }
 

@@ -112,6 +112,28 @@ impl Scene {
         Scene::parse(&text, base, &name)
     }
 
+    /// `--seed K`: every generated `[[init]]` block (lattice, random) takes the seed `K`, so
+    /// the scene is the one with `seed = K` written in each block (block k's generator is
+    /// seeded with K xor k·0x9E37_79B9_7F4A_7C15, as for the blocks' own seeds, so the blocks
+    /// still differ). A scene without such a block has nothing to seed: refused.
+    pub fn reseed(&mut self, seed: u64) -> Result<(), SceneError> {
+        let mut seeded = 0;
+        for block in &mut self.spec.init {
+            if let InitSpec::Lattice { seed: s, .. } | InitSpec::Random { seed: s, .. } = block {
+                *s = seed;
+                seeded += 1;
+            }
+        }
+        if seeded == 0 {
+            return Err(SceneError::new(
+                "--seed",
+                "the scene has no generated [[init]] block (kind = \"lattice\" or \"random\"), so a seed \
+                 changes nothing: its replicates would be one run",
+            ));
+        }
+        Ok(())
+    }
+
     /// Parses TOML; errors name the dotted key path (e.g. `species[1].radius`) and, where the
     /// TOML reader knows it, the line.
     pub fn parse(text: &str, base_dir: PathBuf, default_name: &str) -> Result<Scene, SceneError> {

@@ -1,11 +1,45 @@
 //! One scene per kind of stop, run through the command line: exit code 1, a diagnosis that
 //! names the step, the particles and what to change, and a summary that records the failure.
+//! The stops at speeds no scene may start with (the step-share check refuses them) run from a
+//! checkpoint that sets the speed, as a run that reached it would leave.
 
 use crate::{run_cli, scene_path, stderr};
+use polydem::checkpoint::Checkpoint;
+use polydem::scene::{Overrides, Scene};
+use polydem::DVec3;
 
 /// Runs `scene` and checks what every stop has in common; returns the diagnosis.
 fn stopped(scene: &str, needles: &[&str]) -> String {
     let (_tmp, res, summary) = run_cli(&scene_path(scene));
+    diagnosed(scene, res, summary, needles)
+}
+
+/// Runs `scene` from a checkpoint of its initial state in which particle 0 moves at
+/// `velocity`: a speed no scene may start with (the step-share check refuses it), standing
+/// for one a run reaches, which only the guard can stop.
+fn stopped_at_speed(scene: &str, velocity: polydem::DVec3, needles: &[&str]) -> String {
+    let path = scene_path(scene);
+    let built = Scene::from_file(&path).unwrap().build(&Overrides::default()).unwrap();
+    let mut state = built.sim.snapshot();
+    state.particles.vel[0] = velocity;
+    state.max_speed = velocity.length();
+    let fingerprint = built.sim.fingerprint();
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let checkpoint = out.join("checkpoint.bin");
+    let c = Checkpoint { fingerprint, scene: built.plan.name.clone(), wall_seconds: 0.0, state };
+    c.write(&checkpoint).unwrap();
+    let res = std::process::Command::new(env!("CARGO_BIN_EXE_polydem"))
+        .args(["run", path.to_str().unwrap(), "--restart", checkpoint.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let summary = std::fs::read_to_string(out.join("summary.json")).ok().map(|s| serde_json::from_str(&s).unwrap());
+    diagnosed(scene, res, summary, needles)
+}
+
+/// Checks what every stop has in common; returns the diagnosis.
+fn diagnosed(scene: &str, res: std::process::Output, summary: Option<serde_json::Value>, needles: &[&str]) -> String {
     let err = stderr(&res);
     assert_eq!(res.status.code(), Some(1), "{scene}: {err}");
     let summary = summary.unwrap_or_else(|| panic!("{scene}: no summary.json; {err}"));
@@ -50,8 +84,9 @@ fn energy_growth_without_a_source_stops_the_run_with_a_time_step() {
 
 #[test]
 fn a_non_finite_velocity_stops_the_run() {
-    stopped(
+    stopped_at_speed(
         "guard-nonfinite.toml",
+        DVec3::new(1e200, 0.0, 0.0),
         &["particle 0 (glass", "non-finite position or speed", "velocity [1.0000e200", "run.dt_ratio"],
     );
 }
@@ -66,8 +101,9 @@ fn a_particle_leaving_through_an_open_face_stops_the_run() {
 
 #[test]
 fn a_particle_through_a_wall_stops_the_run_with_the_wall_and_a_stiffness() {
-    stopped(
+    stopped_at_speed(
         "guard-escape-wall.toml",
+        DVec3::new(-500.0, 0.0, 0.0),
         &["particle 0 (glass)", "went through wall `plate`", "behind it", "Raise kn of glass–plate (the wall's)"],
     );
 }
