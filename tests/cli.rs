@@ -1,21 +1,12 @@
 //! The `polydem` command line: outputs of `run`, overrides, determinism across thread counts
 //! and neighbor strategies, `check` (text and JSON), and exit codes.
 
+mod common;
+
+use common::cli::{polydem, scene, text};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn scene(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/scenes").join(name)
-}
-
-fn polydem(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_polydem")).args(args).output().expect("polydem runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use std::process::Output;
 
 /// Runs a scene into a fresh folder; returns the folder, the process output and the summary.
 fn run(scene_file: &str, extra: &[&str]) -> (tempfile::TempDir, Output, Value) {

@@ -6,14 +6,13 @@
 //! whole (those of the run without the fault), the time series holds whole rows, and
 //! `run.json` lists every file in the folder. (Kills and signals: `tests/restart.rs`.)
 
+mod common;
+
+use common::cli::text;
 use serde_json::Value;
 use std::collections::BTreeSet;
 use std::path::Path;
 use std::process::Command;
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
 
 /// Every file under `dir`, relative and `/`-separated.
 fn files(dir: &Path) -> BTreeSet<String> {

@@ -3,17 +3,11 @@
 //! `DIR/rep-1..R` and takes the statistics of every probe column across them, the same as
 //! `polydem replicates` on their CSVs.
 
+mod common;
+
+use common::cli::{polydem, text};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn polydem(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_polydem")).args(args).output().expect("polydem runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
 
 fn json(path: &Path) -> Value {
     let s = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));

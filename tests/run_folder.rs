@@ -6,22 +6,12 @@
 //! another scene is refused. (The checkpoint a replacing run keeps until it has its own:
 //! `tests/restart.rs`.)
 
+mod common;
+
+use common::cli::{polydem, scene, text};
 use serde_json::Value;
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn scene(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/scenes").join(name)
-}
-
-fn polydem(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_polydem")).args(args).output().expect("polydem runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use std::path::Path;
 
 /// `polydem run SCENE --out OUT EXTRA...`, which must succeed.
 fn run_ok(scene_file: &str, out: &Path, extra: &[&str]) {
@@ -89,7 +79,7 @@ fn the_manifest_names_the_scene_the_session_and_every_file_the_run_wrote() {
     for f in ["summary.json", "series.csv", "checkpoint.bin", "state.csv"] {
         assert!(written.contains(f), "{f}: {written:?}");
     }
-    assert_eq!(written.iter().filter(|f| f.starts_with("vtk/")).count(), 2, "{written:?}");
+    assert_eq!(written.iter().filter(|f| f.starts_with("vtk/")).count(), 3, "{written:?}");
 
     // a restart adds its session and goes on with the list
     let ckpt = out.join("checkpoint.bin");
@@ -103,7 +93,7 @@ fn the_manifest_names_the_scene_the_session_and_every_file_the_run_wrote() {
     written.remove("run.json");
     assert_eq!(listed(&out), written, "the continued run's final state is gone with its listing");
     assert!(!written.contains("state.csv"));
-    assert_eq!(written.iter().filter(|f| f.starts_with("vtk/")).count(), 3, "{written:?}");
+    assert_eq!(written.iter().filter(|f| f.starts_with("vtk/")).count(), 4, "{written:?}");
 }
 
 #[test]
@@ -121,7 +111,7 @@ fn a_run_into_a_folder_that_holds_another_run_is_refused_and_changes_nothing() {
         assert_eq!(res.status.code(), Some(2), "{other}: {err}");
         assert!(err.contains(&format!("`{o}` holds another run")), "{other}: {err}");
         assert!(
-            err.contains("scene `tiny-box`") && err.contains("summary.json") && err.contains("vtk/ (2 files)"),
+            err.contains("scene `tiny-box`") && err.contains("summary.json") && err.contains("vtk/ (3 files)"),
             "{err}"
         );
         assert!(err.contains(&format!("--restart {}", out.join("checkpoint.bin").display())), "{err}");

@@ -9,6 +9,8 @@
 
 #![allow(dead_code)]
 
+pub mod cli;
+
 use polydem::checkpoint::Resumed;
 use polydem::run::folder::{Claim, RunFolder};
 use polydem::run::interrupt::Interrupt;
