@@ -9,8 +9,8 @@ state carries its contacts; tangential histories restart from zero). A prescribe
 restarts from the state's positions at time 0, so it carries on where it was (a `start` > 0 waits again). Standard library only.
 
     cargo build --release
-    python3 experiments/warm.py experiments/segregated-column/segregated-column.toml --steps 5000 --out /tmp/warm
-    target/release/polydem bench /tmp/warm/segregated-column/segregated-column-warm.toml \\
+    python3 experiments/warm.py experiments/segregated-column/segregated-column.toml --steps 5000 --out out/warm
+    target/release/polydem bench out/warm/segregated-column/segregated-column-warm.toml \\
         --neighbor single-grid,multi-grid --steps 200 --threads 1
 """
 import argparse
@@ -43,7 +43,7 @@ def main():
     run_dir = os.path.join(a.out, name)
     # multi-grid: every strategy gives the same bits, so the fastest one prepares the state
     subprocess.run([a.polydem, 'run', a.scene, '--steps', str(a.steps), '--neighbor', 'multi-grid', '--out', run_dir,
-                    '--write-state'], check=True)
+                    '--overwrite', '--write-state'], check=True)
     warm = os.path.join(run_dir, f'{name}-warm.toml')
     with open(warm, 'w') as f:
         f.write(warm_scene(text, f'{name}-warm', f'{os.path.basename(a.scene)} warmed by {a.steps} steps '

@@ -7,8 +7,8 @@ defluidization columns that measure the beads' minimum fluidization velocity.
 Bed (Table 1): 15 cm wide (x) x 15 mm deep (y), glass beads 1.52 / 2.49 mm, rho 2525,
 e 0.97, mu_pp 0.15, mu_pw 0.10, kn 2290 N/m, air (1.2 kg/m3, 1.8e-5 Pa s), Gidaspow drag,
 dt = tcoll(small-small)/20 = 5e-6 s. The seed's height 0.75 m is kept for the full bed.
-Counts (PHYSICS.md): x1 = 0.25: 28000 small + 18000 large; x1 = 0.75: 83000 small + 6000
-large.
+Counts (as experiments/goldschmidt/README.md reads the seed's): x1 = 0.25: 28000 small + 18000
+large; x1 = 0.75: 83000 small + 6000 large.
 
 - full:   goldschmidt-x25.toml, goldschmidt-x75.toml: the seed's protocol, a random array at
           about 20% solids settling for 2 s at 0.8 m/s, the inlet raised linearly to 1.15 m/s

@@ -3,7 +3,8 @@
 thermo output digit by digit: kinetic energy and rotational kinetic energy at every thermo step,
 contacts at the end (LAMMPS's contact/atom sum counts each contact twice).
 
-    python3 cross_check.py --cases /tmp/ml --names l1_N20k,l4_N20k,l8_N20k [--polydem target/release/polydem]
+    python3 experiments/mixing-layer/cross_check.py --cases out/mixing-layer/cases --names l1_N20k,l4_N20k,l8_N20k
+        [--polydem target/release/polydem]
         [--fixture tests/fixtures/lammps]
 
 With --fixture it also copies each case's scene and CSV there and writes the LAMMPS numbers as
@@ -56,8 +57,8 @@ def main():
         subprocess.run([a.lmp, '-in', f'{name}.bin.in', '-log', f'{name}.bin.log', '-screen', 'none'], cwd=d,
                        check=True)
         out = os.path.join(d, f'out-{name}')
-        subprocess.run([polydem, 'run', f'{name}.toml', '--out', out, '--threads', '1'], cwd=d, check=True,
-                       stderr=subprocess.DEVNULL)
+        subprocess.run([polydem, 'run', f'{name}.toml', '--out', out, '--overwrite', '--threads', '1'], cwd=d,
+                       check=True, stderr=subprocess.DEVNULL)
         thermo, contacts = lammps_thermo(os.path.join(d, f'{name}.bin.log'))
         series = {int(r['step']): r for r in csv.DictReader(open(os.path.join(out, 'series.csv')))}
         n = sum(1 for _ in open(os.path.join(d, f'{name}.csv'))) - 1

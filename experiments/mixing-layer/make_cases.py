@@ -8,10 +8,12 @@ file into the CSV polydem reads and writes a polydem scene with the same contact
 x_gammat, mu), the same time step and the same velocity-Verlet integration, so both codes start
 from bit-identical positions and velocities (the CSV keeps every digit of the data file).
 
-    python3 make_cases.py --lam 1,4,8 --N 20000 --outdir /tmp/ml-cases
+    target/venv/bin/python experiments/mixing-layer/make_cases.py --lam 1,4,8 --N 20000 \\
+        --outdir out/mixing-layer/cases
 
-needs numpy and scipy for gen.py (python3 -m venv /tmp/lmpvenv && /tmp/lmpvenv/bin/pip install
-numpy scipy, then run this script with /tmp/lmpvenv/bin/python).
+needs numpy and scipy for gen.py (from the repository root: python3 -m venv target/venv &&
+target/venv/bin/pip install numpy scipy, then run this script with target/venv/bin/python).
+--outdir is made if missing.
 """
 import argparse
 import json

@@ -8,8 +8,8 @@
 One CSV row per run, appended as soon as the run ends (a killed study resumes where it
 stopped: rows already in the CSV are skipped).
 
-    python3 study.py --cases /tmp/ml --lam 1,2,3,4,6,8,10 --N 20k,50k,100k,200k \\
-        --csv papers/mgns-cpu/results.csv [--threads 1] [--repeat-cells l1_N20k,...]
+    python3 experiments/mixing-layer/study.py --cases out/mixing-layer/warm --lam 1,2,3,4,6,8,10 \\
+        --N 20k,50k,100k,200k --csv papers/mgns-cpu/results.csv [--threads 1] [--repeat-cells l1_N20k,...]
 
 Steps per run: the same for every run of a cell, so that all cover the same stretch of the
 same trajectory: --steps (300) up to lambda 3, 100 above (where single grids are slow).

@@ -5,7 +5,10 @@ same names: the polydem scene reading the state CSV, and the LAMMPS data file an
 codes start the study from a colliding state instead of the initial lattice, where nothing
 touches yet. Tangential histories restart from zero in both codes.
 
-    python3 warm_cases.py --cases /tmp/ml --out /tmp/mlw --names l1_N20k,l8_N100k --steps 2000
+    python3 experiments/mixing-layer/warm_cases.py --cases out/mixing-layer/cases --out out/mixing-layer/warm \\
+        --names l1_N20k,l8_N100k --steps 2000
+
+The warming runs go to OUT/warm-NAME and replace what an earlier call left there (--overwrite).
 """
 import argparse
 import csv
@@ -28,7 +31,8 @@ def main():
         src = os.path.join(a.cases, name)
         run_dir = os.path.join(a.out, f'warm-{name}')
         subprocess.run([binary, 'run', src + '.toml', '--steps', str(a.steps), '--neighbor', 'multi-grid',
-                        '--out', run_dir, '--write-state'], check=True, stderr=subprocess.DEVNULL)
+                        '--out', run_dir, '--overwrite', '--write-state'], check=True,
+                       stderr=subprocess.DEVNULL)
         dst = os.path.join(a.out, name)
         shutil.copy(os.path.join(run_dir, 'state.csv'), dst + '.csv')
         for ext in ('.json', '.bin.in', '.multi.in'):

@@ -1,8 +1,11 @@
 #!/bin/bash
 # The chute runs of papers/chute/README.md, as they were run (1 thread each, nice 10, in parallel on a shared
-# 2-core VM). Scenes are written by experiments/chute/gen.py into the run folders; outputs go to $RUNS.
+# 2-core VM). Scenes are written by experiments/chute/gen.py into the run folders; outputs go to $RUNS
+# (default out/chute, in the repository's ignored out/; a relative RUNS is taken from the repository root).
+# Runs that start afresh pass --overwrite, so the script can be run again into the same folders.
 set -e
-RUNS=${RUNS:-/tmp/chute-runs}
+cd "$(dirname "$0")/../.."
+RUNS=${RUNS:-out/chute}
 GEN=experiments/chute/gen.py
 BIN=${BIN:-target/release/polydem}
 mkdir -p $RUNS/inf $RUNS/mini
@@ -10,14 +13,14 @@ mkdir -p $RUNS/inf $RUNS/mini
 for t in 21 25 29 33; do
   end=1.0; [ $t = 21 ] && end=1.5
   python3 $GEN infinite --theta $t --length 0.1 --seed 1 --end-time $end --interval 8065 --vtk --outdir $RUNS/inf --name inf-$t-s1
-  nohup nice -n 10 $BIN run $RUNS/inf/inf-$t-s1.toml --threads 1 --out $RUNS/inf/out-$t-s1 > $RUNS/inf/log-$t-s1.txt 2>&1 &
+  nohup nice -n 10 $BIN run $RUNS/inf/inf-$t-s1.toml --threads 1 --overwrite --out $RUNS/inf/out-$t-s1 > $RUNS/inf/log-$t-s1.txt 2>&1 &
 done
 # tridisperse chute, reduced: depth 0.0375 m, an eighth of the grains (2 004), the fill up to z = 1.37 m, the gate
 # opening at 0.5 s, dt = tcoll/10, 2.5 s; packing seeds 1-3 at both angles
 for s in 1 2 3; do for t in 30 45; do
   python3 $GEN chute --theta $t --seed $s --scale 0.125 --depth 0.0375 --settle 0.5 --fill-top 1.37 --dt-ratio 10 \
       --end-time 2.5 --interval 4032 --outdir $RUNS/mini --name mini-$t-s$s
-  nohup nice -n 10 $BIN run $RUNS/mini/mini-$t-s$s.toml --threads 1 --out $RUNS/mini/out-$t-s$s > $RUNS/mini/log-$t-s$s.txt 2>&1 &
+  nohup nice -n 10 $BIN run $RUNS/mini/mini-$t-s$s.toml --threads 1 --overwrite --out $RUNS/mini/out-$t-s$s > $RUNS/mini/log-$t-s$s.txt 2>&1 &
 done; done
 wait
 # second series (stop 13, an otherwise idle VM, 2-7 runs at a time), VTK every 0.05 s and checkpoints every 0.5 s:
@@ -26,13 +29,13 @@ wait
 # (packing 1, 1 s); the reduced chute, packings 4 and 5; the full-size chute at 30 and 45 deg (packing 1)
 inf_run() {  # theta seed end
   python3 $GEN infinite --theta $1 --length 0.1 --seed $2 --end-time $3 --interval 8065 --vtk --outdir $RUNS/inf --name inf-$1-s$2
-  nice -n 10 $BIN run $RUNS/inf/inf-$1-s$2.toml --threads 1 --checkpoint-every 80650 --out $RUNS/inf/out-$1-s$2 \
+  nice -n 10 $BIN run $RUNS/inf/inf-$1-s$2.toml --threads 1 --overwrite --checkpoint-every 80650 --out $RUNS/inf/out-$1-s$2 \
       > $RUNS/inf/log-$1-s$2.txt 2>&1
 }
 mini_run() {  # theta seed
   python3 $GEN chute --theta $1 --seed $2 --scale 0.125 --depth 0.0375 --settle 0.5 --fill-top 1.37 --dt-ratio 10 \
       --end-time 2.5 --interval 4032 --outdir $RUNS/mini --name mini-$1-s$2
-  nice -n 10 $BIN run $RUNS/mini/mini-$1-s$2.toml --threads 1 --out $RUNS/mini/out-$1-s$2 > $RUNS/mini/log-$1-s$2.txt 2>&1
+  nice -n 10 $BIN run $RUNS/mini/mini-$1-s$2.toml --threads 1 --overwrite --out $RUNS/mini/out-$1-s$2 > $RUNS/mini/log-$1-s$2.txt 2>&1
 }
 export -f inf_run mini_run; export RUNS GEN BIN
 {
@@ -50,7 +53,7 @@ done
 mkdir -p $RUNS/full
 for t in 30 45; do
   python3 $GEN chute --theta $t --seed 1 --dt-ratio 10 --interval 4032 --outdir $RUNS/full --name full-$t-s1
-  nice -n 10 $BIN run $RUNS/full/full-$t-s1.toml --threads 1 --checkpoint-every 20161 --out $RUNS/full/out-$t-s1 \
+  nice -n 10 $BIN run $RUNS/full/full-$t-s1.toml --threads 1 --overwrite --checkpoint-every 20161 --out $RUNS/full/out-$t-s1 \
       > $RUNS/full/log-$t-s1.txt 2>&1 &
 done
 wait

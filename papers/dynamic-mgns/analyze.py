@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Tables and figures of the static vs dynamic study from results.csv and decision logs.
 
-    /tmp/lmpvenv/bin/python papers/dynamic-mgns/analyze.py --csv papers/dynamic-mgns/results.csv \
-        --decisions rotating-drum=/tmp/dm-runs/drum/decisions.csv ...
+    target/venv/bin/python papers/dynamic-mgns/analyze.py --csv papers/dynamic-mgns/results.csv \
+        --decisions rotating-drum=papers/dynamic-mgns/decisions/rotating-drum-decisions.csv ...
 
 Writes tables.md, time_per_step.png and decisions-LABEL.png beside the CSV.
 """

@@ -5,7 +5,7 @@ multi-grid, every binning strategy statically, and the dynamic controller; one C
 Each scene is run by `polydem bench` (all strategies from the same initial state, interleaved
 repetitions, best kept, one untimed warm-up step), 1 thread. Standard library only.
 
-    python3 papers/dynamic-mgns/study.py --scene segregated-column=/tmp/dmw/segregated-column/segregated-column-warm.toml \
+    python3 papers/dynamic-mgns/study.py --scene segregated-column=out/dynamic-mgns/warm/segregated-column/segregated-column-warm.toml \
         --steps 2000 --repeat 2 --csv papers/dynamic-mgns/results.csv
 """
 import argparse

@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """Figures and tables of the mixing-layer study from results.csv (experiments/mixing-layer/study.py).
 
-    /tmp/lmpvenv/bin/python papers/mgns-cpu/analyze.py [--cases /tmp/ml]
+    target/venv/bin/python papers/mgns-cpu/analyze.py [--cases out/mixing-layer/warm]
+
+(--cases: the folder of make_cases.py's or warm_cases.py's cases, for each case's JSON; the default is
+out/mixing-layer/cases of the repository, where pipeline.sh writes them.)
 
 Writes fig5_sg_slowdown.png, fig6_force_vs_neighbor.png, fig7_speedup.png, fig9_speedup_vs_ratio.png,
 scaling.png and tables.md (markdown tables quoted in README.md). Where a cell was run twice, the
@@ -20,6 +23,7 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
 LAMS = [1, 2, 3, 4, 6, 8, 10]
 NS = ['20k', '50k', '100k', '200k']
 
@@ -72,7 +76,7 @@ def eq3(cases, case):
 def main():
     p = argparse.ArgumentParser()
     p.add_argument('--csv', default=os.path.join(HERE, 'results.csv'))
-    p.add_argument('--cases', default='/tmp/ml')
+    p.add_argument('--cases', default=os.path.join(ROOT, 'out', 'mixing-layer', 'cases'))
     a = p.parse_args()
     best = load(a.csv)
     case = lambda lam, n: f'l{lam}_N{n}'
