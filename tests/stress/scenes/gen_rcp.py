@@ -4,7 +4,10 @@ by FIRE minimization of the harmonic overlap energy (frictionless soft spheres j
 phi ~ 0.64, so at 0.62 the energy reaches zero: no overlap). The result is amorphous, unlike
 the jiggled lattices; it then gets Gaussian velocities of temperature 1e-4 m^2/s^2.
 
-/tmp/lmpvenv/bin/python gen_rcp.py   (needs numpy; writes next to this file)
+From the repository root (numpy in the ignored target/venv; writes next to this file):
+
+    python3 -m venv target/venv && target/venv/bin/pip install numpy
+    target/venv/bin/python tests/stress/scenes/gen_rcp.py
 """
 import math
 import os
