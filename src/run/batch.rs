@@ -11,7 +11,7 @@ use crate::run::interrupt::Interrupt;
 use crate::scene::RunPlan;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
 /// The most replicates one batch may ask for.
@@ -83,20 +83,21 @@ pub fn run_all(
     mut report: impl FnMut(&Outcome),
 ) -> std::io::Result<Vec<Outcome>> {
     let mut pending = runs.iter();
-    let mut running: Vec<(Replicate, Child)> = Vec::new();
+    let mut running: Vec<(Replicate, Child, StderrReader)> = Vec::new();
     let mut done = Vec::new();
     let mut forwarded = false;
     loop {
         while running.len() < at_once && !interrupt.requested() {
             let Some(r) = pending.next() else { break };
-            let child = spawn(exe, scene, shared, r, threads)?;
-            running.push((r.clone(), child));
+            let mut child = spawn(exe, scene, shared, r, threads)?;
+            let reader = read_stderr(&mut child);
+            running.push((r.clone(), child, reader));
         }
         if running.is_empty() {
             break;
         }
         if interrupt.requested() && !forwarded {
-            for (_, child) in &running {
+            for (_, child, _) in &running {
                 terminate(child);
             }
             forwarded = true;
@@ -105,8 +106,9 @@ pub fn run_all(
         while k < running.len() {
             match running[k].1.try_wait()? {
                 Some(status) => {
-                    let (replicate, child) = running.swap_remove(k);
-                    let outcome = finished(replicate, child, status);
+                    let (replicate, _, reader) = running.swap_remove(k);
+                    let stderr = reader.join().unwrap_or_default();
+                    let outcome = Outcome { replicate, code: status.code(), stderr };
                     report(&outcome);
                     done.push(outcome);
                 }
@@ -133,7 +135,6 @@ fn spawn(exe: &Path, scene: &Path, shared: &[OsString], r: &Replicate, threads: 
         .arg(threads.to_string())
         .stdin(Stdio::null())
         .stdout(Stdio::null())
-        // read once it has ended: a run writes a few lines only (no progress bar off a terminal)
         .stderr(Stdio::piped())
         .process_group(0)
         .spawn()
@@ -149,12 +150,18 @@ fn terminate(child: &Child) {
     }
 }
 
-fn finished(replicate: Replicate, mut child: Child, status: ExitStatus) -> Outcome {
-    let mut stderr = String::new();
-    if let Some(mut e) = child.stderr.take() {
-        let _ = std::io::Read::read_to_string(&mut e, &mut stderr);
-    }
-    Outcome { replicate, code: status.code(), stderr }
+/// A child's standard error, read to its end as it comes (a full pipe would block the child).
+type StderrReader = std::thread::JoinHandle<String>;
+
+fn read_stderr(child: &mut Child) -> StderrReader {
+    let pipe = child.stderr.take();
+    std::thread::spawn(move || {
+        let mut text = String::new();
+        if let Some(mut e) = pipe {
+            let _ = std::io::Read::read_to_string(&mut e, &mut text);
+        }
+        text
+    })
 }
 
 /// The statistics of one probe column (one bin of a bins probe) across the runs.
