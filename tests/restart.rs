@@ -326,11 +326,12 @@ fn chute_with_a_translating_gate_and_its_bin_probe() {
 }
 
 /// A bed on a floor wall that oscillates from the first step: the wall's position and velocity
-/// come back from the restored time, not from the checkpoint.
+/// come back from the restored time, not from the checkpoint. A checkpoint every 50 of its
+/// 1200 steps: the run is short, so that the kills land past several different checkpoints.
 #[test]
 fn vibrated_bed_with_an_oscillating_floor() {
     let scene = fixture("experiments/vibrated-bed/vibrated-bed-small.toml");
-    check(&Case { scene, flags: vec!["--threads", "1"], every: 100, kills: KILLS }, 8);
+    check(&Case { scene, flags: vec!["--threads", "1"], every: 50, kills: KILLS }, 8);
 }
 
 /// A fluidized bed: the gas fields, the pressure solves' starting points and the force the
