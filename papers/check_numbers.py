@@ -13,16 +13,19 @@ Annotations are HTML comments (invisible in the rendered README):
                                        (an analysis script's output, made from the CSV)
     <!-- check: none (REASON) -->      the table holds no data-derived numbers (parameters, a list of
                                        runs, targets); REASON is required
-    <!-- check: FILE.csv|FILE.json     the table's numbers recomputed from the file:
+    <!-- check: FILE.csv|FILE.json     the table's numbers recomputed from the file (a glob such as
+                                       dir/*.csv joins the files' rows, each with _file, its stem):
     rows: PREDICATE                    which file rows belong to a README row (Python, over x: a file
                                        row, and c: the README row's cells)
     COL: EXPR                          the numbers of cell COL (0-based index or exact header), in
     ... -->                            order, from EXPR over rows (the matched rows), r (rows[0]),
-                                       c, data (the whole file) and the helpers below
+                                       c, data (the whole file) and the helpers below;
+                                       a string in the result must occur in the cell ("yes")
   A table without an annotation is an error, so no paper can skip its tables.
 * anywhere in the prose, for a headline number:
     <!-- value: FILE: EXPR = "TEXT" -->
-  TEXT must occur in the paragraph around the comment, and its numbers must equal EXPR's.
+  TEXT must occur in the paragraph around the comment, and its numbers must equal EXPR's; where TEXT
+  has braces, only the numbers inside them are compared ("1 : {1.46} at lambda 4").
 
 A number matches when it equals the computed value rounded to the digits the README shows (half a
 unit of its last digit; a value of None or NaN matches "not run", "nan" or an empty cell). Paths are
@@ -40,7 +43,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 COMMENT = re.compile(r"<!--\s*(check|value):(.*?)-->", re.S)
 # a number as a README prints it: "66 581" (thin-space thousands), "-0.011", "1.24e-5", "12"
-NUMBER = re.compile(r"(?<![\w.])-?\d{1,3}(?: \d{3})+(?![\d.])|(?<![\w.])-?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+# ("20k", "1M" and "l8" are names, not numbers; "1.5x" is a number)
+NUMBER = re.compile(
+    r"(?<![\w.])-?\d{1,3}(?: \d{3})+(?![\d.])|(?<![\w.])-?\d+(?:\.\d+)?(?:e[-+]?\d+)?(?![^\Wx])"
+)
 
 
 class Row(dict):
@@ -119,7 +125,7 @@ def flatten(value):
         return [v for item in value for v in flatten(item)]
     if value is None or value == "":
         return [None]
-    return [float(value)]
+    return [value if isinstance(value, str) else float(value)]
 
 
 def decimals(text):
@@ -131,8 +137,10 @@ def decimals(text):
 
 def compare(shown, values):
     """Mismatches between a README text and computed values: a list of (found, expected) pairs."""
+    words = [v for v in values if isinstance(v, str)]
+    bad = [(shown, w) for w in words if w not in shown.replace("**", "")]
+    values = [v for v in values if not isinstance(v, str)]
     printed = [m.group() for m in NUMBER.finditer(shown)]
-    bad = []
     for i, value in enumerate(values):
         missing = value is None or (isinstance(value, float) and math.isnan(value))
         if i >= len(printed):
@@ -205,17 +213,25 @@ class Checker:
             if not re.match(r"none\s*\(.+\)", head):
                 self.fail(rel, at, "`check: none` needs a reason in parentheses")
             return
-        path = self.resolve(readme, head)
-        if not path.is_file():
-            self.fail(rel, at, f"cites {head}, which is not committed")
-            return
+        if "*" in head:  # several CSVs: their rows together, each with _file, the file's stem
+            paths = sorted(self.resolve(readme, head).parent.glob(Path(head).name))
+            if not paths:
+                self.fail(rel, at, f"cites {head}, which matches no committed file")
+                return
+            data = [Row(x, _file=p.stem) for p in paths for x in load(p)]
+            path = paths[0]
+        else:
+            path = self.resolve(readme, head)
+            if not path.is_file():
+                self.fail(rel, at, f"cites {head}, which is not committed")
+                return
+            data = load(path)
         if path.suffix == ".md":
             have = set(line.rstrip() for line in path.read_text().split("\n"))
             for n, line in enumerate(rows):
                 if line.rstrip() not in have:
                     self.fail(rel, first + n, f"row not in {head}: {line[:100]}")
             return
-        data = load(path)
         header = cells(rows[0])
         predicate = None
         columns = []
@@ -280,8 +296,11 @@ class Checker:
         lo = text.rfind("\n\n", 0, start)
         hi = text.find("\n\n", end)
         paragraph = text[lo + 1 if lo >= 0 else 0 : start] + text[end : hi if hi >= 0 else len(text)]
-        if quoted not in paragraph:
-            self.fail(rel, at, f'"{quoted}" is not in the paragraph the annotation stands in')
+        # braces mark the numbers the data gives ("1 : {1.46} at lambda 4"); without braces, all of them
+        plain = quoted.replace("{", "").replace("}", "")
+        checked = " ".join(re.findall(r"\{(.*?)\}", quoted)) if "{" in quoted else quoted
+        if plain not in paragraph:
+            self.fail(rel, at, f'"{plain}" is not in the paragraph the annotation stands in')
             return
         data = load(path)
         try:
@@ -290,8 +309,8 @@ class Checker:
         except Exception as e:
             self.fail(rel, at, f"{expr!r}: {type(e).__name__}: {e}")
             return
-        for found, expected in compare(quoted, values):
-            self.fail(rel, at, f'"{quoted}": found {found}, {name} gives {fmt(expected)}')
+        for found, expected in compare(checked, values):
+            self.fail(rel, at, f'"{plain}": found {found}, {name} gives {fmt(expected)}')
 
 
 def fmt(v):
