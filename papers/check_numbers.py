@@ -19,6 +19,8 @@ Annotations are HTML comments (invisible in the rendered README):
                                        row, and c: the README row's cells)
     COL: EXPR                          the numbers of cell COL (0-based index or exact header), in
     ... -->                            order, from EXPR over rows (the matched rows), r (rows[0]),
+                                       (an indented line continues the one above; a .txt file is
+                                       one row, its text, read with grab(r, REGEX))
                                        c, data (the whole file) and the helpers below;
                                        a string in the result must occur in the cell ("yes")
   A table without an annotation is an error, so no paper can skip its tables.
@@ -92,7 +94,22 @@ def one(rows, **eq):
     return found[0]
 
 
+def grab_all(text, pattern):
+    """Every match of a regex in a text output, each as the tuple of its groups as numbers."""
+    return [tuple(float(g) for g in m.groups()) for m in re.finditer(pattern, text)]
+
+
+def grab(text, pattern):
+    """The groups of the first match of a regex in a text output, as numbers."""
+    found = grab_all(text, pattern)
+    if not found:
+        raise LookupError(f"no match for {pattern!r}")
+    return list(found[0])
+
+
 HELPERS = {
+    "grab": grab,
+    "grab_all": grab_all,
     "num": num,
     "where": where,
     "one": one,
@@ -113,8 +130,13 @@ HELPERS = {
 
 
 def load(path):
-    if path.suffix == ".json":
-        return json.loads(path.read_text())
+    if path.suffix == ".json":  # a list of records (polydem bench) reads like CSV rows
+        data = json.loads(path.read_text())
+        if isinstance(data, list) and all(isinstance(x, dict) for x in data):
+            return [Row(x) for x in data]
+        return data
+    if path.suffix == ".txt":  # a program's output: one row, the text, read with grab()
+        return [path.read_text()]
     with path.open(newline="") as f:
         return [Row((k, as_value(v)) for k, v in rec.items()) for rec in csv.DictReader(f)]
 
@@ -157,7 +179,8 @@ def compare(shown, values):
 
 
 def cells(line):
-    return [c.strip() for c in line.strip().strip("|").split("|")]
+    """A table row's cells (an escaped \\| stays inside its cell)."""
+    return [c.strip() for c in re.split(r"(?<!\\)\|", line.strip().strip("|"))]
 
 
 class Checker:
@@ -235,9 +258,13 @@ class Checker:
         header = cells(rows[0])
         predicate = None
         columns = []
+        joined = []  # an indented line continues the expression above it
         for line in spec:
-            if not line.strip():
-                continue
+            if line[:1].isspace() and joined:
+                joined[-1] += " " + line.strip()
+            elif line.strip():
+                joined.append(line)
+        for line in joined:
             key, _, expr = line.partition(":")
             key = key.strip()
             try:
