@@ -22,7 +22,8 @@ Annotations are HTML comments (invisible in the rendered README):
                                        (an indented line continues the one above; a .txt file is
                                        one row, its text, read with grab(r, REGEX))
                                        c, data (the whole file) and the helpers below;
-                                       a string in the result must occur in the cell ("yes")
+                                       a string in the result must occur in the cell ("yes");
+                                       read(NAME) loads another file beside the README
   A table without an annotation is an error, so no paper can skip its tables.
 * anywhere in the prose, for a headline number:
     <!-- value: FILE: EXPR = "TEXT" -->
@@ -39,6 +40,7 @@ import csv
 import json
 import math
 import re
+import statistics
 import sys
 from pathlib import Path
 
@@ -78,7 +80,7 @@ def num(text, k=0):
 
 
 def numbers_in(text):
-    return [float(m.group().replace(" ", "")) for m in NUMBER.finditer(text)]
+    return [float(m.group().replace(" ", "")) for m in NUMBER.finditer(text.replace("\u2212", "-"))]
 
 
 def where(rows, **eq):
@@ -108,6 +110,7 @@ def grab(text, pattern):
 
 
 HELPERS = {
+    "Row": Row,
     "grab": grab,
     "grab_all": grab_all,
     "num": num,
@@ -116,6 +119,7 @@ HELPERS = {
     "min": min,
     "max": max,
     "sum": sum,
+    "median": statistics.median,
     "len": len,
     "abs": abs,
     "round": round,
@@ -162,6 +166,7 @@ def compare(shown, values):
     words = [v for v in values if isinstance(v, str)]
     bad = [(shown, w) for w in words if w not in shown.replace("**", "")]
     values = [v for v in values if not isinstance(v, str)]
+    shown = shown.replace("\u2212", "-")  # a typeset minus sign
     printed = [m.group() for m in NUMBER.finditer(shown)]
     for i, value in enumerate(values):
         missing = value is None or (isinstance(value, float) and math.isnan(value))
@@ -286,9 +291,10 @@ class Checker:
             return
         for n, line in enumerate(rows[2:], start=2):
             c = cells(line)
-            env = dict(HELPERS, c=c, data=data)
+            env = dict(HELPERS, c=c, data=data, read=lambda name: load(self.resolve(readme, name)))
             try:
-                matched = [x for x in data if eval(predicate, env, {"x": x})]
+                records = data if isinstance(data, list) else [data]
+                matched = [x for x in records if eval(predicate, env, {"x": x})]
             except Exception as e:  # an annotation error is a failed check, not a crash
                 self.fail(rel, first + n, f"rows: {type(e).__name__}: {e}")
                 continue
@@ -332,7 +338,8 @@ class Checker:
         data = load(path)
         try:
             ast.parse(expr, mode="eval")
-            values = flatten(eval(expr, dict(HELPERS, rows=data, data=data)))
+            env = dict(HELPERS, rows=data, data=data, read=lambda name: load(self.resolve(readme, name)))
+            values = flatten(eval(expr, env))
         except Exception as e:
             self.fail(rel, at, f"{expr!r}: {type(e).__name__}: {e}")
             return
