@@ -1,41 +1,42 @@
 #!/usr/bin/env python3
 """Every number in a paper's README traceable to the committed data it cites (issue 22, item 4).
 
-Run from the repository root: `python3 papers/check_numbers.py` checks every `papers/*/README.md` and
-exits 1 on the first run with any mismatch, naming README, line, cell, expected and found;
-`--self-test` checks that the fixture under tests/fixtures/check_numbers/ (one deliberate mismatch)
-is reported. Standard library only, so CI needs nothing but python3.
+Run from the repository root: `python3 papers/check_numbers.py [README ...]` checks every
+`papers/*/README.md` (or the READMEs named) and exits 1 on any mismatch, naming README, line, cell,
+what the README shows and what the data gives; `--self-test` checks that the fixture under
+tests/fixtures/check_numbers/ (one deliberate mismatch) is reported. Standard library only, so CI
+needs nothing but python3.
 
 Annotations are HTML comments (invisible in the rendered README):
 
 * just above a table (blank lines between are allowed), one of
-    <!-- check: tables.md -->          every line of the table must appear verbatim in that file
-                                       (an analysis script's output, made from the CSV)
-    <!-- check: none (REASON) -->      the table holds no data-derived numbers (parameters, a list of
-                                       runs, targets); REASON is required
-    <!-- check: FILE.csv|FILE.json     the table's numbers recomputed from the file (a glob such as
-                                       dir/*.csv joins the files' rows, each with _file, its stem):
-    rows: PREDICATE                    which file rows belong to a README row (Python, over x: a file
-                                       row, and c: the README row's cells)
-    COL: EXPR                          the numbers of cell COL (0-based index or exact header), in
-    ... -->                            order, from EXPR over rows (the matched rows), r (rows[0]),
-                                       (an indented line continues the one above; a .txt file is
-                                       one row, its text, read with grab(r, REGEX))
-                                       c, data (the whole file) and the helpers below;
-                                       a string in the result must occur in the cell ("yes");
-                                       read(NAME) loads another file beside the README
+    <!-- check: tables.md -->       every line of the table must appear verbatim in that file (the
+                                    output of an analysis script, made from the data)
+    <!-- check: none (REASON) -->   the table holds no data-derived numbers (parameters, the runs'
+                                    settings, targets); REASON is required
+    <!-- check: FILE                the table's numbers recomputed from FILE (.csv; .json; .txt, a
+    rows: PREDICATE                 program's output, one row: its text; a glob such as dir/*.csv
+    COL: EXPR                       joins the files' rows, each with _file, its stem). PREDICATE
+    ... -->                         (Python over x, a file row, and c, the README row's cells) picks
+                                    the rows of a README row; each EXPR gives, in order, the numbers
+                                    of cell COL (0-based index or exact header) from rows (the rows
+                                    picked), r (rows[0]), c, data (the whole file), read(NAME)
+                                    (another file) and the helpers in HELPERS; a string in its
+                                    result must occur in the cell ("yes"). An indented line
+                                    continues the one above.
   A table without an annotation is an error, so no paper can skip its tables.
 * anywhere in the prose, for a headline number:
     <!-- value: FILE: EXPR = "TEXT" -->
-  TEXT must occur in the paragraph around the comment, and its numbers must equal EXPR's; where TEXT
-  has braces, only the numbers inside them are compared ("1 : {1.46} at lambda 4").
+  TEXT must occur in the paragraph around the comment, and its numbers must equal EXPR's (rows and
+  data: the file); where TEXT has braces, only the numbers inside them are compared
+  ("1 : {1.46} at lambda 4").
 
-A number matches when it equals the computed value rounded to the digits the README shows (half a
-unit of its last digit; a value of None or NaN matches "not run", "nan" or an empty cell). Paths are
-relative to the README's folder, or to the repository root when they start with a top-level folder.
+A number matches when it equals the computed value rounded to the digits the README shows (within
+half a unit of its last digit); a value of None or NaN matches a cell without a number ("not run").
+Paths are relative to the README's folder, or to the repository root when they start with papers/,
+experiments/, tests/ or docs/.
 """
 
-import ast
 import csv
 import json
 import math
@@ -46,7 +47,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 COMMENT = re.compile(r"<!--\s*(check|value):(.*?)-->", re.S)
-# a number as a README prints it: "66 581" (thin-space thousands), "-0.011", "1.24e-5", "12"
+# a number as a README prints it: "66 581" (space-separated thousands), "-0.011", "1.24e-5", "12"
 # ("20k", "1M" and "l8" are names, not numbers; "1.5x" is a number)
 NUMBER = re.compile(
     r"(?<![\w.])-?\d{1,3}(?: \d{3})+(?![\d.])|(?<![\w.])-?\d+(?:\.\d+)?(?:e[-+]?\d+)?(?![^\Wx])"
@@ -75,12 +76,8 @@ def as_value(text):
 
 def num(text, k=0):
     """The k-th number in a README cell (for predicates: `num(c[0]) == x.theta`)."""
-    found = numbers_in(text)
+    found = [float(m.group().replace(" ", "")) for m in NUMBER.finditer(text.replace("\u2212", "-"))]
     return found[k] if k < len(found) else None
-
-
-def numbers_in(text):
-    return [float(m.group().replace(" ", "")) for m in NUMBER.finditer(text.replace("\u2212", "-"))]
 
 
 def where(rows, **eq):
@@ -205,15 +202,13 @@ class Checker:
         rel = readme.relative_to(ROOT) if readme.is_relative_to(ROOT) else readme
         text = readme.read_text()
         lines = text.split("\n")
-        # the annotations by the line they end on
-        ends = {}
+        ends = {}  # the table annotations by the line they end on
         for m in COMMENT.finditer(text):
             first = text.count("\n", 0, m.start()) + 1
-            last = text.count("\n", 0, m.end()) + 1
-            ends[last] = (first, m.group(1), m.group(2).strip(), m.start(), m.end())
-        for last, (first, kind, body, start, end) in ends.items():
-            if kind == "value":
-                self.check_value(rel, readme, first, body, text, start, end)
+            if m.group(1) == "value":
+                self.check_value(rel, readme, first, m.group(2).strip(), text, m.start(), m.end())
+            else:
+                ends[text.count("\n", 0, m.end()) + 1] = (first, m.group(2).strip())
         i = 0
         while i < len(lines):
             if not lines[i].startswith("|") or (i > 0 and lines[i - 1].startswith("|")):
@@ -226,11 +221,10 @@ class Checker:
             k = i  # 1-based number of the line above the table
             while k >= 1 and not lines[k - 1].strip():
                 k -= 1
-            spec = ends.get(k)
-            if spec is None or spec[1] != "check":
-                self.fail(rel, i + 1, "table without a <!-- check: ... --> annotation above it")
+            if k in ends:
+                self.check_table(rel, readme, *ends[k], table)
             else:
-                self.check_table(rel, readme, spec[0], spec[2], table)
+                self.fail(rel, i + 1, "table without a <!-- check: ... --> annotation above it")
             i = j
 
     def check_table(self, rel, readme, at, body, table):
@@ -337,7 +331,6 @@ class Checker:
             return
         data = load(path)
         try:
-            ast.parse(expr, mode="eval")
             env = dict(HELPERS, rows=data, data=data, read=lambda name: load(self.resolve(readme, name)))
             values = flatten(eval(expr, env))
         except Exception as e:
