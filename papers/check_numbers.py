@@ -199,7 +199,7 @@ class Checker:
         return base / name
 
     def check_file(self, readme):
-        rel = readme.relative_to(ROOT) if readme.is_relative_to(ROOT) else readme
+        rel = readme.relative_to(ROOT) if ROOT in readme.parents else readme
         text = readme.read_text()
         lines = text.split("\n")
         ends = {}  # the table annotations by the line they end on
@@ -211,7 +211,7 @@ class Checker:
                 ends[text.count("\n", 0, m.end()) + 1] = (first, m.group(2).strip())
         i = 0
         while i < len(lines):
-            if not lines[i].startswith("|") or (i > 0 and lines[i - 1].startswith("|")):
+            if not lines[i].startswith("|"):
                 i += 1
                 continue
             j = i
@@ -222,10 +222,12 @@ class Checker:
             while k >= 1 and not lines[k - 1].strip():
                 k -= 1
             if k in ends:
-                self.check_table(rel, readme, *ends[k], table)
+                self.check_table(rel, readme, *ends.pop(k), table)
             else:
                 self.fail(rel, i + 1, "table without a <!-- check: ... --> annotation above it")
             i = j
+        for first, _ in ends.values():
+            self.fail(rel, first, "a <!-- check: ... --> annotation with no table right below it")
 
     def check_table(self, rel, readme, at, body, table):
         first, rows = table
