@@ -3,9 +3,9 @@
 
 Run from the repository root: `python3 papers/check_numbers.py [README ...]` checks every
 `papers/*/README.md` (or the READMEs named) and exits 1 on any mismatch, naming README, line, cell,
-what the README shows and what the data gives; `--self-test` checks that the fixture under
-tests/fixtures/check_numbers/ (one deliberate mismatch) is reported. Standard library only, so CI
-needs nothing but python3.
+what the README shows and what the data gives; `--self-test` checks that the fixtures under
+tests/fixtures/check_numbers/ (one deliberate mismatch, one unmarked table) are reported. Standard
+library only, so CI needs nothing but python3.
 
 Annotations are HTML comments (invisible in the rendered README):
 
@@ -347,16 +347,21 @@ def fmt(v):
 
 
 def self_test():
-    """The fixture holds one deliberate mismatch: it must be reported, and nothing else."""
-    fixture = ROOT / "tests/fixtures/check_numbers/README.md"
+    """The fixture holds one deliberate mismatch and unmarked.md a table without an annotation: both
+    must be reported, and nothing else."""
+    fixtures = ROOT / "tests/fixtures/check_numbers"
     checker = Checker()
-    checker.check_file(fixture)
-    expected = ["README.md:12: cell 'time (ms)' (b): found 2.50, results.csv gives 2.456"]
+    checker.check_file(fixtures / "README.md")
+    checker.check_file(fixtures / "unmarked.md")
+    expected = [
+        "README.md:12: cell 'time (ms)' (b): found 2.50, results.csv gives 2.456",
+        "unmarked.md:3: table without a <!-- check: ... --> annotation above it",
+    ]
     got = [e.split("check_numbers/")[-1] for e in checker.errors]
     if got != expected:
         print("self-test FAILED: expected", expected, "got", got)
         return 1
-    print("self-test passed: the fixture's one mismatch is reported")
+    print("self-test passed: the fixtures' mismatch and unmarked table are reported")
     return 0
 
 
