@@ -132,8 +132,9 @@ def decisions_figure(label, path, out, end_step):
             in_use[:, k] = proposed[:, k]
     edges = steps + [max(end_step, steps[-1] + 1)]
     differs = (proposed != in_use).any()
-    panels = [('grids in use' if differs else 'grids in use (every box on the binning it proposed)', in_use)] + ([('per-box proposals (not in use where the domain ran global grids)',
-                                             proposed)] if differs else [])
+    panels = [('grids in use' if differs else 'grids in use (every box on the binning it proposed)', in_use)]
+    if differs:
+        panels.append(('per-box proposals (not in use where the domain ran global grids)', proposed))
     ratios = [3] * len(panels) + [0.5]
     fig, axes = plt.subplots(len(panels) + 1, 1, figsize=(7.5, 1.2 + 2.5 * len(panels)), sharex=True,
                              gridspec_kw={'height_ratios': ratios})
