@@ -2,6 +2,7 @@
 """Figures and tables of the mixing-layer study from results.csv (experiments/mixing-layer/study.py).
 
     target/venv/bin/python papers/mgns-cpu/analyze.py [--cases out/mixing-layer/warm]
+    target/venv/bin/python papers/mgns-cpu/analyze.py --only fig6   # from results.csv alone
 
 (--cases: the folder of make_cases.py's or warm_cases.py's cases, for each case's JSON; the default is
 out/mixing-layer/cases of the repository, where pipeline.sh writes them.)
@@ -73,12 +74,39 @@ def eq3(cases, case):
     return n_sg / n_mg
 
 
+def fig6(best):
+    """Seed Fig. 6 at N = 100k: the force + integration and the neighbor-build time per step, side by
+    side on one log axis (a stacked bar on a log axis would misstate the parts)."""
+    codes = [('polydem', 'multi-grid'), ('polydem', 'single-grid'), ('lammps', 'multi'), ('lammps', 'bin')]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    width = 0.2
+    parts = [('force + integrate', lambda r: float(r['force_ms']) + float(r['integrate_ms'] or 0)),
+             ('neighbor build', lambda r: float(r['neighbor_ms']))]
+    for ax, (title, part) in zip(axes, parts):
+        for k, (code, strat) in enumerate(codes):
+            rs = [best.get((f'l{lam}_N100k', code, strat, '1')) for lam in LAMS]
+            ys = [part(r) if r is not None and r['ms_per_step'] not in ('', 'nan') else math.nan for r in rs]
+            ax.bar([i + (k - 1.5) * width for i in range(len(LAMS))], ys, width, label=f'{code} {strat}', color=f'C{k}')
+        ax.set_xticks(range(len(LAMS)), [str(l) for l in LAMS])
+        ax.set_yscale('log')
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel('size ratio lambda (N = 100k)')
+        ax.grid(axis='y', which='both', alpha=0.3)
+    axes[0].set_ylabel('ms per step (1 thread)')
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, 'fig6_force_vs_neighbor.png'), dpi=130)
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument('--csv', default=os.path.join(HERE, 'results.csv'))
     p.add_argument('--cases', default=os.path.join(ROOT, 'out', 'mixing-layer', 'cases'))
+    p.add_argument('--only', choices=['fig6'], help='write this figure only (it needs results.csv only, no cases)')
     a = p.parse_args()
     best = load(a.csv)
+    if a.only == 'fig6':
+        return fig6(best)
     case = lambda lam, n: f'l{lam}_N{n}'
     out = []
 
@@ -101,27 +129,7 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(HERE, 'fig5_sg_slowdown.png'), dpi=130)
 
-    # Fig. 6: force vs neighbor-build time per step, N = 100k
-    fig, ax = plt.subplots(figsize=(8, 4.2))
-    width = 0.2
-    for k, (code, strat) in enumerate([('polydem', 'multi-grid'), ('polydem', 'single-grid'),
-                                       ('lammps', 'multi'), ('lammps', 'bin')]):
-        neigh, force = [], []
-        for lam in LAMS:
-            r = best.get((case(lam, '100k'), code, strat, '1'))
-            ok = r is not None and r['ms_per_step'] not in ('', 'nan')
-            neigh.append(float(r['neighbor_ms']) if ok else 0)
-            force.append(float(r['force_ms']) + float(r['integrate_ms'] or 0) if ok else 0)
-        xs = [i + (k - 1.5) * width for i in range(len(LAMS))]
-        ax.bar(xs, force, width, label=f'{code} {strat}: force + integrate', color=f'C{k}', alpha=0.55)
-        ax.bar(xs, neigh, width, bottom=force, label=f'{code} {strat}: neighbor', color=f'C{k}', hatch='//')
-    ax.set_xticks(range(len(LAMS)), [str(l) for l in LAMS])
-    ax.set_yscale('log')
-    ax.set_xlabel('size ratio lambda (N = 100k)')
-    ax.set_ylabel('ms per step (1 thread)')
-    ax.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    fig.savefig(os.path.join(HERE, 'fig6_force_vs_neighbor.png'), dpi=130)
+    fig6(best)
 
     # Fig. 7: MG speedup over SG, both rules
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
