@@ -9,8 +9,10 @@ per output step (s-<tag>.csv) and of each run's time average over FROM <= t <= t
 every run of both compositions reached (FROM default 1.0 s, 0.4 s after the inlet reached
 1.15 m/s), written to segregation-summary.csv. Plots s(t) of
 every replicate (grey, as far as each ran), the mean and its interval over the steps all
-reached (every 0.1 s) to segregation.png, and the
-full-size run's s(t) and bed pressure drop to full-size.png when it is there.
+reached (every 0.1 s) to segregation.png, and the full-size run's s(t), mean heights of both
+sizes and bed pressure drop to full-size.png when it is there. From the committed copies:
+
+    target/venv/bin/python papers/goldschmidt/analyze.py target/release/polydem papers/goldschmidt/data
 """
 import csv
 import os
@@ -87,18 +89,26 @@ def main():
         fig.savefig(os.path.join(HERE, "segregation.png"), dpi=120)
     full = os.path.join(runs, "goldschmidt-x25", "probe-segregation.csv")
     if os.path.exists(full):
+        # the run's own extent: its few probe rows would be lost on the protocol's 0-2 s axis
         seg = rows(full)
         dp = rows(os.path.join(runs, "goldschmidt-x25", "probe-pressure.csv"))
-        fig, ax = plt.subplots(1, 2, figsize=(10, 3.5))
-        ax[0].plot([float(r["time"]) for r in seg], [float(r["s"]) for r in seg], "k")
-        ax[0].set_xlabel("t (s)")
-        ax[0].set_ylabel("s")
-        ax[0].set_title("full-size bed, x1 = 0.25 (46000 beads)", fontsize=9)
-        ax[1].plot([float(r["time"]) for r in dp], [float(r["dp_0_1"]) for r in dp], "k")
-        ax[1].set_xlabel("t (s)")
-        ax[1].set_ylabel("dp across the bed (Pa)")
+        t = [float(r["time"]) for r in seg]
+        fig, ax = plt.subplots(1, 3, figsize=(10, 3.8))
+        ax[0].plot(t, [float(r["s"]) for r in seg], "ko-")
+        ax[0].axhline(0, color="k", lw=0.5)
+        ax[0].set_ylabel("segregation index s")
+        ax[1].plot(t, [float(r["mean_small"]) for r in seg], "o-", color="C0", label="small beads")
+        ax[1].plot(t, [float(r["mean_large"]) for r in seg], "s--", color="C3", label="large beads")
+        ax[1].set_ylabel("mean height of each size (m)")
+        ax[1].legend(fontsize=8)
+        ax[2].plot([float(r["time"]) for r in dp], [float(r["dp_0_1"]) for r in dp], "ko-")
+        ax[2].set_ylabel("pressure drop across the bed (Pa)")
         for a in ax:
-            a.axvspan(1.8, 2.0, color="C0", alpha=0.15)
+            a.set_xlabel("t (s)")
+            a.set_xlim(0, 1.15 * max(t))
+            a.grid(alpha=0.3)
+        fig.suptitle(f"full-size bed, x1 = 0.25 (46 000 beads): the pour to t = {max(t):.2f} s, where the run "
+                     "stopped\n(the protocol settles to 2 s, then fluidizes)", fontsize=10)
         fig.tight_layout()
         fig.savefig(os.path.join(HERE, "full-size.png"), dpi=120)
 
