@@ -327,7 +327,7 @@ class Checker:
         paragraph = text[lo + 1 if lo >= 0 else 0 : start] + text[end : hi if hi >= 0 else len(text)]
         # braces mark the numbers the data gives ("1 : {1.46} at lambda 4"); without braces, all of them
         plain = quoted.replace("{", "").replace("}", "")
-        checked = " ".join(re.findall(r"\{(.*?)\}", quoted)) if "{" in quoted else quoted
+        checked = " ; ".join(re.findall(r"\{(.*?)\}", quoted)) if "{" in quoted else quoted
         if plain not in paragraph:
             self.fail(rel, at, f'"{plain}" is not in the paragraph the annotation stands in')
             return
