@@ -299,6 +299,9 @@ class Checker:
                 continue
             env.update(rows=matched, r=matched[0])
             for col, code in columns:
+                if col >= len(c):
+                    self.fail(rel, first + n, f"the row has no column {col}")
+                    continue
                 try:
                     values = flatten(eval(code, env))
                 except Exception as e:
