@@ -1,16 +1,19 @@
 //! `polydem bench`: the same scene run with several neighbor strategies from the same
-//! initial state, interleaved, reporting time per step, its split and the list statistics.
+//! initial state, interleaved, reporting time per step (every repeat, its median, minimum and an
+//! interval for the median), its split and the list statistics.
 
 use crate::controller::litmus::LitmusPrediction;
 use crate::controller::ControllerReport;
 use crate::error::{Failure, SceneError};
 use crate::scene::{Overrides, Report, Scene};
+use crate::stats::Summary;
 use crate::timers::Stage;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-/// One strategy's result (the best of the repetitions; counts are identical across them).
+/// One strategy's result: the timings of every repetition, and the split and counts of the
+/// best (counts are identical across them).
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchResult {
     pub neighbor: String,
@@ -18,13 +21,18 @@ pub struct BenchResult {
     pub steps: u64,
     pub threads: usize,
     pub repeats: usize,
-    /// Best wall time per step over the repetitions.
+    /// Best wall time per step over the repetitions (`wall_per_step.min`).
     pub seconds_per_step: f64,
-    /// Median wall time per step over the repetitions.
+    /// Median wall time per step over the repetitions (`wall_per_step.median`).
     pub median_seconds_per_step: f64,
-    /// Least CPU time per step over the repetitions (every thread of the process; Linux only):
-    /// on a shared machine, where other work stretches the wall time, the steadier measure.
+    /// Least CPU time per step over the repetitions (`cpu_per_step.min`): on a shared machine,
+    /// where other work stretches the wall time, the steadier measure.
     pub cpu_seconds_per_step: Option<f64>,
+    /// Wall seconds per step of each repetition (the whole timed loop over the steps).
+    pub wall_per_step: Summary,
+    /// CPU seconds per step of each repetition (every thread of the process; see
+    /// [`cpu_seconds`]), `None` where the CPU clock cannot be read.
+    pub cpu_per_step: Option<Summary>,
     pub ns_per_particle_step: f64,
     /// Stage times of the best repetition, per step.
     pub stage_seconds: BTreeMap<String, f64>,
@@ -43,22 +51,16 @@ pub struct BenchResult {
     /// search's own cost, which the step time dilutes by the builds' share of it.
     pub build_seconds: f64,
     pub build_cpu_seconds: Option<f64>,
+    /// Wall and CPU seconds of one such build, each repetition.
+    pub build_wall: Summary,
+    pub build_cpu: Option<Summary>,
     /// Candidate pair tests of one such build.
     pub build_candidate_tests: u64,
 }
 
-/// How long the list builds timed alone after each repetition's steps run (long enough for
-/// the CPU clock, which some kernels advance by whole scheduler ticks, to resolve one build
-/// to about 2%).
+/// How long the list builds timed alone after each repetition's steps run (many builds, so
+/// that one slowed by other work on the machine weighs little).
 pub const BUILD_TIMING_SECONDS: f64 = 0.2;
-
-/// The lesser of two optional times (either alone when the other is missing).
-fn least(a: Option<f64>, b: Option<f64>) -> Option<f64> {
-    match (a, b) {
-        (Some(a), Some(b)) => Some(a.min(b)),
-        (a, b) => a.or(b),
-    }
-}
 
 /// Everything one `bench` run measured.
 #[derive(Clone, Debug, Serialize)]
@@ -70,6 +72,42 @@ pub struct BenchReport {
     /// List entries of the paper's rules predicted from the starting state, the scene's initial
     /// state or the `--from` checkpoint (generalized Appendix A, per box and homogeneous).
     pub litmus_prediction: Option<LitmusPrediction>,
+    /// The clocks the timings were read from.
+    pub clocks: Clocks,
+    /// The machine's 1-minute load average before and after the runs (other work competing
+    /// for the cores), `None` where `/proc/loadavg` cannot be read.
+    pub load_average_1min: LoadAverage,
+}
+
+/// The clocks of the timings and their resolutions (from `clock_getres`; `None` off Unix).
+#[derive(Clone, Debug, Serialize)]
+pub struct Clocks {
+    pub wall: &'static str,
+    pub wall_resolution_seconds: Option<f64>,
+    pub cpu: &'static str,
+    pub cpu_resolution_seconds: Option<f64>,
+}
+
+impl Clocks {
+    fn read() -> Clocks {
+        Clocks {
+            wall: "std::time::Instant (CLOCK_MONOTONIC on Linux) over the whole timed loop",
+            wall_resolution_seconds: resolution(Clock::Wall),
+            cpu: "clock_gettime(CLOCK_PROCESS_CPUTIME_ID) over the whole timed loop, every thread",
+            cpu_resolution_seconds: resolution(Clock::Cpu),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct LoadAverage {
+    pub before: Option<f64>,
+    pub after: Option<f64>,
+}
+
+/// The 1-minute load average (Linux's `/proc/loadavg`), `None` where it cannot be read.
+pub fn load_average_1min() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg").ok()?.split_whitespace().next()?.parse().ok()
 }
 
 /// The litmus ratio of the seed's Eq. (3): single-grid over multi-grid list entries.
@@ -120,16 +158,59 @@ fn list_ratios(report: &Report, results: &[BenchResult]) -> Vec<ListRatio> {
     out
 }
 
-/// CPU seconds every thread of this process has run so far (Linux: the nanoseconds of
-/// `/proc/self/task/*/schedstat`), or `None` where that cannot be read. Public for the criterion
-/// benches that time CPU rather than wall time on a shared machine.
-pub fn cpu_seconds() -> Option<f64> {
-    let mut ns = 0u64;
-    for task in std::fs::read_dir("/proc/self/task").ok()? {
-        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
-        ns += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+#[derive(Clone, Copy)]
+enum Clock {
+    Wall,
+    Cpu,
+}
+
+#[cfg(unix)]
+impl Clock {
+    fn id(self) -> libc::clockid_t {
+        match self {
+            Clock::Wall => libc::CLOCK_MONOTONIC,
+            Clock::Cpu => libc::CLOCK_PROCESS_CPUTIME_ID,
+        }
     }
-    Some(ns as f64 * 1e-9)
+}
+
+/// Seconds of a `timespec` that `f` fills, `None` when it fails.
+#[cfg(unix)]
+fn timespec_of(f: impl FnOnce(*mut libc::timespec) -> libc::c_int) -> Option<f64> {
+    let mut t = std::mem::MaybeUninit::<libc::timespec>::uninit();
+    if f(t.as_mut_ptr()) != 0 {
+        return None;
+    }
+    // SAFETY: `f` returned 0, so the call it made wrote the timespec
+    let t = unsafe { t.assume_init() };
+    Some(t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9)
+}
+
+#[cfg(unix)]
+fn resolution(clock: Clock) -> Option<f64> {
+    // SAFETY: clock_getres writes only the timespec it is given
+    timespec_of(|t| unsafe { libc::clock_getres(clock.id(), t) })
+}
+
+#[cfg(not(unix))]
+fn resolution(_: Clock) -> Option<f64> {
+    None
+}
+
+/// CPU seconds every thread of this process has run so far, to the nanosecond
+/// (`clock_gettime(CLOCK_PROCESS_CPUTIME_ID)`: the kernel brings a running thread's count up to
+/// date as it is read, where `/proc/self/task/*/schedstat` lags it by up to a scheduler tick,
+/// 4 ms at 250 Hz), or `None` off Unix. Public for the criterion benches that time CPU rather
+/// than wall time on a shared machine.
+#[cfg(unix)]
+pub fn cpu_seconds() -> Option<f64> {
+    // SAFETY: clock_gettime writes only the timespec it is given
+    timespec_of(|t| unsafe { libc::clock_gettime(Clock::Cpu.id(), t) })
+}
+
+#[cfg(not(unix))]
+pub fn cpu_seconds() -> Option<f64> {
+    None
 }
 
 /// Runs one warm-up step and then `steps` timed steps of the scene for each strategy, `repeats` times, interleaved
@@ -153,10 +234,10 @@ pub fn bench(
         );
     }
     let repeats = repeats.max(1);
-    let mut times: Vec<Vec<f64>> = vec![Vec::new(); neighbors.len()];
+    let load_before = load_average_1min();
+    // per strategy, one entry per repetition: wall and CPU per step, wall and CPU per build
+    let mut times: Vec<[Vec<Option<f64>>; 4]> = vec![Default::default(); neighbors.len()];
     let mut best: Vec<Option<BenchResult>> = vec![None; neighbors.len()];
-    let mut cpus: Vec<Option<f64>> = vec![None; neighbors.len()];
-    let mut builds: Vec<(f64, Option<f64>)> = vec![(f64::INFINITY, None); neighbors.len()];
     let mut report = None;
     let mut prediction = None;
     for _ in 0..repeats {
@@ -189,8 +270,6 @@ pub fn bench(
             let wall = start.elapsed().as_secs_f64();
             let per = wall / steps.max(1) as f64;
             let cpu = cpu0.zip(cpu_seconds()).map(|(a, b)| (b - a) / steps.max(1) as f64);
-            times[k].push(per);
-            cpus[k] = least(cpus[k], cpu);
             let state_hash = sim.state_hash();
             let (start, cpu0) = (Instant::now(), cpu_seconds());
             let mut scratch = crate::neighbor::NeighborList::default();
@@ -199,9 +278,11 @@ pub fn bench(
                 build = sim.build_list_into(&mut scratch);
                 n_builds += 1;
             }
-            let wall = start.elapsed().as_secs_f64() / f64::from(n_builds);
-            let cpu = cpu0.zip(cpu_seconds()).map(|(a, b)| (b - a) / f64::from(n_builds));
-            builds[k] = (builds[k].0.min(wall), least(builds[k].1, cpu));
+            let build_wall = start.elapsed().as_secs_f64() / f64::from(n_builds);
+            let build_cpu = cpu0.zip(cpu_seconds()).map(|(a, b)| (b - a) / f64::from(n_builds));
+            for (list, t) in times[k].iter_mut().zip([Some(per), cpu, Some(build_wall), build_cpu]) {
+                list.push(t);
+            }
             if best[k].as_ref().is_none_or(|b| per < b.seconds_per_step) {
                 let mut stage_seconds = BTreeMap::new();
                 for s in [Stage::Neighbor, Stage::Contact, Stage::Integrate, Stage::Gas] {
@@ -216,6 +297,8 @@ pub fn bench(
                     seconds_per_step: per,
                     median_seconds_per_step: 0.0,
                     cpu_seconds_per_step: None,
+                    wall_per_step: Summary::default(),
+                    cpu_per_step: None,
                     ns_per_particle_step: per / sim.particles().len().max(1) as f64 * 1e9,
                     stage_seconds,
                     neighbor_pairs: sim.neighbor_pairs(),
@@ -226,25 +309,37 @@ pub fn bench(
                     controller: sim.search_report().map(|r| r.summary),
                     build_seconds: 0.0,
                     build_cpu_seconds: None,
+                    build_wall: Summary::default(),
+                    build_cpu: None,
                     build_candidate_tests: build.candidate_tests,
                 });
             }
         }
     }
+    let load_average_1min = LoadAverage { before: load_before, after: load_average_1min() };
+    // a clock that failed in any repetition gives no summary
+    let summary = |t: Vec<Option<f64>>| Summary::of(t.into_iter().collect::<Option<Vec<f64>>>()?);
     let strategies: Vec<BenchResult> = best
         .into_iter()
         .zip(times)
-        .zip(cpus)
-        .zip(builds)
-        .map(|(((b, mut t), cpu), (build_wall, build_cpu))| {
+        .map(|(b, [wall, cpu, build_wall, build_cpu])| {
             let mut b = b.expect("every strategy ran at least once");
-            t.sort_by(f64::total_cmp);
-            b.median_seconds_per_step = t[t.len() / 2];
-            b.cpu_seconds_per_step = cpu;
-            (b.build_seconds, b.build_cpu_seconds) = (build_wall, build_cpu);
+            b.wall_per_step = summary(wall).expect("the wall clock reads every repetition");
+            b.cpu_per_step = summary(cpu);
+            b.build_wall = summary(build_wall).expect("the wall clock reads every repetition");
+            b.build_cpu = summary(build_cpu);
+            b.median_seconds_per_step = b.wall_per_step.median;
+            b.cpu_seconds_per_step = b.cpu_per_step.as_ref().map(|s| s.min);
+            (b.build_seconds, b.build_cpu_seconds) = (b.build_wall.min, b.build_cpu.as_ref().map(|s| s.min));
             b
         })
         .collect();
     let list_ratios = report.map_or_else(Vec::new, |r| list_ratios(&r, &strategies));
-    Ok(BenchReport { strategies, list_ratios, litmus_prediction: prediction })
+    Ok(BenchReport {
+        strategies,
+        list_ratios,
+        litmus_prediction: prediction,
+        clocks: Clocks::read(),
+        load_average_1min,
+    })
 }

@@ -33,6 +33,7 @@ pub mod replicates;
 pub mod run;
 pub mod scene;
 pub mod sim;
+pub mod stats;
 pub mod timers;
 pub mod wall;
 

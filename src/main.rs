@@ -34,8 +34,9 @@ enum Command {
         steps: u64,
         #[arg(long)]
         threads: Option<usize>,
-        /// Repetitions per strategy (the best is reported, the median too).
-        #[arg(long, default_value_t = 3)]
+        /// Repetitions per strategy, interleaved (each timing reports its median with an interval
+        /// and its minimum; the JSON holds every repetition).
+        #[arg(long, default_value_t = 5)]
         repeat: usize,
         /// Also write the results as JSON to this file.
         #[arg(long)]
@@ -155,11 +156,26 @@ fn binning_help(role: &str) -> String {
     format!("Binning strategy ({role}), with its settings of [neighbor.controller]:\n{}", strategies.join("\n"))
 }
 
+/// A timing in milliseconds: `median [low, high] (confidence), min`.
+fn ms_summary(s: &polydem::stats::Summary) -> String {
+    format!(
+        "{:.4} [{:.4}, {:.4}] ({:.2}%), min {:.4}",
+        s.median * 1e3,
+        s.interval[0] * 1e3,
+        s.interval[1] * 1e3,
+        s.interval_confidence * 100.0,
+        s.min * 1e3
+    )
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run(args) => run_command(args),
         Command::Bench { scene, neighbor, binning, steps, threads, repeat, json, from } => {
+            if repeat == 0 {
+                return bad_input(&SceneError::new("--repeat", "must be at least 1"));
+            }
             let pool = match worker_pool(threads) {
                 Ok(p) => p,
                 Err(code) => return code,
@@ -180,8 +196,8 @@ fn main() -> ExitCode {
                 "{:<24} {:>9} {:>12} {:>11} {:>10} {:>10} {:>15} {:>10} {:>10} {:>11} {:>9} {:>8}  state_hash",
                 "neighbor",
                 "particles",
-                "ms/step",
-                "cpu ms/step",
+                "min ms/step",
+                "min cpu ms",
                 "ns/p-step",
                 "neigh ms",
                 "contact+kick ms",
@@ -215,19 +231,30 @@ fn main() -> ExitCode {
                     r.state_hash
                 );
             }
+            let load = |l: Option<f64>| l.map_or_else(|| "-".into(), |l| format!("{l:.2}"));
+            println!(
+                "time per step over {} interleaved repetitions: median [interval for the median, its confidence], \
+                 min; 1-min load average {} before, {} after",
+                repeat,
+                load(report.load_average_1min.before),
+                load(report.load_average_1min.after)
+            );
+            for r in &report.strategies {
+                let cpu = r.cpu_per_step.as_ref().map_or_else(|| "-".into(), ms_summary);
+                println!("{:<24} wall ms/step {}; cpu ms/step {cpu}", r.neighbor, ms_summary(&r.wall_per_step));
+            }
             let single = report.strategies.iter().find(|r| r.neighbor == "single-grid");
             for r in &report.strategies {
                 let over = single.and_then(|s| Some(s.build_cpu_seconds? / r.build_cpu_seconds?));
+                let cpu = r.build_cpu.as_ref().map_or_else(|| "-".into(), ms_summary);
                 println!(
-                    "one list build alone (from the final state, best of {} x {} s of builds): {}: {:.4} ms, cpu {} \
-                     ms, {} candidate tests{}",
-                    r.repeats,
+                    "one list build alone (from the final state, {} s of builds a repetition): {}: wall ms {}; cpu \
+                     ms {cpu}; {} candidate tests{}",
                     polydem::bench::BUILD_TIMING_SECONDS,
                     r.neighbor,
-                    r.build_seconds * 1e3,
-                    r.build_cpu_seconds.map_or_else(|| "-".into(), |c| format!("{:.4}", c * 1e3)),
+                    ms_summary(&r.build_wall),
                     r.build_candidate_tests,
-                    over.map_or(String::new(), |x| format!(", {x:.2}x single-grid's cpu"))
+                    over.map_or(String::new(), |x| format!(", {x:.2}x single-grid's least cpu"))
                 );
             }
             for r in &report.strategies {

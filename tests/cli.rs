@@ -393,6 +393,53 @@ fn bench_reports_every_strategy_and_the_list_ratios() {
     assert!(paper["eq3_predicted"].as_f64().unwrap() > 4.0, "{paper}");
 }
 
+/// `bench --repeat R`: every timing carries its R repetitions, their median and minimum and
+/// the order-statistic interval for the median with its confidence (0.75 for 3), the clocks
+/// and the machine's load; `--repeat 0` is refused.
+#[test]
+fn bench_json_carries_every_repeat_and_its_statistics() {
+    let tmp = tempfile::tempdir().unwrap();
+    let json_path = tmp.path().join("bench.json");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/lammps/l4_N3k.toml");
+    let args = ["bench", path.to_str().unwrap(), "--neighbor", "single-grid,multi-grid", "--steps", "10"];
+    let res = polydem(&[&args[..], &["--repeat", "0"]].concat());
+    assert_eq!(res.status.code(), Some(2));
+    assert!(text(&res.stderr).contains("`--repeat`: must be at least 1"), "{}", text(&res.stderr));
+    let repeats = 3;
+    let res = polydem(
+        &[&args[..], &["--repeat", &repeats.to_string(), "--threads", "1", "--json", json_path.to_str().unwrap()]]
+            .concat(),
+    );
+    assert_eq!(res.status.code(), Some(0), "stderr: {}", text(&res.stderr));
+    let out = text(&res.stdout);
+    assert!(out.contains("over 3 interleaved repetitions") && out.contains("wall ms/step"), "{out}");
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(&json_path).unwrap()).unwrap();
+    assert!(report["clocks"]["cpu"].as_str().unwrap().contains("CLOCK_PROCESS_CPUTIME_ID"), "{report}");
+    assert!(report["clocks"]["cpu_resolution_seconds"].as_f64().unwrap() <= 1e-6, "{report}");
+    assert!(report["load_average_1min"]["before"].as_f64().is_some(), "{report}");
+    let f = |v: &Value| v.as_f64().unwrap();
+    for s in report["strategies"].as_array().unwrap() {
+        assert_eq!(s["repeats"], repeats);
+        for key in ["wall_per_step", "cpu_per_step", "build_wall", "build_cpu"] {
+            let t = &s[key];
+            let samples: Vec<f64> =
+                t["samples"].as_array().unwrap_or_else(|| panic!("{key}: {s}")).iter().map(f).collect();
+            assert_eq!(samples.len(), repeats, "{key}: {t}");
+            let (median, min, [lo, hi]) = (f(&t["median"]), f(&t["min"]), [f(&t["interval"][0]), f(&t["interval"][1])]);
+            assert!(samples.iter().all(|&x| x > 0.0 && x >= min) && samples.contains(&min), "{key}: {t}");
+            assert!(min <= lo && lo <= median && median <= hi, "{key}: {t}");
+            assert_eq!((lo, hi), (min, samples.iter().copied().fold(0.0, f64::max)), "3 repeats: [min, max]: {t}");
+            assert!((f(&t["interval_confidence"]) - 0.75).abs() < 1e-12, "{key}: {t}");
+        }
+        // the keys the papers' scripts read are the summaries' minima and median
+        assert_eq!(s["seconds_per_step"], s["wall_per_step"]["min"]);
+        assert_eq!(s["median_seconds_per_step"], s["wall_per_step"]["median"]);
+        assert_eq!(s["cpu_seconds_per_step"], s["cpu_per_step"]["min"]);
+        assert_eq!(s["build_seconds"], s["build_wall"]["min"]);
+        assert_eq!(s["build_cpu_seconds"], s["build_cpu"]["min"]);
+    }
+}
+
 /// `bench --from`: a developed fluidized bed (a checkpoint at step 6000) is timed instead of
 /// the initial pour, the gas stage among the split; the bench of N steps from the checkpoint
 /// ends where the run continued for N + 1 steps from it does (the warm-up step is one of them).

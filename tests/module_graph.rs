@@ -165,6 +165,7 @@ fn stages_and_data_never_import_the_layers_above_them() {
         "neighbor",
         "particles",
         "prescribed",
+        "stats",
         "timers",
         "wall",
     ];

@@ -89,8 +89,9 @@ pub(super) fn default_samples() -> usize {
 pub(super) fn default_phases() -> usize {
     8
 }
+/// Five, as every timing the papers report takes at least five repeats.
 pub(super) fn default_repeats() -> usize {
-    3
+    5
 }
 pub(super) fn yes() -> bool {
     true
