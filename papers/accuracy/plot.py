@@ -2,6 +2,7 @@
 """Pareto plots of `polydem accuracy` results: wall time against error, one point per setting.
 
     target/venv/bin/python papers/accuracy/plot.py   # reads papers/accuracy/*/accuracy.csv, writes *.png
+    target/venv/bin/python papers/accuracy/plot.py out/accuracy/quick   # the same for another folder
 
 Colours: integrator + contact timing; filled markers: dt_ratio grid at the default speed knobs;
 open markers: speed-knob variants (neighbor strategy, skin, rebuild policy), which sit at
@@ -10,13 +11,14 @@ the noise-floor row's error (the reference at dt_ratio x 1.001).
 """
 import csv
 import os
+import sys
 
 import matplotlib
 
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+HERE = sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(os.path.abspath(__file__))
 # study folder -> (error column, axis label, title)
 STUDIES = {
     'restitution': ('error_analytic', 'mean |e_measured / e - 1| over 16 impact phases',

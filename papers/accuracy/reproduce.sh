@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# papers/accuracy from a clean clone: the four `polydem accuracy` sweeps of experiments/accuracy/
+# (restitution, restitution with both contact models, Haff cooling, mixing layer; one thread) and
+# the figures.
+#   papers/accuracy/reproduce.sh          # rewrites papers/accuracy/*/{accuracy,samples}.csv, table.txt, *.png
+#   papers/accuracy/reproduce.sh --quick  # the same sweeps with one repeat per setting into
+#                                         # out/accuracy/quick/, every row's errors and state hash
+#                                         # checked bit for bit against the committed CSVs
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+. papers/common.sh
+parse_mode "$@"
+ensure_polydem
+ensure_venv
+note_load
+studies="restitution restitution-models haff mixing-layer"
+if [ "$QUICK" = 0 ]; then
+  for s in $studies; do
+    target/release/polydem accuracy experiments/accuracy/$s.toml --out papers/accuracy/$s --threads 1 \
+      > papers/accuracy/$s/table.txt
+  done
+  target/venv/bin/python papers/accuracy/plot.py
+  exit 0
+fi
+q=out/accuracy/quick
+rm -rf $q
+for s in $studies; do
+  mkdir -p $q/$s
+  target/release/polydem accuracy experiments/accuracy/$s.toml --out $q/$s --threads 1 --repeat 1 > $q/$s/table.txt
+done
+target/venv/bin/python papers/accuracy/plot.py $q
+python3 papers/accuracy/compare.py $q
