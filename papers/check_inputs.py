@@ -5,8 +5,9 @@
 
 - every `papers/<name>/` has its `reproduce.sh`;
 - every relative file path that a script (.sh, .py), a README or other Markdown file, or a scene
-  (.toml) under `papers/*/` or `experiments/*/` mentions exists in the repository, unless a script
-  produces it (it lies under `out/` or `target/`, the ignored folders);
+  (.toml) under `papers/*/` or `experiments/*/` mentions is in the clone (`git ls-files`: committed,
+  or new and not ignored), unless a script produces it (it lies under `out/` or `target/`, the
+  ignored folders);
 - no script mentions /tmp, /work, ../shared or an absolute home path: such inputs are not in a
   clone.
 
@@ -16,7 +17,9 @@ top-level folders; it is looked up from the repository root and from the mention
 `{name}/x`, `*.csv`) and URLs are skipped. Markdown links and images (`](file)`) are looked up from
 the file's folder. Python standard library only.
 """
+import os
 import re
+import subprocess
 import sys
 from pathlib import Path
 
@@ -43,16 +46,37 @@ def top_level():
     return {p.name for p in ROOT.iterdir() if not p.name.startswith(".")} | {".ci"}
 
 
+def in_clone():
+    """The files a clean clone has (committed, or new and not ignored: about to be), and their
+    folders; without git, whatever is on disk (None)."""
+    try:
+        out = subprocess.run(["git", "-C", str(ROOT), "ls-files", "--cached", "--others", "--exclude-standard", "-z"],
+                             capture_output=True, check=True).stdout.decode()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    files = {ROOT / f for f in out.split("\0") if f}
+    return files | {d for f in files for d in f.parents}
+
+
+CLONE = in_clone()
+
+
+def exists(path):
+    return path.exists() if CLONE is None else path in CLONE
+
+
 def produced(path):
     try:
         rel = path.relative_to(ROOT)
     except ValueError:
         return False
-    return rel.parts[:1] and rel.parts[0] in PRODUCED
+    return bool(rel.parts) and rel.parts[0] in PRODUCED
 
 
 def candidates(token, folder):
-    return [Path(p) for p in {str((ROOT / token).resolve()), str((folder / token).resolve())}]
+    """The token from the root and from the file's folder, `..` folded but links not followed
+    (target/venv/bin/python links out of the repository)."""
+    return [Path(p) for p in {os.path.normpath(ROOT / token), os.path.normpath(folder / token)}]
 
 
 def check_path(token, folder, roots):
@@ -69,7 +93,7 @@ def check_path(token, folder, roots):
     if any(produced(p) for p in paths):
         return None
     # a path, or a stem the text completes (`$scene.toml`, `tests/cli.rs::name` written `tests/cli`)
-    if any(p.exists() or any(p.parent.glob(p.name + ".*")) for p in paths if p.parent.is_dir()):
+    if any(exists(p) or any(exists(q) for q in p.parent.glob(p.name + ".*")) for p in paths if p.parent.is_dir()):
         return None
     return f"`{token}` does not exist (not committed, and not under out/ or target/ where a script writes)"
 
@@ -92,8 +116,8 @@ def check_file(path, roots):
             seen.add(target)
             if ":" in target or target.startswith("/"):
                 continue
-            p = (folder / target).resolve()
-            if not produced(p) and not p.exists():
+            p = Path(os.path.normpath(folder / target))
+            if not produced(p) and not exists(p):
                 problems.append(f"{where}: link `{target}` does not exist")
         for m in TOKEN.finditer(line):
             if m.group(0) in seen or line[m.end():m.end() + 1] in TEMPLATE:
