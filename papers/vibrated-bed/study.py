@@ -1,15 +1,20 @@
 """The vibrated-bed study (papers/vibrated-bed/README.md): the intruder's rise time against
 Γ = A ω² / g over replicate packings, and the neighbor strategies' timings on one shaken bed.
 
-Run from the repository root (run.sh does): `python3 papers/vibrated-bed/study.py`. Scene
-variants and run folders go under out/vibrated-bed-study/ (ignored); the CSVs and the PNG
-come here. A run whose summary.json exists is not run again.
+Run from the repository root (reproduce.sh does): `python3 papers/vibrated-bed/study.py`. Scene
+variants and run folders go under out/vibrated-bed/runs/ (ignored); the CSVs and the PNG
+come here. A run whose summary.json exists is not run again. With --quick: three of the runs
+(QUICK_CELLS, always rerun) and the bench into out/vibrated-bed/quick/, then exit 1 unless their
+rise times and bed heights are the committed rise.csv's (the runs are deterministic), the bench's
+state hashes the committed timings.csv's, and its multi-grid/single-grid and dynamic/single-grid
+ratios within ±30% (the VM's drift band) of the committed ones.
 """
 
 import csv
 import json
 import math
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -17,9 +22,15 @@ from pathlib import Path
 POLYDEM = "target/release/polydem"
 SCENE = Path("experiments/vibrated-bed/vibrated-bed.toml")
 PAPER = Path("papers/vibrated-bed")
-RUNS = Path("out/vibrated-bed-study")
 GAMMAS = [2.0, 3.0, 4.0, 5.0, 6.0]
 REPLICATES = [1, 2, 3, 4, 5]
+QUICK = "--quick" in sys.argv[1:]
+# the quick subset: both ends of Γ and the timed bed
+QUICK_CELLS = [(2.0, 1), (4.0, 1), (6.0, 1)]
+CELLS = QUICK_CELLS if QUICK else [(g, r) for r in REPLICATES for g in GAMMAS]
+OUT = Path("out/vibrated-bed/quick") if QUICK else PAPER
+RUNS = OUT / "runs" if QUICK else Path("out/vibrated-bed/runs")
+DRIFT = 0.30
 FREQUENCY = 15.0  # Hz, the scene's
 G = 9.81
 START = 0.5  # s: the shaking starts after the pour
@@ -94,25 +105,27 @@ def interval(xs):
 
 
 def main():
+    if QUICK and RUNS.exists():
+        shutil.rmtree(RUNS)
     rows = []
-    for rep in REPLICATES:
-        for gamma in GAMMAS:
-            out = run(gamma, rep)
-            t, h0, wall = rise(out)
-            rows.append((gamma, rep, t, h0, wall))
-    with open(PAPER / "rise.csv", "w") as f:
+    for gamma, rep in CELLS:
+        out = run(gamma, rep)
+        t, h0, wall = rise(out)
+        rows.append((gamma, rep, t, h0, wall))
+    OUT.mkdir(parents=True, exist_ok=True)
+    with open(OUT / "rise.csv", "w") as f:
         f.write("gamma,replicate,amplitude_m,frequency_hz,rise_time_s,rise_cycles,bed_height_m,wall_seconds\n")
         for gamma, rep, t, h0, wall in sorted(rows):
             rt = "" if t is None else f"{t:.4f}"
             cyc = "" if t is None else f"{t * FREQUENCY:.2f}"
             f.write(f"{gamma:g},{rep},{amplitude(gamma):.6e},{FREQUENCY:g},{rt},{cyc},{h0:.5f},{wall:.1f}\n")
     summary = []
-    for gamma in GAMMAS:
+    for gamma in sorted({g for g, _ in CELLS}):
         ts = [t for g, _, t, _, _ in rows if g == gamma and t is not None]
         never = sum(1 for g, _, t, _, _ in rows if g == gamma and t is None)
         mean, half = interval(ts) if ts else (float("nan"), float("nan"))
         summary.append((gamma, len(ts), never, mean, half))
-    with open(PAPER / "rise-summary.csv", "w") as f:
+    with open(OUT / "rise-summary.csv", "w") as f:
         f.write("gamma,risen,not_risen,mean_rise_time_s,ci95_half_width_s,mean_rise_cycles,ci95_half_width_cycles\n")
         for gamma, n, never, mean, half in summary:
             f.write(f"{gamma:g},{n},{never},{mean:.4f},{half:.4f},{mean * FREQUENCY:.2f},{half * FREQUENCY:.2f}\n")
@@ -130,6 +143,32 @@ def main():
         print(f"Γ = {gamma:g}: rise time {mean:.3f} ± {half:.3f} s ({mean * FREQUENCY:.1f} cycles), {n} risen, {never} not")
     bench()
     plot(rows, summary)
+    return check() if QUICK else 0
+
+
+def check():
+    """--quick: the rerun cells and the bench against the committed CSVs (see the docstring)."""
+    bad = []
+    ref = {(r["gamma"], r["replicate"]): r for r in csv.DictReader(open(PAPER / "rise.csv"))}
+    for r in csv.DictReader(open(OUT / "rise.csv")):
+        c = ref[(r["gamma"], r["replicate"])]
+        for col in ("amplitude_m", "rise_time_s", "rise_cycles", "bed_height_m"):
+            ok = r[col] == c[col]
+            print(f"Γ = {r['gamma']}, seed {r['replicate']}: {col} {r[col]}, committed {c[col]}{'' if ok else '  MISMATCH'}")
+            bad += [] if ok else [f"Γ = {r['gamma']} seed {r['replicate']} {col}"]
+    new = {r["neighbor"]: r for r in csv.DictReader(open(OUT / "timings.csv"))}
+    old = {r["neighbor"]: r for r in csv.DictReader(open(PAPER / "timings.csv"))}
+    for n in old:
+        if new[n]["state_hash"] != old[n]["state_hash"]:
+            bad.append(f"bench {n} state_hash {new[n]['state_hash']}, committed {old[n]['state_hash']}")
+        ratio = float(new[n]["min_seconds_per_step"]) / float(new["single-grid"]["min_seconds_per_step"])
+        committed = float(old[n]["min_seconds_per_step"]) / float(old["single-grid"]["min_seconds_per_step"])
+        ok = abs(ratio / committed - 1) <= DRIFT
+        print(f"bench {n}/single-grid (min): {ratio:.3f}, committed {committed:.3f}{'' if ok else '  MISMATCH (beyond ±30%)'}")
+        bad += [] if ok else [f"bench {n}/single-grid ratio"]
+    for b in bad:
+        print("MISMATCH " + b)
+    return 1 if bad else 0
 
 
 def bench():
@@ -142,7 +181,7 @@ def bench():
         print(" ".join(cmd), flush=True)
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     b = json.load(open(js))
-    with open(PAPER / "timings.csv", "w") as f:
+    with open(OUT / "timings.csv", "w") as f:
         f.write("neighbor,particles,steps,threads,repeats,min_seconds_per_step,median_seconds_per_step,"
                 "ns_per_particle_step_min,neighbor_seconds_per_step,rebuilds,state_hash\n")
         for s in b["strategies"]:
@@ -159,12 +198,11 @@ def plot(rows, summary):
     import matplotlib.pyplot as plt
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for gamma in GAMMAS:
-        for rep in REPLICATES:
-            r = list(csv.DictReader(open(RUNS / name(gamma, rep) / "probe-rise.csv")))
-            t = [float(x["time"]) - START for x in r]
-            d = [(float(x["mean_large"]) - float(x["mean_small"])) * 1e3 for x in r]
-            a.plot(t, d, color=plt.cm.viridis((gamma - 2) / 4.5), lw=0.8, label=f"Γ = {gamma:g}" if rep == 1 else None)
+    for gamma, rep in CELLS:
+        r = list(csv.DictReader(open(RUNS / name(gamma, rep) / "probe-rise.csv")))
+        t = [float(x["time"]) - START for x in r]
+        d = [(float(x["mean_large"]) - float(x["mean_small"])) * 1e3 for x in r]
+        a.plot(t, d, color=plt.cm.viridis((gamma - 2) / 4.5), lw=0.8, label=f"Γ = {gamma:g}" if rep == 1 else None)
     h0 = sum(h for *_, h, _ in rows) / len(rows)
     a.axhline((h0 / 2 - R_INTRUDER) * 1e3, color="k", ls="--", lw=0.8, label="risen (top at the surface)")
     a.set_xlabel("time since the shaking started (s)")
@@ -179,10 +217,11 @@ def plot(rows, summary):
                fmt="s-", color="C3", capsize=4, label="mean, 95% t-interval")
     b.set_xlabel("Γ = A ω² / g")
     b.set_ylabel("rise time (cycles of the floor)")
-    b.set_title(f"intruder R/r = 3, f = {FREQUENCY:g} Hz, {len(REPLICATES)} packings per Γ", fontsize=9)
+    per = len(CELLS) // len({g for g, _ in CELLS})
+    b.set_title(f"intruder R/r = 3, f = {FREQUENCY:g} Hz, {per} packing{'s' if per > 1 else ''} per Γ", fontsize=9)
     b.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(PAPER / "rise.png", dpi=130)
+    fig.savefig(OUT / "rise.png", dpi=130)
 
 
 if __name__ == "__main__":
