@@ -2,48 +2,83 @@
 """The table of papers/contact-models/README.md from bench.csv: per scene and run, the median
 and least time per step (whole step and contact stage), and per round the ratios new/old
 (linear) and hertz/linear (both new), median and range (7 rounds: the range is a 98% interval
-of the median).
+of the median). With --check COMMITTED (reproduce.sh --quick): exit 1 unless every run's state
+hashes are the committed ones and every median ratio is within ±30% (the VM's drift band) of
+the committed median.
 
-    python3 papers/contact-models/summarize.py papers/contact-models/bench.csv
+    python3 papers/contact-models/summarize.py papers/contact-models/bench.csv [--check papers/contact-models/bench.csv]
 """
 import csv
 import statistics as st
 import sys
 from collections import defaultdict
 
-rows = list(csv.DictReader(open(sys.argv[1])))
-by = defaultdict(lambda: defaultdict(list))  # (scene, run) -> column -> per-round values
-for r in rows:
-    for col in ("seconds_per_step", "contact_seconds_per_step"):
-        by[(r["scene"], r["run"])][col].append((int(r["round"]), float(r[col]) * 1e3))
+RUNS = ("old-linear", "new-linear", "new-hertz")
+RATIOS = (("new/old, linear", "new-linear", "old-linear"), ("hertz/linear, new", "new-hertz", "new-linear"))
+COLUMNS = ("seconds_per_step", "contact_seconds_per_step")
+DRIFT = 0.30
 
 
-def per_round(scene, run, col):
-    return dict(by[(scene, run)][col])
+def load(path):
+    """(scene, run) -> column -> {round: ms}, and (scene, run) -> state hashes."""
+    by = defaultdict(lambda: defaultdict(dict))
+    hashes = defaultdict(set)
+    for r in csv.DictReader(open(path)):
+        for col in COLUMNS:
+            by[(r["scene"], r["run"])][col][int(r["round"])] = float(r[col]) * 1e3
+        hashes[(r["scene"], r["run"])].add(r["state_hash"])
+    return by, hashes
 
 
-print("| scene | run | step ms: median / min | contact stage ms: median / min |")
-print("|---|---|---|---|")
-scenes = sorted({r["scene"] for r in rows})
-for scene in scenes:
-    for run in ("old-linear", "new-linear", "new-hertz"):
-        step = list(per_round(scene, run, "seconds_per_step").values())
-        contact = list(per_round(scene, run, "contact_seconds_per_step").values())
-        print(f"| {scene} | {run} | {st.median(step):.4f} / {min(step):.4f} | {st.median(contact):.4f} / {min(contact):.4f} |")
-print()
-print("| scene | ratio | whole step: median [range] | contact stage: median [range] |")
-print("|---|---|---|---|")
-for scene in scenes:
-    for label, a, b in (("new/old, linear", "new-linear", "old-linear"), ("hertz/linear, new", "new-hertz", "new-linear")):
-        cells = []
-        for col in ("seconds_per_step", "contact_seconds_per_step"):
-            x, y = per_round(scene, a, col), per_round(scene, b, col)
-            q = sorted(x[k] / y[k] for k in x)
-            cells.append(f"{st.median(q):.3f} [{q[0]:.3f}, {q[-1]:.3f}]")
-        print(f"| {scene} | {label} | {cells[0]} | {cells[1]} |")
-hashes = defaultdict(set)
-for r in rows:
-    hashes[(r["scene"], r["run"])].add(r["state_hash"])
-print()
-for (scene, run), h in sorted(hashes.items()):
-    print(f"state_hash {scene} {run}: {', '.join(sorted(h))}")
+def ratios(by, scene, a, b, col):
+    x, y = by[(scene, a)][col], by[(scene, b)][col]
+    return sorted(x[k] / y[k] for k in x)
+
+
+def table(by, hashes):
+    scenes = sorted({s for s, _ in by})
+    print("| scene | run | step ms: median / min | contact stage ms: median / min |")
+    print("|---|---|---|---|")
+    for scene in scenes:
+        for run in RUNS:
+            step, contact = (list(by[(scene, run)][c].values()) for c in COLUMNS)
+            print(f"| {scene} | {run} | {st.median(step):.4f} / {min(step):.4f} | {st.median(contact):.4f} / {min(contact):.4f} |")
+    print()
+    print("| scene | ratio | whole step: median [range] | contact stage: median [range] |")
+    print("|---|---|---|---|")
+    for scene in scenes:
+        for label, a, b in RATIOS:
+            cells = []
+            for col in COLUMNS:
+                q = ratios(by, scene, a, b, col)
+                cells.append(f"{st.median(q):.3f} [{q[0]:.3f}, {q[-1]:.3f}]")
+            print(f"| {scene} | {label} | {cells[0]} | {cells[1]} |")
+    print()
+    for (scene, run), h in sorted(hashes.items()):
+        print(f"state_hash {scene} {run}: {', '.join(sorted(h))}")
+
+
+def check(by, hashes, ref_by, ref_hashes):
+    bad = []
+    for key, h in sorted(hashes.items()):
+        if h != ref_hashes.get(key):
+            bad.append(f"state_hash {' '.join(key)}: {sorted(h)}, committed {sorted(ref_hashes.get(key, []))}")
+    for scene in sorted({s for s, _ in by}):
+        for label, a, b in RATIOS:
+            for col in COLUMNS:
+                m, ref = st.median(ratios(by, scene, a, b, col)), st.median(ratios(ref_by, scene, a, b, col))
+                line = f"{scene} {label} {col}: median {m:.3f}, committed {ref:.3f}"
+                if abs(m / ref - 1) > DRIFT:
+                    bad.append(f"{line} (beyond ±{DRIFT:.0%})")
+                else:
+                    print(f"{line}: within ±{DRIFT:.0%}")
+    for b in bad:
+        print("MISMATCH " + b)
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    by, hashes = load(sys.argv[1])
+    if "--check" in sys.argv:
+        sys.exit(check(by, hashes, *load(sys.argv[sys.argv.index("--check") + 1])))
+    table(by, hashes)
