@@ -2,6 +2,7 @@
 """Pareto plots of `polydem accuracy` results: wall time against error, one point per setting.
 
     target/venv/bin/python papers/accuracy/plot.py   # reads papers/accuracy/*/accuracy.csv, writes *.png
+    target/venv/bin/python papers/accuracy/plot.py out/accuracy/quick   # the same for another folder
 
 Colours: integrator + contact timing; filled markers joined by a thin line: the dt_ratio sweep
 at the default speed knobs (black numbers: dt_ratio); open markers: speed-knob variants (neighbor
@@ -11,6 +12,7 @@ dt_ratio x 1.001), whose error is the dashed line; the black line joins the Pare
 """
 import csv
 import os
+import sys
 
 import matplotlib
 
@@ -18,7 +20,7 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+HERE = sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(os.path.abspath(__file__))
 # study folder -> (error column, axis label, title)
 STUDIES = {
     'restitution': ('error_analytic', 'mean |e_measured / e - 1| over 16 impact phases',
