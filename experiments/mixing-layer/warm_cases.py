@@ -12,6 +12,7 @@ The warming runs go to OUT/warm-NAME and replace what an earlier call left there
 """
 import argparse
 import csv
+import glob
 import os
 import shutil
 import subprocess
@@ -35,8 +36,9 @@ def main():
                        stderr=subprocess.DEVNULL)
         dst = os.path.join(a.out, name)
         shutil.copy(os.path.join(run_dir, 'state.csv'), dst + '.csv')
-        for ext in ('.json', '.bin.in', '.multi.in'):
-            shutil.copy(src + ext, dst + ext)
+        # every LAMMPS input gen.py wrote (bin, multi and their tuned variants) reads NAME.data
+        for path in [src + '.json'] + glob.glob(glob.escape(src) + '.*.in'):
+            shutil.copy(path, dst + path[len(src):])
         scene = open(src + '.toml').read().replace('[run]\n', '[run]\nmax_initial_overlap = 0.3\n')
         scene = scene.replace('# Mixing layer', f'# Warmed by {a.steps} polydem steps (warm_cases.py). Mixing layer', 1)
         open(dst + '.toml', 'w').write(scene)
