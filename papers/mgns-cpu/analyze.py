@@ -4,11 +4,14 @@
     target/venv/bin/python papers/mgns-cpu/analyze.py [--cases out/mixing-layer/warm]
 
 (--cases: the folder of make_cases.py's or warm_cases.py's cases, for each case's JSON; the default is
-out/mixing-layer/cases of the repository, where pipeline.sh writes them.)
+out/mixing-layer/cases of the repository, where reproduce.sh writes them.)
 
 Writes fig5_sg_slowdown.png, fig6_force_vs_neighbor.png, fig7_speedup.png, fig9_speedup_vs_ratio.png,
-scaling.png and tables.md (markdown tables quoted in README.md). Where a cell was run twice, the
-faster repetition of each run counts (machine noise only ever slows a run down).
+scaling.png and tables.md (markdown tables quoted in README.md): first those of tuned.csv, the
+re-measurement against LAMMPS at its tuned settings (medians of every repeat with the
+order-statistic interval of the median), then those of results.csv, the first pass, where the
+faster of a cell's two repetitions counts. --check QUICK.csv compares a quick rerun's ratios with
+tuned.csv's intervals instead (reproduce.sh --quick).
 """
 import argparse
 import csv
@@ -73,11 +76,186 @@ def eq3(cases, case):
     return n_sg / n_mg
 
 
+TARGET_LAMS, TARGET_NS = (1, 2, 4, 8), ('20k', '100k')
+LAMMPS_TUNED = ('bin_tuned', 'bin_tuned_half', 'multi_tuned', 'multi_tuned_half')
+LAMMPS_OLD = ('bin', 'multi')
+POLYDEM_FAST = ('multi-grid', 'multi-grid skin 0.5 r_min', 'single-grid')
+MULTI_GRIDS = ('multi-grid', 'multi-grid skin 0.5 r_min')
+SETTINGS = {'multi-grid': 'skin R_small/4', 'multi-grid skin 0.5 r_min': 'skin R_small/2',
+            'single-grid': 'skin R_small/4', 'single-grid-paper': 'skin R_small/4',
+            'bin_tuned': 'skin R_small/4', 'bin_tuned_half': 'skin R_small/2', 'multi_tuned': 'skin R_small/4',
+            'multi_tuned_half': 'skin R_small/2', 'bin': 'skin R_small, every 25', 'multi': 'skin R_small, every 25'}
+
+
+def median(xs):
+    xs = sorted(xs)
+    n = len(xs)
+    return (xs[(n - 1) // 2] + xs[n // 2]) / 2
+
+
+def median_ci(xs, level=0.95):
+    """Distribution-free interval of the median: the order statistics x(k), x(n+1-k) with the
+    largest k whose binomial coverage 1 - 2 P(B(n, 1/2) < k) is at least `level`; (lo, hi,
+    coverage). With 6 repeats that is (min, max) at 96.9%; below 6 no interval reaches 95%
+    and the widest one (min, max) is returned with its lower coverage."""
+    xs = sorted(xs)
+    n = len(xs)
+    tail = lambda k: sum(math.comb(n, j) for j in range(k)) / 2 ** n
+    k = 1
+    while k + 1 <= n // 2 and 1 - 2 * tail(k + 1) >= level:
+        k += 1
+    return xs[k - 1], xs[n - k], 1 - 2 * tail(k)
+
+
+def load_runs(path):
+    """{(case, code, strategy): {repeat: row}} of the 1-thread runs of a study CSV (every repeat)."""
+    runs = defaultdict(dict)
+    for r in csv.DictReader(open(path)):
+        if r['threads'] == '1' and r['ms_per_step'] not in ('', 'nan'):
+            runs[(r['case'], r['code'], r['strategy'])][int(r['repeat'])] = r
+    return runs
+
+
+def times(runs, key, col='ms_per_step'):
+    return [float(r[col]) for r in runs.get(key, {}).values()]
+
+
+def best_of(runs, c, code, strategies):
+    """The strategy of least median wall time among `strategies` (None when none ran)."""
+    ran = [s for s in strategies if runs.get((c, code, s))]
+    return min(ran, key=lambda s: median(times(runs, (c, code, s)))) if ran else None
+
+
+def paired(runs, num, den, col='ms_per_step'):
+    """Per-round ratios num/den: the runs of a round ran minutes apart under the same load."""
+    a, b = runs[num], runs[den]
+    return [float(a[k][col]) / float(b[k][col]) for k in sorted(set(a) & set(b))]
+
+
+def ratio_cells(runs):
+    """Per target cell: polydem's best (least median of POLYDEM_FAST) over LAMMPS's best tuned and
+    best old style, as paired per-round ratios of wall and CPU time."""
+    out = {}
+    for lam in TARGET_LAMS:
+        for n in TARGET_NS:
+            c = f'l{lam}_N{n}'
+            pb, lt, lo = (best_of(runs, c, 'polydem', POLYDEM_FAST), best_of(runs, c, 'lammps', LAMMPS_TUNED),
+                          best_of(runs, c, 'lammps', LAMMPS_OLD))
+            if pb and lt:
+                out[c] = dict(lam=lam, n=n, pb=pb, lt=lt, lo=lo,
+                              wall=paired(runs, (c, 'polydem', pb), (c, 'lammps', lt)),
+                              cpu=paired(runs, (c, 'polydem', pb), (c, 'lammps', lt), 'cpu_ms_per_step'),
+                              old=paired(runs, (c, 'polydem', pb), (c, 'lammps', lo)) if lo else [])
+    return out
+
+
+def fmt_ci(xs, digits=3):
+    if not xs:
+        return 'not run'
+    lo, hi, _ = median_ci(xs)
+    return f'{median(xs):.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]'
+
+
+def tuned_tables(path, old_best):
+    """The tables of the re-measurement against LAMMPS at its best (tuned.csv: every repeat a row),
+    markdown lines. `old_best`: results.csv's best runs, for the cells not rerun."""
+    runs = load_runs(path)
+    out = []
+    reps = sorted({len(v) for v in runs.values()})
+    cov = median_ci([0.0] * max(reps))[2]
+    loads = [float(r['loadavg']) for v in runs.values() for r in v.values() if r.get('loadavg')]
+    out.append('### Against LAMMPS at its best: time per step (ms, 1 thread, wall clock), median of the repeats\n')
+    out.append(f'Repeats per run: {", ".join(map(str, reps))} (interleaved rounds, each run a fresh process). '
+               f'1-minute load average of the 2-core machine as the runs ended: {min(loads):.1f}-{max(loads):.1f} '
+               f'(median {median(loads):.1f}): other jobs shared it. Settings: polydem rebuilds when a particle has '
+               f'moved half its skin; LAMMPS tuned: `neigh_modify every 1 delay 0 check yes`; LAMMPS old: '
+               f'`every 25 delay 0 check no`.\n')
+    cols = [('polydem', 'multi-grid'), ('polydem', 'multi-grid skin 0.5 r_min'), ('polydem', 'single-grid'),
+            ('polydem', 'single-grid-paper'), ('lammps', 'bin_tuned'), ('lammps', 'bin_tuned_half'),
+            ('lammps', 'multi_tuned'), ('lammps', 'multi_tuned_half'), ('lammps', 'bin'), ('lammps', 'multi')]
+    names = ['polydem MG R/4', 'MG R/2', 'SG R/4', 'SG-paper R/4', 'LAMMPS bin R/4', 'bin R/2', 'multi R/4',
+             'multi R/2', 'old: LAMMPS bin R, every 25', 'old: multi R, every 25']
+    out.append('| lambda | N | ' + ' | '.join(names) + ' |')
+    out.append('|---' * (len(names) + 2) + '|')
+    for lam in TARGET_LAMS:
+        for n in TARGET_NS:
+            c = f'l{lam}_N{n}'
+            vals = [times(runs, (c, code, s)) for code, s in cols]
+            if not any(vals):
+                continue
+            out.append(f'| {lam} | {n} | ' + ' | '.join(f'{median(v):.3f}' if v else 'not rerun' for v in vals) + ' |')
+
+    out.append(f'\n### Best polydem / best LAMMPS (1 thread): median of the per-round ratios [{cov:.1%} interval '
+               'of the median: order statistics]\n')
+    out.append('| lambda | N | best polydem | best LAMMPS tuned | ratio, wall | ratio of the minima, wall | '
+               'ratio, CPU time | old: best LAMMPS (R, every 25) | old: ratio, wall |')
+    out.append('|---|---|---|---|---|---|---|---|---|')
+    for c, d in ratio_cells(runs).items():
+        mins = min(times(runs, (c, 'polydem', d['pb']))) / min(times(runs, (c, 'lammps', d['lt'])))
+        out.append(f"| {d['lam']} | {d['n']} | {d['pb']} ({SETTINGS[d['pb']]}) | {d['lt']} ({SETTINGS[d['lt']]}) | "
+                   f"{fmt_ci(d['wall'])} | {mins:.3f} | {fmt_ci(d['cpu'])} | {d['lo'] or 'not run'} | "
+                   f"{fmt_ci(d['old'])} |")
+
+    out.append(f'\n### Multi-grid speedups (1 thread, wall clock): median of the per-round ratios '
+               f'[{cov:.1%} interval]\n')
+    out.append('| lambda | N | multi-grid (faster skin) | SG (size-aware) / MG | SG-paper (3 R_max) / MG |')
+    out.append('|---|---|---|---|---|')
+    for lam in TARGET_LAMS:
+        for n in TARGET_NS:
+            c = f'l{lam}_N{n}'
+            mg = best_of(runs, c, 'polydem', MULTI_GRIDS)
+            if not mg:
+                continue
+            sg = paired(runs, (c, 'polydem', 'single-grid'), (c, 'polydem', mg)) if runs.get((c, 'polydem', 'single-grid')) else []
+            sgp = (paired(runs, (c, 'polydem', 'single-grid-paper'), (c, 'polydem', mg))
+                   if runs.get((c, 'polydem', 'single-grid-paper')) else [])
+            old = ms(old_best, c, 'polydem', 'single-grid-paper') / ms(old_best, c, 'polydem', 'multi-grid')
+            sgp_txt = fmt_ci(sgp, 1) if sgp else f'not rerun (results.csv, best of 2: {old:.0f})'
+            out.append(f'| {lam} | {n} | {mg} | {fmt_ci(sg, 1)} | {sgp_txt} |')
+
+    out.append(f'\n### Every run of the re-measurement: median [{cov:.1%} interval], minimum (ms per step)\n')
+    out.append('| case | code | strategy | settings | repeats | steps | wall median [interval] | wall min | '
+               'CPU median | load |')
+    out.append('|---|---|---|---|---|---|---|---|---|---|')
+    for (c, code, s), v in sorted(runs.items(), key=lambda kv: (float(kv[0][0][1:kv[0][0].index('_')]),
+                                                               kv[0][0], kv[0][1], kv[0][2])):
+        w, cpu = times(runs, (c, code, s)), times(runs, (c, code, s), 'cpu_ms_per_step')
+        ld = [float(r['loadavg']) for r in v.values()]
+        out.append(f"| {c} | {code} | {s} | {SETTINGS.get(s, '')} | {len(w)} | {next(iter(v.values()))['steps']} | "
+                   f'{fmt_ci(w)} | {min(w):.3f} | {median(cpu):.3f} | {min(ld):.1f}-{max(ld):.1f} |')
+    return out
+
+
+def check(quick, committed):
+    """reproduce.sh --quick: every cell of QUICK's ratios (best polydem / best LAMMPS tuned, wall and
+    CPU) must have its median inside the committed interval of that cell; returns the failures."""
+    mine, ref = ratio_cells(load_runs(quick)), ratio_cells(load_runs(committed))
+    bad = []
+    for c, d in mine.items():
+        for col in ('wall', 'cpu'):
+            lo, hi, _ = median_ci(ref[c][col])
+            m = median(d[col])
+            ok = lo <= m <= hi
+            print(f"{c} {col}: quick {d['pb']} / {d['lt']} = {fmt_ci(d[col])}; committed "
+                  f"{ref[c]['pb']} / {ref[c]['lt']} = {fmt_ci(ref[c][col])}: {'ok' if ok else 'OUTSIDE'}")
+            if not ok:
+                bad.append((c, col))
+    return bad
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument('--csv', default=os.path.join(HERE, 'results.csv'))
     p.add_argument('--cases', default=os.path.join(ROOT, 'out', 'mixing-layer', 'cases'))
+    p.add_argument('--tuned', default=os.path.join(HERE, 'tuned.csv'), help='the re-measurement against LAMMPS '
+                   'at its tuned settings (every repeat a row)')
+    p.add_argument('--check', help='a quick rerun of tuned.csv (reproduce.sh --quick): compare its ratios with '
+                   "the committed intervals, exit 1 on a miss, write nothing")
     a = p.parse_args()
+    if a.check:
+        bad = check(a.check, a.tuned)
+        print('quick check:', 'every ratio inside the committed interval' if not bad else f'{len(bad)} outside')
+        raise SystemExit(1 if bad else 0)
     best = load(a.csv)
     case = lambda lam, n: f'l{lam}_N{n}'
     out = []
@@ -231,6 +409,7 @@ def main():
         if pts:
             ax.plot(*zip(*pts), 's--', label=f'LAMMPS multi, lambda {lam}')
     finish(fig, ax, 'scaling', 'particles', 'ns per particle-step (1 thread)', logx=True)
+    out = tuned_tables(a.tuned, best) + ['', '## The first pass (results.csv: LAMMPS with the old inputs)', ''] + out
     open(os.path.join(HERE, 'tables.md'), 'w').write('\n'.join(out) + '\n')
     print('\n'.join(out))
 
