@@ -175,15 +175,17 @@ def tuned_tables(path, old_best):
             ('lammps', 'multi_tuned'), ('lammps', 'multi_tuned_half'), ('lammps', 'bin'), ('lammps', 'multi')]
     names = ['polydem MG R/4', 'MG R/2', 'SG R/4', 'SG-paper R/4', 'LAMMPS bin R/4', 'bin R/2', 'multi R/4',
              'multi R/2', 'old: LAMMPS bin R, every 25', 'old: multi R, every 25']
-    out.append('| lambda | N | ' + ' | '.join(names) + ' |')
-    out.append('|---' * (len(names) + 2) + '|')
+    out.append('| lambda | N | ' + ' | '.join(names) + ' | LAMMPS best old / best tuned |')
+    out.append('|---' * (len(names) + 3) + '|')
     for lam in TARGET_LAMS:
         for n in TARGET_NS:
             c = f'l{lam}_N{n}'
             vals = [times(runs, (c, code, s)) for code, s in cols]
             if not any(vals):
                 continue
-            out.append(f'| {lam} | {n} | ' + ' | '.join(f'{median(v):.3f}' if v else 'not rerun' for v in vals) + ' |')
+            best = lambda styles: min(median(times(runs, (c, 'lammps', s))) for s in styles if runs.get((c, 'lammps', s)))
+            out.append(f'| {lam} | {n} | ' + ' | '.join(f'{median(v):.3f}' if v else 'not rerun' for v in vals) +
+                       f' | {best(LAMMPS_OLD) / best(LAMMPS_TUNED):.2f} |')
 
     out.append(f'\n### Best polydem / best LAMMPS (1 thread): median of the per-round ratios [{cov:.1%} interval '
                'of the median: order statistics]\n')

@@ -8,7 +8,7 @@
 #                                          and figures (hours on 2 cores)
 #   papers/mgns-cpu/reproduce.sh --quick   a representative subset (lambda 1 and 8 at 20k: LAMMPS at its four
 #                                          tuned settings against polydem's multi-grid at both skins and the
-#                                          size-aware single grid, 5 interleaved rounds, about 5-10 minutes on
+#                                          size-aware single grid, 5 interleaved rounds, about 5 minutes on
 #                                          2 cores) into out/mixing-layer/quick.csv, then checks that each
 #                                          ratio best polydem / best LAMMPS (wall and CPU time) has its median
 #                                          inside the interval tuned.csv gives it; exit 1 if one is not
@@ -32,12 +32,17 @@ mkdir -p $ML $MLW
 # The re-measurement against LAMMPS at its best (tuned.csv): 1 thread, 6 interleaved rounds per cell, each run
 # a fresh process; steps per run sized so that a run takes 1-5 s (the single grids fewer steps where slow);
 # single-grid-paper not rerun at lambda 8 (both N) and lambda 4, 100k (a run would take minutes).
+# tuned CSV ROUNDS CELLS [quick]: with `quick`, only the tuned LAMMPS styles against polydem's multi-grids and
+# size-aware single grid (the runs of the ratios --quick checks)
 tuned() {
   local cells=$3 T="python3 $S --cases $MLW --csv $1 --repeats $2 --skin-factor default,0.5 --max-pairs 2.5e8"
   local SGP=multi-grid,single-grid,single-grid-paper
+  if [ "${4:-}" = quick ]; then
+    T="$T --lammps-styles bin_tuned,bin_tuned_half,multi_tuned,multi_tuned_half"
+  fi
   while read -r lam n steps slow paper; do
     [[ ",$cells," == *",l${lam}_N$n,"* ]] || continue
-    if [ "$paper" = - ]; then
+    if [ "$paper" = - ] || [ "${4:-}" = quick ]; then
       $T --lam "$lam" --N "$n" --steps "$steps" --cap-steps "$steps" --slow-steps "$slow" --strategies multi-grid,single-grid
     else
       $T --lam "$lam" --N "$n" --steps "$steps" --cap-steps "$steps" --slow-steps "$slow" --paper-steps "$paper" --strategies $SGP
@@ -59,7 +64,7 @@ if [ "${1:-}" = --quick ]; then
   $PY experiments/mixing-layer/make_cases.py --lam 1,8 --N 20000 --outdir $ML
   python3 $W --cases $ML --out $MLW --names $Q --steps 2000
   rm -f out/mixing-layer/quick.csv
-  tuned out/mixing-layer/quick.csv 5 $Q
+  tuned out/mixing-layer/quick.csv 5 $Q quick
   $PY papers/mgns-cpu/analyze.py --check out/mixing-layer/quick.csv
   echo QUICK DONE
   exit 0
