@@ -16,6 +16,7 @@ import csv
 import os
 import sys
 
+sys.dont_write_bytecode = True  # the imports below leave no __pycache__ in the tree
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, 'experiments', 'mixing-layer'))
 sys.path.insert(0, os.path.join(ROOT, 'papers', 'mgns-cpu'))

@@ -41,9 +41,10 @@ FIELDS = ['case', 'lam', 'N', 'particles', 'code', 'strategy', 'threads', 'repea
           'candidate_tests', 'rebuilds', 'contacts', 'state_hash', 'eq3_predicted', 'note', 'loadavg']
 
 
-def lammps(cases, name, style, steps, lmp):
-    """Runs NAME.STYLE.in for `steps` steps; returns (wall seconds per step, breakdown per step, CPU seconds per
-    step: the loop time times LAMMPS's "% CPU use", the steadier measure on a shared machine)."""
+def lammps(cases, name, style, steps, lmp, ranks=1):
+    """Runs NAME.STYLE.in for `steps` steps on `ranks` MPI ranks; returns (wall seconds per step, breakdown per
+    step, CPU seconds per step of all ranks: the loop time times LAMMPS's mean "% CPU use" times the ranks, the
+    steadier measure on a shared machine)."""
     text = open(os.path.join(cases, f'{name}.{style}.in')).read()
     text = re.sub(r'^run\s+\d+\s*$', f'run             {steps}', text, count=1, flags=re.M)
     with tempfile.NamedTemporaryFile('w', dir=cases, suffix='.in', delete=False) as f:
@@ -51,7 +52,8 @@ def lammps(cases, name, style, steps, lmp):
         path = f.name
     log = path[:-3] + '.log'
     try:
-        subprocess.run([lmp, '-in', os.path.basename(path), '-log', os.path.basename(log), '-screen', 'none'],
+        mpi = ['mpirun', '--allow-run-as-root', '-np', str(ranks)] if ranks > 1 else []
+        subprocess.run(mpi + [lmp, '-in', os.path.basename(path), '-log', os.path.basename(log), '-screen', 'none'],
                        cwd=cases, check=True)
         out = open(log).read()
     finally:
@@ -59,7 +61,7 @@ def lammps(cases, name, style, steps, lmp):
             if os.path.exists(q):
                 os.remove(q)
     loop = float(re.search(r'Loop time of ([0-9.e+-]+) on \d+ procs for (\d+) steps', out).group(1))
-    cpu = float(re.search(r'([0-9.]+)% CPU use', out).group(1)) / 100 * loop / steps
+    cpu = float(re.search(r'([0-9.]+)% CPU use', out).group(1)) / 100 * loop / steps * ranks
     part = {}
     for sec in ('Pair', 'Neigh', 'Comm', 'Modify'):
         m = re.search(rf'^{sec}\s*\|\s*[0-9.e+-]+\s*\|\s*([0-9.e+-]+)', out, flags=re.M)
@@ -105,7 +107,7 @@ def main():
     p.add_argument('--csv', required=True)
     p.add_argument('--polydem', default='target/release/polydem')
     p.add_argument('--lmp', default='lmp')
-    p.add_argument('--threads', type=int, default=1)
+    p.add_argument('--threads', type=int, default=1, help="polydem's threads and LAMMPS's MPI ranks (mpirun -np)")
     p.add_argument('--strategies', default='all', help='all, or a comma list of polydem strategies')
     p.add_argument('--lammps-styles', default='bin_tuned,bin_tuned_half,multi_tuned,multi_tuned_half,bin,multi',
                    help="gen.py's input variants, tuned first, the old ones (bin, multi) as the second column")
@@ -175,7 +177,7 @@ def main():
             def run_lammps(style, rep):
                 if (name, 'lammps', style, str(a.threads), str(rep)) in done:
                     return
-                per, part, cpu = lammps(a.cases, name, style, cell_steps, a.lmp)
+                per, part, cpu = lammps(a.cases, name, style, cell_steps, a.lmp, a.threads)
                 emit(dict(base, code='lammps', strategy=style, repeat=rep, steps=cell_steps, ms_per_step=per * 1e3,
                           cpu_ms_per_step=cpu * 1e3,
                           ns_per_particle_step=per / info['N'] * 1e9, neighbor_ms=part['Neigh'] * 1e3,
