@@ -17,7 +17,7 @@ One CSV row per run, appended as soon as the run ends (a killed study resumes wh
 stopped: rows already in the CSV are skipped).
 
     python3 experiments/mixing-layer/study.py --cases out/mixing-layer/warm --lam 1,2,4,8 \\
-        --N 20k --csv papers/mgns-cpu/tuned.csv --repeats 5 --steps 1000 --skin-factor 0.25,0.5
+        --N 20k --csv papers/mgns-cpu/tuned.csv --repeats 5 --steps 1000 --skin-factor default,0.5
 
 Steps per run: --steps for LAMMPS and multi-grid, the same for every such run of a cell so that
 all cover the same stretch of the same trajectory (default 300 up to lambda 3, --cap-steps above);
