@@ -8,7 +8,7 @@
 #                                          and figures (hours on 2 cores)
 #   papers/mgns-cpu/reproduce.sh --quick   a representative subset (lambda 1 and 8 at 20k: LAMMPS at its four
 #                                          tuned settings against polydem's multi-grid at both skins and the
-#                                          size-aware single grid, 5 interleaved rounds, about 5 minutes on
+#                                          size-aware single grid, 5 interleaved rounds, 147 s in its first run on
 #                                          2 cores) into out/mixing-layer/quick.csv, then checks that each
 #                                          ratio best polydem / best LAMMPS (wall and CPU time) has its median
 #                                          inside the interval tuned.csv gives it; exit 1 if one is not
