@@ -26,7 +26,7 @@ if [ ! -x "$bin" ]; then
   # every commit's tree builds the same package ids into the shared dir, and git archive dates the
   # files at their commit: without its fingerprints cargo could take another commit's polydem as fresh
   rm -rf target/pinned/release/.fingerprint/polydem-*
-  (cd "$src" && CARGO_BUILD_JOBS=${CARGO_BUILD_JOBS:-1} CARGO_TARGET_DIR="$root/target/pinned" \
+  (cd "$src" && CARGO_TARGET_DIR="$root/target/pinned" \
     cargo build --release --locked --bin polydem >&2)
   cp target/pinned/release/polydem "$bin.part"
   mv "$bin.part" "$bin"
