@@ -178,6 +178,7 @@ method = "multi-grid"
 interval = {a.interval}
 vtk = {str(a.vtk).lower()}
 state = true
+{'particle_format = "legacy"' if a.vtk else ''}
 '''
 
 
@@ -230,7 +231,7 @@ def main():
         s.add_argument('--name')
         s.add_argument('--dt-ratio', type=float, default=20.0)
         s.add_argument('--interval', type=int, default=20000, help='steps between outputs')
-        s.add_argument('--vtk', action='store_true', help='VTK files at every output')
+        s.add_argument('--vtk', action='store_true', help='legacy VTK files at every output (vtk/*.vtk: papers/chute/analyze.py reads them without meshio)')
         s.add_argument('--outdir', default=os.path.dirname(os.path.abspath(__file__)))
     c = sub.choices['chute']
     c.add_argument('--scale', type=float, default=1.0, help='grain counts times this')

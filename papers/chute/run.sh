@@ -49,11 +49,34 @@ for s in 1 2 3; do
   nice -n 10 $BIN run $RUNS/inf/inf-24-s$s.toml --threads 1 --restart $RUNS/inf/out-24-s$s/checkpoint.bin \
       --steps 645152 --checkpoint-every 80650 > $RUNS/inf/log-24-s$s-ext.txt 2>&1 &
 done
-# the full-size chute (28 320 particles), dt = tcoll/10, checkpoints every 0.25 s
+# the full-size chute (28 320 particles), dt = tcoll/10, checkpoints every 0.25 s. 30 deg to the end (4.0 s), in two
+# legs: the first stops at step 100 805 (t = 1.25 s, the gate opening) and its checkpoint is kept for the bench of
+# the README, the second continues it (a restart gives the same bits as one run). 45 deg to step 254 016 (3.15 s),
+# where that run was stopped for CPU.
 mkdir -p $RUNS/full
-for t in 30 45; do
-  python3 $GEN chute --theta $t --seed 1 --dt-ratio 10 --interval 4032 --outdir $RUNS/full --name full-$t-s1
-  nice -n 10 $BIN run $RUNS/full/full-$t-s1.toml --threads 1 --overwrite --checkpoint-every 20161 --out $RUNS/full/out-$t-s1 \
-      > $RUNS/full/log-$t-s1.txt 2>&1 &
-done
+full_run() {  # theta
+  python3 $GEN chute --theta $1 --seed 1 --dt-ratio 10 --interval 4032 --outdir $RUNS/full --name full-$1-s1
+  local out=$RUNS/full/out-$1-s1 log=$RUNS/full/log-$1-s1.txt
+  if [ $1 = 30 ]; then
+    nice -n 10 $BIN run $RUNS/full/full-30-s1.toml --threads 1 --overwrite --steps 100805 --checkpoint-every 20161 \
+        --out $out > $log 2>&1
+    cp $out/checkpoint.bin $RUNS/full/full-30-s1-t1.250-checkpoint.bin
+    nice -n 10 $BIN run $RUNS/full/full-30-s1.toml --threads 1 --restart $out/checkpoint.bin --steps 322577 \
+        --checkpoint-every 20161 >> $log 2>&1
+  else
+    nice -n 10 $BIN run $RUNS/full/full-$1-s1.toml --threads 1 --overwrite --steps 254016 --checkpoint-every 20161 \
+        --out $out > $log 2>&1
+  fi
+}
+# the reduced chute's bench state at 1.2 s: mini-30-s1 again with VTK every 8 065 steps (0.1 s), to 1.5 s
+mkdir -p $RUNS/minivtk
+minivtk_run() {
+  python3 $GEN chute --theta 30 --seed 1 --scale 0.125 --depth 0.0375 --settle 0.5 --fill-top 1.37 --dt-ratio 10 \
+      --end-time 2.5 --interval 8065 --vtk --outdir $RUNS/minivtk --name minivtk-30-s1
+  nice -n 10 $BIN run $RUNS/minivtk/minivtk-30-s1.toml --threads 1 --overwrite --steps 120968 \
+      --out $RUNS/minivtk/out-30-s1 > $RUNS/minivtk/log-30-s1.txt 2>&1
+}
+full_run 30 &
+full_run 45 &
+minivtk_run &
 wait
