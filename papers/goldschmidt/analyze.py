@@ -11,13 +11,15 @@ every run of both compositions reached (FROM default 1.0 s, 0.4 s after the inle
 every replicate (grey, as far as each ran), the mean and its interval over the steps all
 reached (every 0.1 s) to segregation.png, and the
 full-size run's s(t) and bed pressure drop to full-size.png when it is there.
+Written to $PAPER_OUT instead when it is set.
 """
 import csv
 import os
 import subprocess
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+# where the outputs go: this folder, or $PAPER_OUT (reproduce.sh --quick, never over the committed files)
+HERE = os.environ.get("PAPER_OUT") or os.path.dirname(os.path.abspath(__file__))
 TAGS = {"x25": "x1 = 0.25 (28000 small : 18000 large, / 4)", "x75": "x1 = 0.75 (83000 small : 6000 large, / 4)"}
 
 

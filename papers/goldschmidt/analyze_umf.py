@@ -10,6 +10,7 @@ branch, a least-squares fit dp = a U + b U^2 (Ergun's form) to the end of the de
 off), reaches W/A: a fluidized bed carries its weight, and the measured plateau (the mean dp over the fluidized part of the
 descending branch, 1.15-1.5 times that Umf) is reported beside it as a check. Writes
 umf.csv (U, dp per run), umf-summary.csv and umf.png here.
+Written to $PAPER_OUT instead when it is set.
 """
 import csv
 import os
@@ -17,7 +18,8 @@ import sys
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+# where the outputs go: this folder, or $PAPER_OUT (reproduce.sh --quick, never over the committed files)
+HERE = os.environ.get("PAPER_OUT") or os.path.dirname(os.path.abspath(__file__))
 # the scenes' schedules: (u_top, t_hold_end, t_zero) and the measured Umf (Goldschmidt)
 RUNS = {
     "umf-small": dict(label="1.52 mm", u_top=1.6, t1=0.6, t2=2.6, measured=(0.80, 0.02), n=2900, r=0.76e-3,
