@@ -33,10 +33,15 @@ SPEED = [
 LAMMPS_PARTICLES = 20160  # experiments/lammps-l1: gen.py --lam 1 --N 20000
 
 
+# the test harness's "test NAME ... " that a test's first printed line can follow on the same line
+HARNESS = re.compile(r'^test \S+ \.\.\. ')
+
+
 def restitution(text):
     """{(e, dt_ratio, timing): worst relative error} from the verification output."""
     worst = {}
     for line in text.splitlines():
+        line = HARNESS.sub('', line)
         m = SWEEP.match(line)
         if m:
             key = (f'{float(m.group(1)):.1f}', f'{float(m.group(2)):g}', 'resolved')
