@@ -3,7 +3,7 @@
 # the bench from a fluidized checkpoint), their small files copied into data/, and the README's tables and figures
 # (analyze_umf.py, analyze.py) read from there.
 #
-#   papers/goldschmidt/reproduce.sh           # full: ~9 CPU-hours (data/*/summary.json: wall_seconds), 2 cores
+#   papers/goldschmidt/reproduce.sh           # full: ~8 h of single-thread runs, about 4 h on 2 cores (README)
 #   papers/goldschmidt/reproduce.sh --quick   # the 2.49 mm Umf column, the first 0.1 s of a narrow bed, the analysis
 #
 # Runs go to out/goldschmidt (out/goldschmidt/quick for --quick).
@@ -16,13 +16,12 @@ S=experiments/goldschmidt
 keep() {  # run_dir data_dir
   mkdir -p $2
   for f in summary.json series.csv probe-pressure.csv probe-segregation.csv; do
-    [ -f $1/$f ] && cp $1/$f $2/
+    if [ -f $1/$f ]; then cp $1/$f $2/; fi
   done
-  return 0
 }
 
 if [ $QUICK = 1 ]; then
-  # the 2.49 mm defluidization column, whole (deterministic: state hash and Umf bit for bit); the narrow x1 = 0.25
+  # the 2.49 mm defluidization column, whole (deterministic: its output rows and Umf bit for bit); the narrow x1 = 0.25
   # bed r1 to 0.1 s in two legs through a checkpoint (the probes bit for bit against data/, which one run wrote);
   # the segregation analysis of the committed data/ (its tables bit for bit)
   $POLYDEM run $S/umf-large.toml --threads 1 --overwrite --out $OUT/umf-large > $OUT/umf-large.log
@@ -40,7 +39,7 @@ fi
 
 RUNS=$OUT POLYDEM=$POLYDEM $P/run.sh
 for d in $OUT/umf-* $OUT/goldschmidt-*; do
-  [ -d $d ] && keep $d $P/data/$(basename $d)
+  if [ -d $d ]; then keep $d $P/data/$(basename $d); fi
 done
 cp $OUT/bench-x25-narrow.json $P/
 $PY $P/analyze_umf.py $P/data/umf-small $P/data/umf-large
