@@ -14,10 +14,14 @@ P=papers/chute
 A="$PY $P/analyze.py"
 STRATEGIES=single-grid,multi-grid,dynamic,multi-grid:litmus,single-grid-paper
 
-bench() {  # scene json [--from checkpoint]: the README's bench (200 steps, 3 interleaved repetitions, 1 thread)
+# the README's bench: 200 steps, 3 interleaved repetitions, 1 thread; --quick takes the least of 5, as the timings of
+# one loaded VM scatter more (the state hashes do not depend on it)
+REPEAT=3
+[ $QUICK = 1 ] && REPEAT=5
+bench() {  # scene json [--from checkpoint]
   local scene=$1 json=$2
   shift 2
-  $POLYDEM bench $scene "$@" --neighbor $STRATEGIES --steps 200 --repeat 3 --threads 1 --json $json > /dev/null
+  $POLYDEM bench $scene "$@" --neighbor $STRATEGIES --steps 200 --repeat $REPEAT --threads 1 --json $json > /dev/null
 }
 snapshot_bench() {  # run_dir scene step json_dir: a bench scene at that output step of a run, and its bench
   local name
