@@ -214,9 +214,15 @@ def haff_fit(t, T):
 
 
 def exponent_fit(t, T, tau):
-    """The exponent a of T = T0 / (1 + t/tau)^a at the fitted tau (least squares in ln T)."""
-    a, _ = np.polyfit(np.log1p(t / tau), np.log(T), 1)
-    return -a
+    """(a, tau) of the free fit T = T0 / (1 + t/tau)^a: least squares in ln T, linear in (ln T0,
+    a) at each tau of a grid from 0.3 to 3 times the given one."""
+    best = None
+    for tt in tau * np.geomspace(0.3, 3.0, 600):
+        x = np.log1p(t / tt)
+        coef, res, *_ = np.linalg.lstsq(np.stack([np.ones_like(x), x], 1), np.log(T), rcond=None)
+        if best is None or res[0] < best[0]:
+            best = (res[0], -coef[1], tt)
+    return best[1], best[2]
 
 
 def onset_time(t, ratio):
@@ -258,7 +264,7 @@ def one_run(name, rows, box, counts):
     ratio = var / float(np.median(var[homogeneous]))
     # the spectrum's onset on the shells |n|² = 2, 3 (10 modes): the axis modes |n|² = 1 start at
     # S ≈ 6 (the random placement keeps centres a radius inside the box's faces: a depleted layer
-    # at each face) and relax for ~2 tau
+    # at each face) and fall for the first ~4 tau
     spec = np.array([(6 * r["S_shell2"] + 4 * r["S_shell3"]) / 10 for r in rows])
     spec_ratio = spec / float(np.median(spec[homogeneous]))
     t_on = onset_time(t, ratio)
@@ -271,11 +277,12 @@ def one_run(name, rows, box, counts):
     slope_ode = np.polyfit(t[win], mix[win] ** -0.5, 1)[0]
     tau_meas = 1 / (slope * math.sqrt(T[0]))  # the HCS tau at the initial mixture temperature
     tau_ode = 1 / (slope_ode * math.sqrt(T[0]))
+    a, tau_a = exponent_fit(t[win], T[win], tau_fit)
     last = np.nonzero(win)[0][-1]
     nan = float("nan")
     row = dict(run=name, particles=sum(counts), phi=phi, tau_hcs_theory_s=tau_hcs, tau_theory_window_s=tau_ode,
                tau_measured_s=tau_meas, rel_error_vs_theory=tau_meas / tau_ode - 1,
-               haff_exponent=exponent_fit(t[win], T[win], tau_fit), window_start_s=t[win][0], window_end_s=t[last],
+               haff_exponent=a, haff_exponent_tau_s=tau_a, window_start_s=t[win][0], window_end_s=t[last],
                hcs_temperature_ratio=q, theory_ratio_window_end=temps[1][last] / temps[0][last],
                measured_ratio_window_end=rows[last]["T_large"] / rows[last]["T_small"],
                grid=grid_of(box), onset_s=nan if t_on is None else t_on,
