@@ -1,5 +1,6 @@
-# Sourced by papers/*/reproduce.sh (after `cd` to the repository root): the pieces every paper's
-# one command shares, so that each builds and installs only what is missing.
+# Sourced by papers/*/reproduce.sh: the pieces every paper's one command shares (issue 22), so that
+# each sets up the same way and builds or installs only what is missing. Either call the pieces
+# after `cd` to the repository root, or `repro_setup NAME -- "$@"`, which does all of it.
 
 # `--quick` or nothing; anything else is a usage error.
 parse_mode() {
@@ -7,6 +8,7 @@ parse_mode() {
   case "${1:-}" in
     "") ;;
     --quick) QUICK=1 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) echo "usage: $0 [--quick]" >&2; exit 2 ;;
   esac
 }
@@ -14,7 +16,7 @@ parse_mode() {
 # target/release/polydem of this checkout, built when missing (a stale one is kept: rebuild it
 # yourself after changing the code).
 ensure_polydem() {
-  [ -x target/release/polydem ] || CARGO_BUILD_JOBS=${CARGO_BUILD_JOBS:-1} cargo build --release
+  [ -x target/release/polydem ] || cargo build --release
 }
 
 # target/venv with numpy, scipy and matplotlib, made when missing or incomplete.
@@ -38,4 +40,31 @@ lines_in() {
     echo "MISMATCH: these lines of $1 are not in $2:"$'\n'"$miss"
     return 1
   fi
+}
+
+# repro_setup NAME -- "$@": into the repository root, the mode from the script's arguments,
+# polydem and the venv, and QUICK (0 or 1), OUT (out/NAME, or out/NAME/quick with --quick: never
+# the committed data), PY (the venv's python) and POLYDEM.
+repro_setup() {
+  local name=$1
+  shift
+  [ "${1:-}" = -- ] && shift
+  parse_mode "$@"
+  cd "$(dirname "${BASH_SOURCE[0]}")/.."
+  ensure_polydem
+  ensure_venv
+  POLYDEM=target/release/polydem
+  PY=target/venv/bin/python
+  OUT=out/$name
+  [ "$QUICK" = 1 ] && OUT=out/$name/quick
+  mkdir -p "$OUT"
+  START_SECONDS=$SECONDS
+  echo "$name: $([ "$QUICK" = 1 ] && echo quick || echo full) mode into $OUT"
+  note_load
+}
+
+# repro_done: the time taken, and the load at the end (the machine is shared; timings are read
+# against it).
+repro_done() {
+  echo "$(basename "$(dirname "$0")"): done in $((SECONDS - START_SECONDS)) s (load $(cut -d' ' -f1-3 /proc/loadavg))"
 }

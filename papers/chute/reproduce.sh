@@ -8,7 +8,7 @@
 #
 # Runs go to out/chute (out/chute/quick for --quick).
 set -euo pipefail
-source "$(dirname "$0")/../reproduce-lib.sh"
+source "$(dirname "$0")/../common.sh"
 repro_setup chute -- "$@"
 P=papers/chute
 A="$PY $P/analyze.py"

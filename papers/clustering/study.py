@@ -23,8 +23,12 @@ SCENE_FULL = Path("experiments/clustering/clustering.toml")
 PAPER = Path("papers/clustering")
 RUNS = Path("out/clustering")
 REPLICATES = 3
+FULL_SEEDS = (1, 2, 3)  # the 200k gas's replicates: seed 1 in out/clustering/full (its checkpoints feed the bench)
+QUICK_STEPS = 10000  # --quick: replicate 1 of the 50k gas to this step, against the first rows of rep-1.csv
 E = 0.7  # the scene's restitution
 CELL = 0.017  # coarse grid for the local volume fraction: cells of about 17 small diameters (m)
+LOCAL_CELL = 0.0085  # cells for the temperature about the local mean velocity (m): ~8 small diameters
+EARLY = (0.25, 1.0)  # the early Haff window, in units of kinetic theory's tau
 SHELLS = (1, 2, 3)  # the density spectrum S(k) at |k| L / 2π = sqrt of these (13 modes in all)
 ONSET_RATIO = 2.0  # onset: a density fluctuation reaches this multiple of its homogeneous level
 HAFF_END = 4.0  # Haff's fit window: t in [1, HAFF_END] times kinetic theory's tau
@@ -84,12 +88,21 @@ def run_replicates():
     return out
 
 
+def full_run(seed):
+    """The folder of the 200k gas with this seed."""
+    return RUNS / ("full" if seed == 1 else f"full-s{seed}")
+
+
 def run_full():
-    """The 200k gas, once (checkpoints every 10,000 steps: the bench's clustered 200k state)."""
-    out = RUNS / "full"
-    if not (out / "summary.json").is_file():
-        cmd = [POLYDEM, "run", str(SCENE_FULL), "--threads", "1", "--checkpoint-every", "10000", "--out", str(out),
-               "--overwrite"]
+    """The 200k gas, one run per seed of FULL_SEEDS, one after another (seed 1 checkpoints every
+    10,000 steps: the bench's clustered 200k state)."""
+    for seed in FULL_SEEDS:
+        out = full_run(seed)
+        if (out / "summary.json").is_file():
+            continue
+        every = "10000" if seed == 1 else "1000000000"
+        cmd = [POLYDEM, "run", str(SCENE_FULL), "--seed", str(seed), "--threads", "1", "--checkpoint-every", every,
+               "--out", str(out), "--overwrite"]
         print(" ".join(cmd), flush=True)
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
 
@@ -118,6 +131,7 @@ def measure(rep, box):
     shells (1 for an uncorrelated gas), and the variance over cells of the large spheres'
     share of the solids volume."""
     grid = grid_of(box)
+    local = max(2, round(box / LOCAL_CELL))
     waves = {sh: 2 * math.pi / box * np.array(modes(sh), float) for sh in SHELLS}
     rows = []
     for f in snapshots(rep):
@@ -133,13 +147,27 @@ def measure(rep, box):
         phi_l = np.bincount(flat, vol * (s == 1), grid**3) / vcell
         share = np.divide(phi_l, phi, out=np.zeros_like(phi), where=phi > 0)
         t_sp = [2.0 / 3.0 * energy[s == k].mean() for k in (0, 1)]
-        row = dict(time=t, T_small=t_sp[0], T_large=t_sp[1], T=2.0 / 3.0 * energy.mean(),
+        row = dict(time=t, T_small=t_sp[0], T_large=t_sp[1], T=2.0 / 3.0 * energy.mean(), T_local=local_temperature(x, m, v, box, local),
                    phi_var=float(phi.var()), phi_max=float(phi.max()), phi_min=float(phi.min()),
                    large_share_var=float(share.var()))
         for sh, k in waves.items():
             row[f"S_shell{sh}"] = float(np.mean(np.abs(np.exp(1j * (x @ k.T)).T @ vol) ** 2) / (vol**2).sum())
         rows.append(row)
     return rows
+
+
+def local_temperature(x, m, v, box, grid):
+    """The mixture's temperature about the local mean velocity of grid³ cells: sum m (v - V_cell)² over
+    3 (N - occupied cells). Subtracting each cell's mass-weighted mean removes one particle's
+    worth of thermal energy per occupied cell (exactly, for equal species temperatures), hence the
+    count; the flow a growing instability sets up is then left out of T."""
+    cell = np.floor(np.mod(x, box) / box * grid).astype(int).clip(0, grid - 1)
+    flat = (cell[:, 0] * grid + cell[:, 1]) * grid + cell[:, 2]
+    mass = np.bincount(flat, m, grid**3)
+    mom = np.stack([np.bincount(flat, m * v[:, k], grid**3) for k in range(3)], 1)
+    mean = np.divide(mom, mass[:, None], out=np.zeros_like(mom), where=mass[:, None] > 0)
+    occupied = int((np.bincount(flat, minlength=grid**3) > 0).sum())
+    return float((m * ((v - mean[flat]) ** 2).sum(1)).sum() / (3 * (len(m) - occupied)))
 
 
 def theory(rows, box, n_counts, radii):
@@ -278,10 +306,16 @@ def one_run(name, rows, box, counts):
     tau_meas = 1 / (slope * math.sqrt(T[0]))  # the HCS tau at the initial mixture temperature
     tau_ode = 1 / (slope_ode * math.sqrt(T[0]))
     a, tau_a = exponent_fit(t[win], T[win], tau_fit)
+    # the same cooling rate with T about the local mean velocity, and over the early window
+    T_local = np.array([r["T_local"] for r in rows])
+    rate_local = np.polyfit(t[win], T_local[win] ** -0.5, 1)[0] / slope_ode
+    early = (t >= EARLY[0] * tau_hcs) & (t <= EARLY[1] * tau_hcs)
+    rate_early = np.polyfit(t[early], T[early] ** -0.5, 1)[0] / np.polyfit(t[early], mix[early] ** -0.5, 1)[0]
     last = np.nonzero(win)[0][-1]
     nan = float("nan")
     row = dict(run=name, particles=sum(counts), phi=phi, tau_hcs_theory_s=tau_hcs, tau_theory_window_s=tau_ode,
                tau_measured_s=tau_meas, rel_error_vs_theory=tau_meas / tau_ode - 1,
+               rel_error_local_T=1 / rate_local - 1, rel_error_early_window=1 / rate_early - 1,
                haff_exponent=a, haff_exponent_tau_s=tau_a, window_start_s=t[win][0], window_end_s=t[last],
                hcs_temperature_ratio=q, theory_ratio_window_end=temps[1][last] / temps[0][last],
                measured_ratio_window_end=rows[last]["T_large"] / rows[last]["T_small"],
@@ -301,13 +335,15 @@ def analyse(results, box, counts, reps):
     for k, rows in enumerate(results, 1):
         row, results[k - 1] = one_run(f"rep-{k}", rows, box, counts)
         summary.append(row)
-    full = RUNS / "full"
-    if (full / "particles.pvd").is_file():
-        fbox = scene_box(SCENE_FULL)
-        fcounts = [int(c) for c in re.findall(r"^count = (\d+)$", SCENE_FULL.read_text(), flags=re.M)][::-1]
+    fbox = scene_box(SCENE_FULL)
+    fcounts = [int(c) for c in re.findall(r"^count = (\d+)$", SCENE_FULL.read_text(), flags=re.M)][::-1]
+    for seed in FULL_SEEDS:
+        full = full_run(seed)
+        if not (full / "summary.json").is_file():
+            continue
         frows = measure(full, fbox)
-        write_rows(PAPER / "full.csv", frows)
-        row, fcurves = one_run("200k", frows, fbox, fcounts)
+        write_rows(PAPER / f"{full.name}.csv", frows)
+        row, fcurves = one_run(f"200k-s{seed}", frows, fbox, fcounts)
         summary.append(row)
         results.append(fcurves)
     with open(PAPER / "haff-onset.csv", "w") as f:
@@ -321,23 +357,28 @@ def analyse(results, box, counts, reps):
               f"[{d['window_start_s']:.3f}, {d['window_end_s']:.3f}] s, T_l/T_s {d['measured_ratio_window_end']:.3f} "
               f"(theory {d['theory_ratio_window_end']:.3f}, HCS {d['hcs_temperature_ratio']:.3f}); onset "
               f"{d['onset_s']:.4f} s = {d['onset_over_tau']:.2f} tau (spectrum: {d['spectrum_onset_over_tau']:.2f} tau)")
-    reps_rows = [d for d in summary if d["run"].startswith("rep-")]
-    for key in ("onset", "spectrum_onset"):
-        ons = [d for d in reps_rows if not math.isnan(d[key + "_s"])]
-        if not ons:
-            print(f"{key}: reached in none of the replicates")
-            continue
-        m, h = interval([d[key + "_s"] for d in ons])
-        mt, ht = interval([d[key + "_over_tau"] for d in ons])
-        print(f"{key} ({ONSET_RATIO:g}x its homogeneous level): {m:.4f} ± {h:.4f} s = {mt:.2f} ± {ht:.2f} tau "
-              f"over {len(ons)} of {len(reps_rows)} replicates (mean, 95% t-interval)")
+    for group, prefix in (("50k", "rep-"), ("200k", "200k-")):
+        reps_rows = [d for d in summary if d["run"].startswith(prefix)]
+        for key in ("rel_error_vs_theory", "rel_error_local_T", "rel_error_early_window"):
+            m, h = interval([d[key] for d in reps_rows])
+            print(f"{group} {key}: {100 * m:+.2f} ± {100 * h:.2f}% over {len(reps_rows)} runs (mean, 95% t-interval)")
+        for key in ("onset", "spectrum_onset"):
+            ons = [d for d in reps_rows if not math.isnan(d[key + "_s"])]
+            if not ons:
+                print(f"{group} {key}: reached in none of the replicates")
+                continue
+            m, h = interval([d[key + "_s"] for d in ons])
+            mt, ht = interval([d[key + "_over_tau"] for d in ons])
+            print(f"{group} {key} ({ONSET_RATIO:g}x its homogeneous level): {m:.4f} ± {h:.4f} s = {mt:.2f} ± {ht:.2f} "
+                  f"tau over {len(ons)} of {len(reps_rows)} replicates (mean, 95% t-interval)")
     dec = decisions_over_time(reps)
     plot(results, summary, dec)
 
 
 def decisions_over_time(reps):
     """Every run's decisions, grouped by decision step: decisions-over-time.csv."""
-    runs = [(f"rep-{k}", reps / f"rep-{k}") for k in range(1, REPLICATES + 1)] + [("200k", RUNS / "full")]
+    runs = [(f"rep-{k}", reps / f"rep-{k}") for k in range(1, REPLICATES + 1)]
+    runs += [(f"200k-s{seed}", full_run(seed)) for seed in FULL_SEEDS]
     out = []
     for name, run in runs:
         if not (run / "decisions.csv").is_file():
@@ -550,7 +591,30 @@ def bench(reps):
     return summary
 
 
+def quick():
+    """Replicate 1 of the 50k gas to QUICK_STEPS, into out/clustering/quick: every measured row to
+    that step must equal rep-1.csv's as written (the run is deterministic, whatever the thread
+    count); exit 1 naming the first row that differs."""
+    out = RUNS / "quick" / "rep-1"
+    cmd = [POLYDEM, "run", str(SCENE), "--seed", "1", "--steps", str(QUICK_STEPS), "--checkpoint-every", "0",
+           "--out", str(out), "--overwrite"]
+    print(" ".join(cmd), flush=True)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    rows = measure(out, scene_box(SCENE))
+    write_rows(out / "rep-1.csv", rows)
+    mine = (out / "rep-1.csv").read_text().splitlines()
+    committed = (PAPER / "rep-1.csv").read_text().splitlines()
+    for k, (x, y) in enumerate(zip(mine, committed)):
+        if x != y:
+            print(f"quick: rep-1.csv row {k} differs from the committed one:\n  ran       {x}\n  committed {y}")
+            return 1
+    print(f"quick: the {len(mine) - 1} rows to step {QUICK_STEPS} (t = {rows[-1]['time']:.4f} s) equal rep-1.csv's")
+    return 0
+
+
 def main():
+    if sys.argv[1:] == ["--quick"]:
+        return quick()
     reps = run_replicates()
     run_full()
     box = scene_box(SCENE)

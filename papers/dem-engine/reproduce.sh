@@ -8,7 +8,7 @@
 #
 # Intermediate files go to out/dem-engine (out/dem-engine/quick for --quick) and out/lammps-l1.
 set -euo pipefail
-source "$(dirname "$0")/../reproduce-lib.sh"
+source "$(dirname "$0")/../common.sh"
 repro_setup dem-engine -- "$@"
 P=papers/dem-engine
 GAS=experiments/granular-gas/granular-gas.toml

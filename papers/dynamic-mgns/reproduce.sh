@@ -9,7 +9,7 @@
 # Scenes and runs go to out/dynamic-mgns (out/mixing-layer for the mixing layers, as papers/mgns-cpu). The variants
 # of a warmed scene (VTK off; per-box grids forced) are written by experiments/scene_set.py, not by hand.
 set -euo pipefail
-source "$(dirname "$0")/../reproduce-lib.sh"
+source "$(dirname "$0")/../common.sh"
 repro_setup dynamic-mgns -- "$@"
 P=papers/dynamic-mgns
 W=$OUT/warm

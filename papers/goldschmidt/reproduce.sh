@@ -8,7 +8,7 @@
 #
 # Runs go to out/goldschmidt (out/goldschmidt/quick for --quick).
 set -euo pipefail
-source "$(dirname "$0")/../reproduce-lib.sh"
+source "$(dirname "$0")/../common.sh"
 repro_setup goldschmidt -- "$@"
 P=papers/goldschmidt
 S=experiments/goldschmidt
