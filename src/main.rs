@@ -35,8 +35,9 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
         /// Repetitions per strategy, interleaved (each timing reports its median with an interval
-        /// and its minimum; the JSON holds every repetition).
-        #[arg(long, default_value_t = 5)]
+        /// and its minimum; the JSON holds every repetition). Six, the fewest whose [min, max]
+        /// holds the median with 95% confidence (96.9%; five reach 93.75%).
+        #[arg(long, default_value_t = 6)]
         repeat: usize,
         /// Also write the results as JSON to this file.
         #[arg(long)]
@@ -48,7 +49,8 @@ enum Command {
     },
     /// Sweep numerical knobs (dt ratio, integrator, contact timing, skin, neighbor strategy,
     /// rebuild policy) against a tight reference run: wall time and error of a quantity of
-    /// interest per setting, the Pareto front marked; writes DIR/accuracy.csv and DIR/samples.csv.
+    /// interest per setting, the Pareto front marked; writes DIR/accuracy.csv, DIR/samples.csv and
+    /// DIR/timings.csv.
     Accuracy {
         spec: PathBuf,
         /// Output folder (default: out/accuracy/<spec name>).
@@ -57,7 +59,8 @@ enum Command {
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
-        /// Repetitions per setting (overrides the spec's `repeats`; the best wall time is kept).
+        /// Repetitions of every setting, interleaved (overrides the spec's `repeats`; each row
+        /// reports the median with an interval and the minimum, timings.csv every repetition).
         #[arg(long)]
         repeat: Option<usize>,
     },
@@ -324,7 +327,7 @@ fn main() -> ExitCode {
                 return bad_input(&e);
             }
             eprintln!(
-                "polydem: accuracy of {:?} on {}: reference + {} settings, {} repeats each; output in {}",
+                "polydem: accuracy of {:?} on {}: reference + {} settings, {} interleaved repeats; output in {}",
                 spec.quantity,
                 spec.scene.name,
                 spec.settings.len(),
@@ -339,7 +342,8 @@ fn main() -> ExitCode {
             let write = || -> std::io::Result<()> {
                 std::fs::create_dir_all(&out)?;
                 std::fs::write(out.join("accuracy.csv"), report.csv())?;
-                std::fs::write(out.join("samples.csv"), report.samples_csv())
+                std::fs::write(out.join("samples.csv"), report.samples_csv())?;
+                std::fs::write(out.join("timings.csv"), report.timings_csv())
             };
             if let Err(e) = write() {
                 eprintln!("error: cannot write the results in `{}`: {e}", out.display());

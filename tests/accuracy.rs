@@ -42,16 +42,16 @@ fn check_pareto(r: &AccuracyReport) {
     assert!(!front.is_empty(), "empty Pareto front");
     let candidates: Vec<&Row> = r.rows.iter().filter(|x| x.kind != RowKind::Floor && x.status == "ok").collect();
     for p in &front {
-        let (w, e) = (p.wall_s, p.error(r.against));
+        let (w, e) = (p.wall_s(), p.error(r.against));
         for q in &candidates {
-            let (wq, eq) = (q.wall_s, q.error(r.against));
+            let (wq, eq) = (q.wall_s(), q.error(r.against));
             assert!(!(wq <= w && eq <= e && (wq < w || eq < e)), "a Pareto row is dominated: {p:?} by {q:?}");
         }
     }
     for q in candidates.iter().filter(|x| !x.pareto) {
         let dominated = front.iter().any(|p| {
-            let (w, e) = (p.wall_s, p.error(r.against));
-            w <= q.wall_s && e <= q.error(r.against) && (w < q.wall_s || e < q.error(r.against))
+            let (w, e) = (p.wall_s(), p.error(r.against));
+            w <= q.wall_s() && e <= q.error(r.against) && (w < q.wall_s() || e < q.error(r.against))
         });
         assert!(dominated, "a row off the front is dominated by no row of the front: {q:?}");
     }
@@ -217,6 +217,19 @@ fn granular_temperature_sweep_of_a_tiny_gas() {
     check_pareto(&r);
 }
 
+/// A CSV's rows (no quoted fields), each as (header, cell) pairs.
+fn table(csv: &str) -> Vec<Vec<(String, String)>> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines.map(|l| header.iter().zip(l.split(',')).map(|(h, c)| (h.to_string(), c.to_string())).collect()).collect()
+}
+
+fn cell<'a>(row: &'a [(String, String)], key: &str) -> &'a str {
+    &row.iter().find(|(h, _)| h == key).unwrap_or_else(|| panic!("no column {key}: {row:?}")).1
+}
+
+/// `accuracy --repeat 3` interleaves the repeats, keeps every repeat's wall time in timings.csv
+/// and their median, minimum and interval in accuracy.csv; a bad spec is refused with exit code 2.
 #[test]
 fn cli_writes_the_csvs_and_refuses_a_bad_spec_with_exit_code_2() {
     let dir = tempfile::tempdir().unwrap();
@@ -233,14 +246,48 @@ fn cli_writes_the_csvs_and_refuses_a_bad_spec_with_exit_code_2() {
     .unwrap();
     let out = dir.path().join("out");
     let o = Command::new(env!("CARGO_BIN_EXE_polydem"))
-        .args(["accuracy", good.to_str().unwrap(), "--threads", "1", "--out", out.to_str().unwrap()])
+        .args(["accuracy", good.to_str().unwrap(), "--threads", "1", "--repeat", "3", "--out", out.to_str().unwrap()])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("median of 3 interleaved repeats") && stdout.contains("75.0% confidence"), "{stdout}");
     let csv = std::fs::read_to_string(out.join("accuracy.csv")).unwrap();
     assert!(csv.starts_with("kind,dt_ratio,integrator,"));
     assert_eq!(csv.lines().count(), 1 + 4, "header, reference, floor, two settings");
     assert!(out.join("samples.csv").exists());
+    // timings.csv: repeat 0 of every row, then repeat 1, then repeat 2 (not one row's three back
+    // to back), each starting after the one before
+    let timings = table(&std::fs::read_to_string(out.join("timings.csv")).unwrap());
+    assert_eq!(timings.len(), 3 * 4, "3 repeats of 4 rows");
+    let num = |r: &Vec<(String, String)>, key: &str| -> f64 { cell(r, key).parse().unwrap() };
+    for (i, t) in timings.iter().enumerate() {
+        assert_eq!((num(t, "repeat"), num(t, "row")), ((i / 4) as f64, (i % 4) as f64), "run {i}: {t:?}");
+        assert!(num(t, "wall_s") > 0.0, "{t:?}");
+        if i > 0 {
+            assert!(num(t, "start_s") > num(&timings[i - 1], "start_s"), "run {i} starts before run {}", i - 1);
+        }
+    }
+    // accuracy.csv: each row's median, minimum and interval of its 3 repeats; wall_s is the minimum
+    for (k, r) in table(&csv).iter().enumerate() {
+        let mut walls: Vec<f64> =
+            timings.iter().filter(|t| num(t, "row") == k as f64).map(|t| num(t, "wall_s")).collect();
+        walls.sort_by(f64::total_cmp);
+        let (min, lo, median, hi) = (
+            num(r, "wall_min_s"),
+            num(r, "wall_interval_low_s"),
+            num(r, "wall_median_s"),
+            num(r, "wall_interval_high_s"),
+        );
+        assert!(min <= lo && lo <= median && median <= hi, "row {k}: {r:?}");
+        assert_eq!((num(r, "repeats"), num(r, "wall_s")), (3.0, min), "row {k}: {r:?}");
+        assert_eq!(
+            [min, median, lo, hi],
+            [walls[0], walls[1], walls[0], walls[2]],
+            "row {k}: 3 repeats give [min, max]"
+        );
+        assert!((num(r, "wall_interval_confidence") - 0.75).abs() < 1e-9, "row {k}: {r:?}");
+    }
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, std::fs::read_to_string(&good).unwrap().replace("[20, 50]", "[20, 5]")).unwrap();
     let out2 = dir.path().join("out2");

@@ -395,7 +395,7 @@ fn bench_reports_every_strategy_and_the_list_ratios() {
 
 /// `bench --repeat R`: every timing carries its R repetitions, their median and minimum and
 /// the order-statistic interval for the median with its confidence (0.75 for 3), the clocks
-/// and the machine's load; `--repeat 0` is refused.
+/// and the machine's load; `--repeat 0` is refused, and the default is 6.
 #[test]
 fn bench_json_carries_every_repeat_and_its_statistics() {
     let tmp = tempfile::tempdir().unwrap();
@@ -405,6 +405,10 @@ fn bench_json_carries_every_repeat_and_its_statistics() {
     let res = polydem(&[&args[..], &["--repeat", "0"]].concat());
     assert_eq!(res.status.code(), Some(2));
     assert!(text(&res.stderr).contains("`--repeat`: must be at least 1"), "{}", text(&res.stderr));
+    // six by default: the fewest repetitions whose [min, max] holds the median with 95% confidence
+    let help = text(&polydem(&["bench", "--help"]).stdout);
+    let repeat_help = help.split("--repeat").nth(1).and_then(|h| h.split("--json").next()).unwrap_or_default();
+    assert!(repeat_help.contains("[default: 6]"), "{help}");
     let repeats = 3;
     let res = polydem(
         &[&args[..], &["--repeat", &repeats.to_string(), "--threads", "1", "--json", json_path.to_str().unwrap()]]

@@ -1,10 +1,11 @@
 //! `polydem accuracy`: run time against error. A spec (TOML) names a base scene, a quantity of
 //! interest, lists of numerical knobs (dt ratio, integrator, contact timing, skin, neighbor
 //! strategy, rebuild policy) and tight reference settings. The reference runs first, then
-//! every setting of the sweep; each row records the best wall time of a few repeats, the
-//! error of the quantity against the reference (and against the analytic answer where there
-//! is one) and the state hash, and the rows no other row beats on both time and error are
-//! marked as the Pareto front.
+//! every setting of the sweep, all of them once per repeat (interleaved); each row records
+//! the wall time of every repeat (median, minimum and an order-statistic interval for the
+//! median, `stats::Summary`), the error of the quantity against the reference (and against
+//! the analytic answer where there is one) and the state hash, and the rows no other row beats
+//! on both best wall time and error are marked as the Pareto front.
 //!
 //! Quantities: `restitution` (the normal coefficient of restitution of the scene's binary
 //! collision, averaged over impact phases within a step, against the pair's e),
@@ -21,6 +22,7 @@ use crate::scene::option_name;
 use crate::scene::spec::{InitSpec, ParticleSpec};
 use crate::scene::{parse_toml, Built, Overrides, Scene};
 use crate::sim::Simulation;
+use crate::stats::Summary;
 use glam::DVec3;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -75,7 +77,10 @@ pub struct Row {
     pub rebuild: String,
     pub steps: u64,
     pub particles: usize,
-    pub wall_s: f64,
+    /// The wall time of every repeat, in the order they ran, with its median, minimum and
+    /// interval for the median; `None` for a run that failed.
+    pub wall: Option<Summary>,
+    /// Per particle and step, of the best repeat.
     pub ns_per_particle_step: f64,
     /// Against the reference: mean (restitution) or relative L2 (temperature), and largest.
     pub error_ref: f64,
@@ -91,6 +96,11 @@ pub struct Row {
 }
 
 impl Row {
+    /// The best wall time of the repeats (the Pareto front's), NaN for a run that failed.
+    pub fn wall_s(&self) -> f64 {
+        self.wall.as_ref().map_or(f64::NAN, |w| w.min)
+    }
+
     /// The error the Pareto front uses.
     pub fn error(&self, against: Against) -> f64 {
         match against {
@@ -124,36 +134,38 @@ pub struct AccuracyReport {
     pub invariance: Vec<Invariance>,
     /// Per row and value: (row, at, label, value, analytic) for `samples.csv`.
     samples: Vec<(usize, f64, String, f64, Option<f64>)>,
+    /// Every run that finished, in the order they ran, for `timings.csv`.
+    pub timings: Vec<Timing>,
 }
 
-/// Runs the reference, the noise-floor row (if asked) and every setting, `spec.repeats` times
-/// each; the reference failing is an error, another setting failing is a row with its status.
+/// One repeat of one row.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    /// The row's index in [`AccuracyReport::rows`].
+    pub row: usize,
+    /// 0-based.
+    pub repeat: usize,
+    /// Seconds from the start of the first run to the start of this one.
+    pub start_s: f64,
+    pub wall_s: f64,
+}
+
+/// Runs the reference, the noise-floor row (if asked) and every setting once each, `spec.repeats`
+/// times over (repeat r runs every row before repeat r + 1 begins, so that a drift of the
+/// machine reaches every row alike); the reference failing is an error, another setting
+/// failing is a row with its status (and is not run again). The values are those of the first
+/// repeat: every repeat gives the same bits, only the time varies.
 pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<AccuracyReport, Failure> {
     let measure = |s: &Setting| match spec.quantity {
         Quantity::Restitution => restitution(spec, s),
         _ => temperature_history(spec, s),
     };
     let jobs = spec.jobs()?;
-    let mut rows = Vec::new();
-    let mut samples = Vec::new();
-    let mut reference: Option<Measured> = None;
+    let mut rows = Vec::with_capacity(jobs.len());
+    let mut labels = Vec::with_capacity(jobs.len());
     for (k, (kind, s)) in jobs.iter().enumerate() {
         let built = spec.build(s)?;
-        let label = format!(
-            "[{}/{}] {} dt_ratio {} {} {} {} skin {:e} {} {}",
-            k + 1,
-            jobs.len(),
-            kind.name(),
-            built.report.dt_ratio,
-            option_name(&built.sim.config().integrator),
-            option_name(&built.sim.config().law.timing),
-            built.report.contact_model,
-            built.report.skin,
-            built.report.neighbor,
-            rebuild_name(built.sim.config().rebuild)
-        );
-        progress(&label);
-        let mut row = Row {
+        let row = Row {
             kind: *kind,
             dt_ratio: built.report.dt_ratio,
             integrator: option_name(&built.sim.config().integrator),
@@ -164,7 +176,7 @@ pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<Accura
             rebuild: rebuild_name(built.sim.config().rebuild),
             steps: 0,
             particles: built.report.particles,
-            wall_s: f64::NAN,
+            wall: None,
             ns_per_particle_step: f64::NAN,
             error_ref: f64::NAN,
             error_ref_max: f64::NAN,
@@ -175,39 +187,72 @@ pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<Accura
             status: "ok".into(),
             values: Vec::new(),
         };
-        match measure(s) {
-            Ok(m) => {
-                let r = reference.get_or_insert_with(|| m.clone());
-                (row.error_ref, row.error_ref_max) = deviation(spec.quantity, &m.values, &r.values);
-                if let Some(a) = &m.analytic {
-                    let (e, emax) = deviation(spec.quantity, &m.values, a);
-                    (row.error_analytic, row.error_analytic_max) = (Some(e), Some(emax));
-                }
-                row.steps = m.steps;
-                row.particles = m.particles;
-                row.wall_s = m.wall_s;
-                row.ns_per_particle_step = m.wall_s / (m.steps.max(1) as f64 * m.particles.max(1) as f64) * 1e9;
-                row.state_hash = m.state_hash.clone();
-                for (i, v) in m.values.iter().enumerate() {
-                    samples.push((k, m.at[i], m.label[i].clone(), *v, m.analytic.as_ref().map(|a| a[i])));
-                }
-                row.values = m.values;
-            }
-            // every other row is measured against the reference's values
-            Err(Failure::Run { context, source }) if reference.is_none() => {
-                return Err(Failure::run(
-                    format!("{context} of the reference setting, which must run to the end,"),
-                    source,
-                ))
-            }
-            Err(e @ Failure::Input(_)) => return Err(e),
-            Err(e) => row.status = e.to_string(),
-        }
+        labels.push(format!(
+            "[{}/{}] {} dt_ratio {} {} {} {} skin {:e} {} {}",
+            k + 1,
+            jobs.len(),
+            kind.name(),
+            row.dt_ratio,
+            row.integrator,
+            row.timing,
+            row.contact,
+            row.skin,
+            row.neighbor,
+            row.rebuild
+        ));
         rows.push(row);
+    }
+    let mut timings = Vec::with_capacity(jobs.len() * spec.repeats);
+    let mut samples = Vec::new();
+    let mut reference: Option<Vec<f64>> = None;
+    let clock = Instant::now();
+    for repeat in 0..spec.repeats {
+        for (k, (_, s)) in jobs.iter().enumerate() {
+            let row = &mut rows[k];
+            if row.status != "ok" {
+                continue;
+            }
+            progress(&format!("repeat {}/{} {}", repeat + 1, spec.repeats, labels[k]));
+            let start_s = clock.elapsed().as_secs_f64();
+            match measure(s) {
+                Ok(m) => {
+                    timings.push(Timing { row: k, repeat, start_s, wall_s: m.wall_s });
+                    if repeat > 0 {
+                        continue;
+                    }
+                    let r = reference.get_or_insert_with(|| m.values.clone());
+                    (row.error_ref, row.error_ref_max) = deviation(spec.quantity, &m.values, r);
+                    if let Some(a) = &m.analytic {
+                        let (e, emax) = deviation(spec.quantity, &m.values, a);
+                        (row.error_analytic, row.error_analytic_max) = (Some(e), Some(emax));
+                    }
+                    row.steps = m.steps;
+                    row.particles = m.particles;
+                    row.state_hash = m.state_hash;
+                    for (i, v) in m.values.iter().enumerate() {
+                        samples.push((k, m.at[i], m.label[i].clone(), *v, m.analytic.as_ref().map(|a| a[i])));
+                    }
+                    row.values = m.values;
+                }
+                // every other row is measured against the reference's values
+                Err(Failure::Run { context, source }) if reference.is_none() => {
+                    return Err(Failure::run(
+                        format!("{context} of the reference setting, which must run to the end,"),
+                        source,
+                    ))
+                }
+                Err(e @ Failure::Input(_)) => return Err(e),
+                Err(e) => row.status = e.to_string(),
+            }
+        }
+    }
+    for (k, row) in rows.iter_mut().enumerate().filter(|(_, r)| r.status == "ok") {
+        row.wall = Summary::of(timings.iter().filter(|t| t.row == k).map(|t| t.wall_s).collect());
+        row.ns_per_particle_step = row.wall_s() / (row.steps.max(1) as f64 * row.particles.max(1) as f64) * 1e9;
     }
     mark_pareto(&mut rows, spec.against);
     let invariance = invariance(&rows);
-    Ok(AccuracyReport { quantity: spec.quantity, against: spec.against, rows, invariance, samples })
+    Ok(AccuracyReport { quantity: spec.quantity, against: spec.against, rows, invariance, samples, timings })
 }
 
 /// Marks the rows (reference and sweep, runs that finished) that no other row beats on both
@@ -217,7 +262,7 @@ fn mark_pareto(rows: &mut [Row], against: Against) {
         .iter()
         .enumerate()
         .filter(|(_, r)| r.kind != RowKind::Floor && r.status == "ok" && r.error(against).is_finite())
-        .map(|(i, r)| (i, r.wall_s, r.error(against)))
+        .map(|(i, r)| (i, r.wall_s(), r.error(against)))
         .collect();
     for &(i, w, e) in &candidates {
         let dominated = candidates.iter().any(|&(j, wj, ej)| j != i && wj <= w && ej <= e && (wj < w || ej < e));
@@ -284,6 +329,8 @@ mod tests {
         assert_eq!(s.settings[4].neighbor.as_deref(), Some("brute-force"));
         assert_eq!(s.settings[5].rebuild, Some(Rebuild::Every(5)));
         assert_eq!(s.settings[5].dt_ratio, Some(20.0));
+        // six repeats: the fewest whose [min, max] holds the median with 95% confidence
+        assert_eq!(s.repeats, 6);
     }
 
     #[test]
@@ -322,7 +369,7 @@ mod tests {
             rebuild: String::new(),
             steps: 1,
             particles: 1,
-            wall_s: w,
+            wall: Summary::of(vec![w]),
             ns_per_particle_step: 0.0,
             error_ref: e,
             error_ref_max: e,

@@ -2,7 +2,8 @@
 
 use super::*;
 
-/// What one setting's run measured (the best wall time of the repeats).
+/// What one run of a setting measured (one repeat: the values are the same bits every time,
+/// only the wall time varies).
 #[derive(Clone)]
 pub(super) struct Measured {
     /// The quantity: one COR per impact phase, or each species' temperature at each sample.
@@ -129,17 +130,6 @@ pub(super) fn impacts(
     Ok(Impacts { collision, speed, phases, scenes, contact_steps })
 }
 
-/// Runs `once` `repeats` times (at least once): the last result and the best wall time (the
-/// repeats give the same bits; only the time varies).
-fn best_of<T>(repeats: usize, mut once: impl FnMut() -> Result<(T, f64), Failure>) -> Result<(T, f64), Failure> {
-    let (mut last, mut best) = once()?;
-    for _ in 1..repeats {
-        let (v, wall) = once()?;
-        (last, best) = (v, best.min(wall));
-    }
-    Ok((last, best))
-}
-
 /// One impact per phase ([`impacts`]); each run goes on until the two have separated. The
 /// COR is −(normal relative velocity after) / (before).
 pub(super) fn restitution(spec: &AccuracySpec, s: &Setting) -> Result<Measured, Failure> {
@@ -148,41 +138,38 @@ pub(super) fn restitution(spec: &AccuracySpec, s: &Setting) -> Result<Measured, 
     let collision = binary_collision(&spec.scene, &built)?;
     let plan = impacts(&scene, &built, collision, spec.phases)?;
     let (c, v, contact_steps) = (&plan.collision, plan.speed, plan.contact_steps);
-    let ((values, steps, hashes), wall) = best_of(spec.repeats, || {
-        let mut wall = 0.0;
-        let mut values = Vec::new();
-        let mut steps = 0;
-        let mut hashes = String::new();
-        for (sc, phase) in plan.scenes.iter().zip(&plan.phases) {
-            let failed = |e| Failure::run(format!("the impact at phase {phase}"), e);
-            let mut sim = sc.build(&Overrides::default())?.sim;
-            let gap = |sim: &Simulation| {
-                let (a, b) = ends(sim);
-                (sim.particles().pos[b] - sim.particles().pos[a]).length() - c.radius[0] - c.radius[1]
-            };
-            let t = Instant::now();
-            sim.advance(FREE_STEPS + 2 + contact_steps).map_err(failed)?;
-            let mut extra = 0;
-            while gap(&sim) <= 0.0 {
-                if extra == 20 {
-                    return Err(failed(RunError::Unstable {
-                        step: sim.steps(),
-                        diagnosis: "restitution: the particles are still in contact after 6 collision times".into(),
-                    }));
-                }
-                sim.advance(contact_steps / 4 + 1).map_err(failed)?;
-                extra += 1;
+    let mut wall = 0.0;
+    let mut values = Vec::new();
+    let mut steps = 0;
+    let mut hashes = String::new();
+    for (sc, phase) in plan.scenes.iter().zip(&plan.phases) {
+        let failed = |e| Failure::run(format!("the impact at phase {phase}"), e);
+        let mut sim = sc.build(&Overrides::default())?.sim;
+        let gap = |sim: &Simulation| {
+            let (a, b) = ends(sim);
+            (sim.particles().pos[b] - sim.particles().pos[a]).length() - c.radius[0] - c.radius[1]
+        };
+        let t = Instant::now();
+        sim.advance(FREE_STEPS + 2 + contact_steps).map_err(failed)?;
+        let mut extra = 0;
+        while gap(&sim) <= 0.0 {
+            if extra == 20 {
+                return Err(failed(RunError::Unstable {
+                    step: sim.steps(),
+                    diagnosis: "restitution: the particles are still in contact after 6 collision times".into(),
+                }));
             }
-            wall += t.elapsed().as_secs_f64();
-            let (a, b) = ends(&sim);
-            let p = sim.particles();
-            let n1 = (p.pos[b] - p.pos[a]).normalize();
-            values.push(-(p.vel[a] - p.vel[b]).dot(n1) / v);
-            steps += sim.steps();
-            hashes.push_str(&sim.state_hash());
+            sim.advance(contact_steps / 4 + 1).map_err(failed)?;
+            extra += 1;
         }
-        Ok(((values, steps, hashes), wall))
-    })?;
+        wall += t.elapsed().as_secs_f64();
+        let (a, b) = ends(&sim);
+        let p = sim.particles();
+        let n1 = (p.pos[b] - p.pos[a]).normalize();
+        values.push(-(p.vel[a] - p.vel[b]).dot(n1) / v);
+        steps += sim.steps();
+        hashes.push_str(&sim.state_hash());
+    }
     Ok(Measured {
         analytic: Some(vec![c.e; values.len()]),
         label: vec![c.pair.clone(); values.len()],
@@ -264,36 +251,34 @@ pub(super) fn temperature_history(spec: &AccuracySpec, s: &Setting) -> Result<Me
     let end = spec.end_time.ok_or_else(|| SceneError::new("end_time", "a temperature history needs its end (s)"))?;
     let times: Vec<f64> = (0..=spec.samples).map(|k| end * k as f64 / spec.samples as f64).collect();
     let failed = |e| Failure::run("the temperature history", e);
-    let ((values, steps, particles, state_hash, names, haff), wall) = best_of(spec.repeats, || {
-        let built = spec.build(s)?;
-        let analytic = match spec.quantity {
-            Quantity::Haff => Some(haff_law(&built.sim, &built)?),
-            _ => None,
-        };
-        let mut sim = built.sim;
-        let species = moving_species(&sim);
-        let dt = sim.config().dt;
-        let mut values = Vec::new();
-        let start = Instant::now();
-        for &t in &times {
-            let target = (t / dt).floor() as u64;
-            if target > sim.steps() {
-                sim.advance(target - sim.steps()).map_err(failed)?;
-            }
-            let (ta, a) = (sim.time(), temperatures(&sim, &species));
-            if t <= ta {
-                values.extend(a);
-                continue;
-            }
-            sim.advance(1).map_err(failed)?;
-            let (tb, b) = (sim.time(), temperatures(&sim, &species));
-            let w = (t - ta) / (tb - ta);
-            values.extend(a.iter().zip(&b).map(|(a, b)| a + w * (b - a)));
+    let built = spec.build(s)?;
+    let haff = match spec.quantity {
+        Quantity::Haff => Some(haff_law(&built.sim, &built)?),
+        _ => None,
+    };
+    let mut sim = built.sim;
+    let species = moving_species(&sim);
+    let dt = sim.config().dt;
+    let mut values = Vec::new();
+    let start = Instant::now();
+    for &t in &times {
+        let target = (t / dt).floor() as u64;
+        if target > sim.steps() {
+            sim.advance(target - sim.steps()).map_err(failed)?;
         }
-        let wall = start.elapsed().as_secs_f64();
-        let names: Vec<String> = species.iter().map(|&k| built.plan.species[k as usize].clone()).collect();
-        Ok(((values, sim.steps(), sim.particles().len(), sim.state_hash(), names, analytic), wall))
-    })?;
+        let (ta, a) = (sim.time(), temperatures(&sim, &species));
+        if t <= ta {
+            values.extend(a);
+            continue;
+        }
+        sim.advance(1).map_err(failed)?;
+        let (tb, b) = (sim.time(), temperatures(&sim, &species));
+        let w = (t - ta) / (tb - ta);
+        values.extend(a.iter().zip(&b).map(|(a, b)| a + w * (b - a)));
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let names: Vec<String> = species.iter().map(|&k| built.plan.species[k as usize].clone()).collect();
+    let (steps, particles, state_hash) = (sim.steps(), sim.particles().len(), sim.state_hash());
     let k = names.len();
     let at = times.iter().flat_map(|&t| std::iter::repeat_n(t, k)).collect();
     let label = times.iter().flat_map(|_| names.iter().cloned()).collect();

@@ -89,9 +89,10 @@ pub(super) fn default_samples() -> usize {
 pub(super) fn default_phases() -> usize {
     8
 }
-/// Five, as every timing the papers report takes at least five repeats.
+/// Six: the fewest repeats whose [min, max] holds the median with 95% confidence (96.9%;
+/// five reach 93.75%, `stats::median_interval_rank`).
 pub(super) fn default_repeats() -> usize {
-    5
+    6
 }
 pub(super) fn yes() -> bool {
     true
@@ -272,7 +273,7 @@ impl AccuracySpec {
             return Err(SceneError::new("phases", "must be at least 1 impact phase"));
         }
         if f.repeats == 0 {
-            return Err(SceneError::new("repeats", "must be at least 1 (the best wall time of the repeats is kept)"));
+            return Err(SceneError::new("repeats", "must be at least 1 (every setting runs once per repeat)"));
         }
         let end_time = match (f.end_time, temperature) {
             (Some(_), false) => {
