@@ -330,7 +330,8 @@ def one_run(name, rows, box, counts):
 
 def analyse(results, box, counts, reps):
     """Haff's law, the onset of clustering and the controller's decisions over the replicates
-    (and the 200k run, if there is one): haff-onset.csv, decisions-over-time.csv, the figures."""
+    (and the 200k runs that are there): haff-onset.csv, replicate-means.csv,
+    decisions-over-time.csv, the figures."""
     summary = []
     for k, rows in enumerate(results, 1):
         row, results[k - 1] = one_run(f"rep-{k}", rows, box, counts)
@@ -357,20 +358,21 @@ def analyse(results, box, counts, reps):
               f"[{d['window_start_s']:.3f}, {d['window_end_s']:.3f}] s, T_l/T_s {d['measured_ratio_window_end']:.3f} "
               f"(theory {d['theory_ratio_window_end']:.3f}, HCS {d['hcs_temperature_ratio']:.3f}); onset "
               f"{d['onset_s']:.4f} s = {d['onset_over_tau']:.2f} tau (spectrum: {d['spectrum_onset_over_tau']:.2f} tau)")
+    means = []  # per gas size: each quantity's mean and 95% t-interval over its replicates
     for group, prefix in (("50k", "rep-"), ("200k", "200k-")):
         reps_rows = [d for d in summary if d["run"].startswith(prefix)]
-        for key in ("rel_error_vs_theory", "rel_error_local_T", "rel_error_early_window"):
-            m, h = interval([d[key] for d in reps_rows])
-            print(f"{group} {key}: {100 * m:+.2f} ± {100 * h:.2f}% over {len(reps_rows)} runs (mean, 95% t-interval)")
-        for key in ("onset", "spectrum_onset"):
-            ons = [d for d in reps_rows if not math.isnan(d[key + "_s"])]
-            if not ons:
-                print(f"{group} {key}: reached in none of the replicates")
-                continue
-            m, h = interval([d[key + "_s"] for d in ons])
-            mt, ht = interval([d[key + "_over_tau"] for d in ons])
-            print(f"{group} {key} ({ONSET_RATIO:g}x its homogeneous level): {m:.4f} ± {h:.4f} s = {mt:.2f} ± {ht:.2f} "
-                  f"tau over {len(ons)} of {len(reps_rows)} replicates (mean, 95% t-interval)")
+        keys = ("tau_measured_s", "rel_error_vs_theory", "rel_error_local_T", "rel_error_early_window", "onset_s",
+                "onset_over_tau", "spectrum_onset_s", "spectrum_onset_over_tau")
+        for key in keys:
+            vals = [d[key] for d in reps_rows if not math.isnan(d[key])]
+            if vals:
+                m, h = interval(vals)
+                means.append(dict(gas=group, quantity=key, runs=len(vals), of=len(reps_rows), mean=m, ci95=h))
+                print(f"{group} {key}: {m:.5g} ± {h:.3g} over {len(vals)} of {len(reps_rows)} runs (mean, 95% t-interval)")
+    with open(PAPER / "replicate-means.csv", "w") as f:
+        w = csv.DictWriter(f, list(means[0]))
+        w.writeheader()
+        w.writerows({c: (f"{v:.6g}" if isinstance(v, float) else v) for c, v in d.items()} for d in means)
     dec = decisions_over_time(reps)
     plot(results, summary, dec)
 
@@ -514,8 +516,11 @@ def kn_study():
         win = t >= tau_hcs
         tau = 1 / (np.polyfit(t[win], T[win] ** -0.5, 1)[0] * math.sqrt(T[0]))
         tau_ode = 1 / (np.polyfit(t[win], mix[win] ** -0.5, 1)[0] * math.sqrt(T[0]))
+        T_local = np.array([r["T_local"] for r in rows])
+        tau_local = 1 / (np.polyfit(t[win], T_local[win] ** -0.5, 1)[0] * math.sqrt(T[0]))
         last = rows[-1]
         out.append(dict(kn=kn, dt_ratio=ratio, gas="monodisperse" if mono else "bidisperse", particles=sum(counts), tau_measured_s=tau, tau_ode_s=tau_ode, rel_error=tau / tau_ode - 1,
+                        rel_error_local_T=tau_local / tau_ode - 1,
                         T_small_over_theory=last["T_small"] / temps[0][-1],
                         T_large_over_theory=last["T_large"] / temps[1][-1],
                         ratio_measured=last["T_large"] / last["T_small"], ratio_theory=temps[1][-1] / temps[0][-1]))
