@@ -583,8 +583,8 @@ fn vtk_is_complete(bytes: &[u8]) -> bool {
 }
 
 /// Whether `bytes` is a whole `.vtu` as `io::vtu` writes it: its appended section holds a block
-/// (a UInt64 byte count, then the bytes) at every offset the XML names, one after the other,
-/// and ends the file.
+/// (a UInt64 byte count, then the bytes) at every offset the XML names, one after the other in
+/// the reverse of the XML's order, and ends the file.
 fn vtu_is_complete(bytes: &[u8]) -> bool {
     let mark = b"<AppendedData encoding=\"raw\">\n   _";
     let Some(start) = bytes.windows(mark.len()).position(|w| w == mark).map(|at| at + mark.len()) else {
@@ -592,7 +592,8 @@ fn vtu_is_complete(bytes: &[u8]) -> bool {
     };
     let Ok(xml) = std::str::from_utf8(&bytes[..start]) else { return false };
     let mut at = start;
-    for offset in xml.split(" offset=\"").skip(1) {
+    let offsets: Vec<&str> = xml.split(" offset=\"").skip(1).collect();
+    for offset in offsets.into_iter().rev() {
         let offset = offset.split('"').next().and_then(|o| o.parse::<usize>().ok());
         let Some(len) = bytes.get(at..at + 8).filter(|_| offset == Some(at - start)) else { return false };
         at += 8 + u64::from_le_bytes(len.try_into().unwrap()) as usize;

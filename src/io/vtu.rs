@@ -4,7 +4,8 @@
 //!
 //! Every array is raw binary in one `<AppendedData encoding="raw">` section after the XML,
 //! little-endian, each preceded by its byte count as a UInt64 (`header_type="UInt64"`: no
-//! 4 GiB limit per array); the XML gives each array's offset into that section. f64 values are
+//! 4 GiB limit per array); the XML gives each array's offset into that section (the blocks lie
+//! in the reverse of the document's order, for meshio's sake: see `particles`). f64 values are
 //! written as their bits, so a reader gets the particles' values exactly.
 //!
 //! Per particle, in stable-id order: the points (positions), `radius`, `species` (the index),
@@ -52,13 +53,25 @@ fn particles<W: Write>(w: &mut W, p: &Particles, step: u64, time: f64, species: 
         Array::new("types", 1, n, std::iter::repeat_n(VTK_VERTEX, n)),
     ];
 
+    // The blocks go into the appended section in the reverse of the document's order. meshio
+    // (5.3.5) turns a raw section into base64 block by block, renumbering each DataArray's offset
+    // as it goes and finding the next one by its raw offset, first match in document order: a
+    // block whose raw offset equals an already renumbered array's (with four or more species the
+    // radius did) was read in its place. Stored in reverse, the array still to be found always
+    // precedes the renumbered ones in the document. VTK and ParaView read any order.
+    let groups = [field.len(), point.len(), points.len(), cells.len()];
+    let arrays: Vec<Array<W>> = field.into_iter().chain(point).chain(points).chain(cells).collect();
+    let mut offsets = vec![0; arrays.len()];
+    for k in (1..arrays.len()).rev() {
+        offsets[k - 1] = offsets[k] + 8 + arrays[k].bytes;
+    }
     let mut x = String::new();
-    let mut offset = 0;
-    let mut list = |x: &mut String, arrays: &[Array<W>], indent: &str, tuples: bool| {
-        for a in arrays {
-            a.describe(x, indent, offset, tuples);
-            offset += 8 + a.bytes;
+    let mut next = 0;
+    let mut list = |x: &mut String, count: usize, indent: &str, tuples: bool| {
+        for k in next..next + count {
+            arrays[k].describe(x, indent, offsets[k], tuples);
         }
+        next += count;
     };
     x.push_str(concat!(
         "<?xml version=\"1.0\"?>\n",
@@ -67,19 +80,19 @@ fn particles<W: Write>(w: &mut W, p: &Particles, step: u64, time: f64, species: 
         "    <FieldData>\n",
     ));
     // field data arrays need their tuple count: VTK reads none without it
-    list(&mut x, &field, "      ", true);
+    list(&mut x, groups[0], "      ", true);
     x.push_str("    </FieldData>\n");
     let _ = writeln!(x, "    <Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">");
     x.push_str("      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n");
-    list(&mut x, &point, "        ", false);
+    list(&mut x, groups[1], "        ", false);
     x.push_str("      </PointData>\n      <Points>\n");
-    list(&mut x, &points, "        ", false);
+    list(&mut x, groups[2], "        ", false);
     x.push_str("      </Points>\n      <Cells>\n");
-    list(&mut x, &cells, "        ", false);
+    list(&mut x, groups[3], "        ", false);
     // meshio reads the raw section from the `_` to the last line break before its end tag
     x.push_str("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _");
     w.write_all(x.as_bytes())?;
-    for a in field.into_iter().chain(point).chain(points).chain(cells) {
+    for a in arrays.into_iter().rev() {
         w.write_all(&a.bytes.to_le_bytes())?;
         (a.values)(w)?;
     }
@@ -184,7 +197,8 @@ mod tests {
     }
 
     /// A reader of what [`particles`] writes, which checks the layout as it goes: the header,
-    /// every offset and byte count, and that the blocks fill the section exactly.
+    /// every offset and byte count, the blocks in the reverse of the document's order, and that
+    /// they fill the section exactly.
     fn read(file: &[u8]) -> (String, Vec<Read>) {
         let mark = b"<AppendedData encoding=\"raw\">\n   _";
         let start = file.windows(mark.len()).position(|w| w == mark).expect("an appended section") + mark.len();
@@ -195,10 +209,10 @@ mod tests {
         ));
         let mut arrays = Vec::new();
         let mut at = start;
-        for tag in xml.split("<DataArray ").skip(1) {
-            let tag = &tag[..tag.find("/>").unwrap()];
+        let tags: Vec<&str> = xml.split("<DataArray ").skip(1).map(|t| &t[..t.find("/>").unwrap()]).collect();
+        for tag in tags.into_iter().rev() {
             let offset: usize = attribute(&format!(" {tag}"), "offset").unwrap().parse().unwrap();
-            assert_eq!(start + offset, at, "the arrays are contiguous, in the order the XML names them");
+            assert_eq!(start + offset, at, "the arrays are contiguous, in the reverse of the order the XML names them");
             assert!(tag.contains("format=\"appended\""));
             let len = u64::from_le_bytes(file[at..at + 8].try_into().unwrap()) as usize;
             let attr = |name: &str| attribute(&format!(" {tag}"), name).map(|v| v.into_owned());
