@@ -42,6 +42,16 @@ lines_in() {
   fi
 }
 
+# hashes_agree QUICK_DIR PAPER_DIR: the quick run's hashes-before.csv and hashes-after.csv line for
+# line in the paper's (papers comparing two builds); returns 1 if either differs.
+hashes_agree() {
+  local which fail=0
+  for which in before after; do
+    lines_in "$1/hashes-$which.csv" "$2/hashes-$which.csv" || fail=1
+  done
+  return $fail
+}
+
 # repro_setup NAME -- "$@": into the repository root, the mode from the script's arguments,
 # polydem and the venv, and QUICK (0 or 1), OUT (out/NAME, or out/NAME/quick with --quick: never
 # the committed data), PY (the venv's python) and POLYDEM.

@@ -7,12 +7,8 @@
 #                                         # out/accuracy/quick/, every row's errors and state hash
 #                                         # checked bit for bit against the committed CSVs
 set -euo pipefail
-cd "$(dirname "$0")/../.."
-. papers/common.sh
-parse_mode "$@"
-ensure_polydem
-ensure_venv
-note_load
+source "$(dirname "$0")/../common.sh"
+repro_setup accuracy -- "$@"
 studies="restitution restitution-models haff mixing-layer"
 if [ "$QUICK" = 0 ]; then
   for s in $studies; do

@@ -6,12 +6,8 @@
 #   papers/clustering/reproduce.sh --quick  # replicate 1 of the 50k gas to step 10,000 into
 #                                           # out/clustering/quick; its rows must equal rep-1.csv's
 set -euo pipefail
-cd "$(dirname "$0")/../.."
-. papers/common.sh
-parse_mode "$@"
-ensure_polydem
-ensure_venv
-note_load
+source "$(dirname "$0")/../common.sh"
+repro_setup clustering -- "$@"
 if [ "$QUICK" = 1 ]; then
   target/venv/bin/python papers/clustering/study.py --quick
 else

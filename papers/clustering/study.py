@@ -347,10 +347,7 @@ def analyse(results, box, counts, reps):
         row, fcurves = one_run(f"200k-s{seed}", frows, fbox, fcounts)
         summary.append(row)
         results.append(fcurves)
-    with open(PAPER / "haff-onset.csv", "w") as f:
-        w = csv.DictWriter(f, list(summary[0]))
-        w.writeheader()
-        w.writerows({c: (f"{v:.6g}" if isinstance(v, float) else v) for c, v in d.items()} for d in summary)
+    write_table(PAPER / "haff-onset.csv", summary)
     for d in summary:
         print(f"{d['run']}: tau measured {d['tau_measured_s']:.5f} s, HCS theory {d['tau_hcs_theory_s']:.5f} s, "
               f"kinetic theory over the window {d['tau_theory_window_s']:.5f} s "
@@ -369,10 +366,7 @@ def analyse(results, box, counts, reps):
                 m, h = interval(vals)
                 means.append(dict(gas=group, quantity=key, runs=len(vals), of=len(reps_rows), mean=m, ci95=h))
                 print(f"{group} {key}: {m:.5g} ± {h:.3g} over {len(vals)} of {len(reps_rows)} runs (mean, 95% t-interval)")
-    with open(PAPER / "replicate-means.csv", "w") as f:
-        w = csv.DictWriter(f, list(means[0]))
-        w.writeheader()
-        w.writerows({c: (f"{v:.6g}" if isinstance(v, float) else v) for c, v in d.items()} for d in means)
+    write_table(PAPER / "replicate-means.csv", means)
     dec = decisions_over_time(reps)
     plot(results, summary, dec)
 
@@ -391,10 +385,7 @@ def decisions_over_time(reps):
                             two_types=d["two"], regrids=d["regrids"], decision=d["grids"], global_types=d["types"],
                             global_s=d["global_s"], per_box_s=d["per_box_s"]))
     if out:
-        with open(PAPER / "decisions-over-time.csv", "w") as f:
-            w = csv.DictWriter(f, list(out[0]))
-            w.writeheader()
-            w.writerows({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in d.items()} for d in out)
+        write_table(PAPER / "decisions-over-time.csv", out)
     return out
 
 
@@ -462,11 +453,17 @@ def plot(results, summary, dec):
     plt.close(fig)
 
 
-def write_rows(path, rows):
+def write_table(path, rows, fmt=".6g"):
+    """Dicts as CSV rows, floats formatted with `fmt`, anything else as it is."""
     with open(path, "w") as f:
         w = csv.DictWriter(f, list(rows[0]))
         w.writeheader()
-        w.writerows({c: f"{v:.6e}" for c, v in r.items()} for r in rows)
+        w.writerows({c: (format(v, fmt) if isinstance(v, float) else v) for c, v in d.items()} for d in rows)
+
+
+def write_rows(path, rows):
+    """A run's measured rows (every value a float) at 7 significant digits."""
+    write_table(path, rows, ".6e")
 
 
 def kn_variant(kn, mono=False, ratio=10):
@@ -526,10 +523,7 @@ def kn_study():
                         ratio_measured=last["T_large"] / last["T_small"], ratio_theory=temps[1][-1] / temps[0][-1]))
         print(f"kn {kn:g}{' monodisperse' if mono else ''}, dt_ratio {ratio}: tau {tau:.5f} s against kinetic theory {tau_ode:.5f} s ({100 * (tau / tau_ode - 1):+.2f}%), "
               f"T_large/T_small at {t[-1]:.3f} s {out[-1]['ratio_measured']:.3f} (theory {out[-1]['ratio_theory']:.3f})")
-    with open(PAPER / "kn.csv", "w") as f:
-        w = csv.DictWriter(f, list(out[0]))
-        w.writeheader()
-        w.writerows({c: (f"{v:.6g}" if isinstance(v, float) else v) for c, v in d.items()} for d in out)
+    write_table(PAPER / "kn.csv", out)
     return out
 
 
@@ -563,10 +557,7 @@ def bench(reps):
                                  seconds_per_step=st["seconds_per_step"], cpu_seconds_per_step=st["cpu_seconds_per_step"],
                                  neighbor_seconds_per_step=st["stage_seconds"]["neighbor"], rebuilds=st["rebuilds"],
                                  build_cpu_seconds=st["build_cpu_seconds"], state_hash=st["state_hash"]))
-    with open(PAPER / "timings.csv", "w") as f:
-        w = csv.DictWriter(f, list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_table(PAPER / "timings.csv", rows, "")
     summary = []
     for name, *_ in bench_cells(reps):
         for nb in BENCH_NEIGHBORS.split(","):
@@ -579,10 +570,7 @@ def bench(reps):
                                 cpu_median_ms=1e3 * np.median(cpu), cpu_min_ms=1e3 * cpu.min(), cpu_mean_ms=1e3 * mc,
                                 cpu_ci95_ms=1e3 * hc, build_cpu_ms=1e3 * np.median([x["build_cpu_seconds"] for x in r]),
                                 hashes=len({x["state_hash"] for x in r})))
-    with open(PAPER / "timings-summary.csv", "w") as f:
-        w = csv.DictWriter(f, list(summary[0]))
-        w.writeheader()
-        w.writerows({k: (f"{v:.4f}" if isinstance(v, float) else v) for k, v in d.items()} for d in summary)
+    write_table(PAPER / "timings-summary.csv", summary, ".4f")
     for d in summary:
         print(f"{d['cell']:14s} {d['neighbor']:12s} wall median {d['wall_median_ms']:.3f} min {d['wall_min_ms']:.3f} ms; "
               f"cpu median {d['cpu_median_ms']:.3f} min {d['cpu_min_ms']:.3f} mean {d['cpu_mean_ms']:.3f} ± "

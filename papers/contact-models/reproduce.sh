@@ -35,9 +35,7 @@ export SCENES="experiments/chute/chute-small.toml experiments/goldschmidt/goldsc
 papers/seams/hashes.sh "$old" "$tree" > $q/hashes-before.csv
 papers/seams/hashes.sh "$new" "$tree" > $q/hashes-after.csv
 fail=0
-for which in before after; do   # the state hashes, bit for bit
-  lines_in $q/hashes-$which.csv $here/hashes-$which.csv || fail=1
-done
+hashes_agree $q $here || fail=1   # the state hashes, bit for bit
 papers/contact-models/bench.sh "$old" "$new" 3 > $q/bench.csv
 python3 papers/contact-models/summarize.py $q/bench.csv
 python3 papers/contact-models/summarize.py $q/bench.csv --check $here/bench.csv || fail=1

@@ -7,12 +7,8 @@
 #   papers/vibrated-bed/reproduce.sh --quick  # Γ = 2, 4, 6 with seed 1 and the bench, rerun into
 #                                             # out/vibrated-bed/quick/ and checked against the committed CSVs
 set -euo pipefail
-cd "$(dirname "$0")/../.."
-. papers/common.sh
-parse_mode "$@"
-ensure_polydem
-ensure_venv
-note_load
+source "$(dirname "$0")/../common.sh"
+repro_setup vibrated-bed -- "$@"
 if [ "$QUICK" = 1 ]; then
   target/venv/bin/python papers/vibrated-bed/study.py --quick
 else
