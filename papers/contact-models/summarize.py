@@ -10,8 +10,12 @@ the committed median.
 """
 import csv
 import statistics as st
+import os
 import sys
 from collections import defaultdict
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from quick_check import Checks  # noqa: E402
 
 RUNS = ("old-linear", "new-linear", "new-hertz")
 RATIOS = (("new/old, linear", "new-linear", "old-linear"), ("hertz/linear, new", "new-hertz", "new-linear"))
@@ -59,26 +63,21 @@ def table(by, hashes):
 
 
 def check(by, hashes, ref_by, ref_hashes):
-    bad = []
+    """A quick rerun against the committed bench: hashes bit for bit, median ratios within DRIFT
+    (papers/quick_check.py; exits 1 naming every miss)."""
+    c = Checks("contact-models")
     for key, h in sorted(hashes.items()):
-        if h != ref_hashes.get(key):
-            bad.append(f"state_hash {' '.join(key)}: {sorted(h)}, committed {sorted(ref_hashes.get(key, []))}")
+        c.equal(f"state_hash {' '.join(key)}", sorted(h), sorted(ref_hashes.get(key, [])))
     for scene in sorted({s for s, _ in by}):
         for label, a, b in RATIOS:
             for col in COLUMNS:
                 m, ref = st.median(ratios(by, scene, a, b, col)), st.median(ratios(ref_by, scene, a, b, col))
-                line = f"{scene} {label} {col}: median {m:.3f}, committed {ref:.3f}"
-                if abs(m / ref - 1) > DRIFT:
-                    bad.append(f"{line} (beyond ±{DRIFT:.0%})")
-                else:
-                    print(f"{line}: within ±{DRIFT:.0%}")
-    for b in bad:
-        print("MISMATCH " + b)
-    return 1 if bad else 0
-
+                c.band(f"{scene} {label} {col} median", m, ref, DRIFT)
+    c.finish()
 
 if __name__ == "__main__":
     by, hashes = load(sys.argv[1])
     if "--check" in sys.argv:
-        sys.exit(check(by, hashes, *load(sys.argv[sys.argv.index("--check") + 1])))
+        check(by, hashes, *load(sys.argv[sys.argv.index("--check") + 1]))
+        sys.exit(0)
     table(by, hashes)

@@ -9,7 +9,11 @@ median.
 """
 import csv
 import statistics as st
+import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from quick_check import Checks  # noqa: E402
 
 DRIFT = 0.30
 
@@ -39,26 +43,21 @@ def table(s):
 
 
 def check(s, committed):
-    bad = []
+    """A quick rerun against the committed bench: hashes bit for bit, the after/before median within
+    DRIFT (papers/quick_check.py; exits 1 naming every miss)."""
+    c = Checks("seams")
     for scene, (_, _, _, ratio, hashes) in s.items():
         if scene not in committed:
-            bad.append(f"{scene}: not in the committed bench")
+            c.equal(f"{scene} in the committed bench", False, True)
             continue
         ref_ratio, ref_hashes = committed[scene][3], committed[scene][4]
-        if hashes != ref_hashes:
-            bad.append(f"{scene}: state_hash {sorted(hashes)}, committed {sorted(ref_hashes)}")
-        m, ref = st.median(ratio), st.median(ref_ratio)
-        if abs(m / ref - 1) > DRIFT:
-            bad.append(f"{scene}: after/before median {m:.3f}, committed {ref:.3f} (beyond ±{DRIFT:.0%})")
-        else:
-            print(f"{scene}: after/before median {m:.3f} against the committed {ref:.3f}: within ±{DRIFT:.0%}")
-    for b in bad:
-        print("MISMATCH " + b)
-    return 1 if bad else 0
-
+        c.equal(f"{scene} state_hash", sorted(hashes), sorted(ref_hashes))
+        c.band(f"{scene} after/before median", st.median(ratio), st.median(ref_ratio), DRIFT)
+    c.finish()
 
 if __name__ == "__main__":
     s = summary(sys.argv[1] if len(sys.argv) > 1 else "papers/seams/bench.csv")
     if "--check" in sys.argv:
-        sys.exit(check(s, summary(sys.argv[sys.argv.index("--check") + 1])))
+        check(s, summary(sys.argv[sys.argv.index("--check") + 1]))
+        sys.exit(0)
     table(s)
