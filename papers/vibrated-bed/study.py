@@ -39,7 +39,7 @@ R_INTRUDER = 6e-3
 BENCH_RUN = (4.0, 1)
 BENCH_NEIGHBORS = "single-grid,multi-grid,dynamic"
 BENCH_STEPS = 10000
-BENCH_REPEAT = 5
+BENCH_REPEAT = 6  # the fewest whose [min, max] is a >= 95% interval of the median
 # Student-t 97.5% quantiles by degrees of freedom
 T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
 
@@ -183,10 +183,15 @@ def bench():
     b = json.load(open(js))
     with open(OUT / "timings.csv", "w") as f:
         f.write("neighbor,particles,steps,threads,repeats,min_seconds_per_step,median_seconds_per_step,"
+                "interval_lo_seconds_per_step,interval_hi_seconds_per_step,interval_confidence,load_before,load_after,"
                 "ns_per_particle_step_min,neighbor_seconds_per_step,rebuilds,state_hash\n")
+        load = b["load_average_1min"]
         for s in b["strategies"]:
+            w = s["wall_per_step"]
             f.write(f"{s['neighbor']},{s['particles']},{s['steps']},{s['threads']},{s['repeats']},"
-                    f"{s['seconds_per_step']:.6e},{s['median_seconds_per_step']:.6e},{s['ns_per_particle_step']:.1f},"
+                    f"{s['seconds_per_step']:.6e},{s['median_seconds_per_step']:.6e},"
+                    f"{w['interval'][0]:.6e},{w['interval'][1]:.6e},{w['interval_confidence']:.4f},"
+                    f"{load['before']},{load['after']},{s['ns_per_particle_step']:.1f},"
                     f"{s['stage_seconds']['neighbor']:.6e},{s['rebuilds']},{s['state_hash']}\n")
             print(f"{s['neighbor']}: min {s['seconds_per_step'] * 1e3:.4f} ms/step, "
                   f"median {s['median_seconds_per_step'] * 1e3:.4f} ms/step, state_hash {s['state_hash']}")
