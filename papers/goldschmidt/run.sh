@@ -5,13 +5,7 @@
 # the repository root). The runs pass --overwrite, so the script can be run again into the same folders. The
 # analysis is papers/goldschmidt/reproduce.sh's (it copies the runs' small files into data/ and reads them there).
 set -e
-ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-cd "$ROOT"
-RUNS=${RUNS:-out/goldschmidt}
-mkdir -p "$RUNS"
-RUNS=$(cd "$RUNS" && pwd)
-POLYDEM=${POLYDEM:-$ROOT/target/release/polydem}
-cd experiments/goldschmidt
+source "$(dirname "$0")/env.sh"
 python3 gen.py
 # minimum fluidization: defluidization columns (~4 CPU-minutes each)
 for s in umf-small umf-large; do
@@ -44,5 +38,4 @@ wait
 nice -n 19 $POLYDEM run goldschmidt-x25.toml --threads 1 --overwrite --checkpoint-every 20000 --steps 12000 \
     --out $RUNS/goldschmidt-x25
 # the fluidized narrow bed timed from its checkpoint at 1.26 s (bench-x25-narrow.json)
-$POLYDEM bench goldschmidt-x25-narrow-r2.toml --from $RUNS/goldschmidt-x25-narrow-r2-t1.26-checkpoint.bin \
-    --neighbor single-grid,multi-grid --steps 4000 --repeat 1 --threads 1 --json $RUNS/bench-x25-narrow.json
+RUNS=$RUNS POLYDEM=$POLYDEM "$ROOT/papers/goldschmidt/bench.sh"

@@ -218,6 +218,10 @@ pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<Accura
                 Ok(m) => {
                     timings.push(Timing { row: k, repeat, start_s, wall_s: m.wall_s });
                     if repeat > 0 {
+                        // the repeats time one run; a repeat that ends elsewhere is a bug, not noise
+                        if let Some(why) = repeat_differs(&row.state_hash, &m.state_hash, repeat) {
+                            row.status = why;
+                        }
                         continue;
                     }
                     let r = reference.get_or_insert_with(|| m.values.clone());
@@ -253,6 +257,14 @@ pub fn run(spec: &AccuracySpec, mut progress: impl FnMut(&str)) -> Result<Accura
     mark_pareto(&mut rows, spec.against);
     let invariance = invariance(&rows);
     Ok(AccuracyReport { quantity: spec.quantity, against: spec.against, rows, invariance, samples, timings })
+}
+
+/// Why a row is void when its repeat `repeat` (0-based) ended on another state than its first run:
+/// every repeat of a setting must give the same bits, so only its time varies.
+fn repeat_differs(first: &str, again: &str, repeat: usize) -> Option<String> {
+    (first != again).then(|| {
+        format!("not deterministic: repeat {} ended on state_hash {again}, the first run on {first}", repeat + 1)
+    })
 }
 
 /// Marks the rows (reference and sweep, runs that finished) that no other row beats on both
@@ -384,5 +396,14 @@ mod tests {
         mark_pareto(&mut rows, Against::Reference);
         let marks: Vec<bool> = rows.iter().map(|r| r.pareto).collect();
         assert_eq!(marks, [true, true, false, false, true]);
+    }
+
+    /// A repeat on the first run's state keeps the row; one elsewhere voids it, naming the repeat
+    /// and both hashes.
+    #[test]
+    fn a_repeat_on_another_state_voids_the_row() {
+        assert_eq!(repeat_differs("00ab", "00ab", 3), None);
+        let why = repeat_differs("00ab", "00cd", 2).unwrap();
+        assert!(why.contains("repeat 3") && why.contains("00cd") && why.contains("00ab"), "{why}");
     }
 }
