@@ -142,6 +142,15 @@ def load(path):
         return [Row((k, as_value(v)) for k, v in rec.items()) for rec in csv.DictReader(f)]
 
 
+def rows_of(path):
+    """The rows one of several cited files adds: a `polydem bench` report's strategies (its JSON is
+    an object since the repeats are kept), else load()'s rows."""
+    data = load(path)
+    if isinstance(data, dict) and isinstance(data.get("strategies"), list):
+        return [Row(x) for x in data["strategies"]]
+    return data
+
+
 def flatten(value):
     """An expression's result as a flat list of numbers (None for a missing one)."""
     if isinstance(value, (list, tuple)):
@@ -242,7 +251,7 @@ class Checker:
             if not paths:
                 self.fail(rel, at, f"cites {head}, which matches no committed file")
                 return
-            data = [Row(x, _file=p.stem) for p in paths for x in load(p)]
+            data = [Row(x, _file=p.stem) for p in paths for x in rows_of(p)]
             path = paths[0]
         else:
             path = self.resolve(readme, head)

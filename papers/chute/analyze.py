@@ -322,14 +322,26 @@ def snapshot(a):
     print(out)
 
 
+def per_round_speedup(base, s):
+    """The median over the rounds of the single grid's CPU time / this strategy's, and the range of
+    those ratios (with 6 rounds the median's 96.9% order-statistic interval)."""
+    q = sorted(b / t for b, t in zip(base['cpu_per_step']['samples'], s['cpu_per_step']['samples']))
+    n = len(q)
+    median = q[n // 2] if n % 2 else (q[n // 2 - 1] + q[n // 2]) / 2
+    return {'round_speedup_median': median, 'round_speedup_lo': q[0], 'round_speedup_hi': q[-1]}
+
+
 def bench_table(a):
-    """CPU (and wall) time per step per strategy from `polydem bench --json` files, with the CPU-time
+    """CPU (and wall) time per step per strategy from `polydem bench --json` files (the least and the
+    median of the repeats, the median's order-statistic interval, the load), with the CPU-time
     speedups over the size-aware single grid and the seed's single grid, the CPU time of one list build
     alone and its speedup, and whether every strategy ended on the same state_hash."""
     rows = []
     for path in a.files:
         with open(path) as f:
-            r = {s['neighbor']: s for s in json.load(f)['strategies']}
+            report = json.load(f)
+        r = {s['neighbor']: s for s in report['strategies']}
+        load = report['load_average_1min']
         cpu = {n: s.get('cpu_seconds_per_step') or float('nan') for n, s in r.items()}
         base, paper = cpu['single-grid'], cpu.get('single-grid-paper', float('nan'))
         for name, s in r.items():
@@ -338,9 +350,17 @@ def bench_table(a):
                          'cpu_ms_per_step_best': 1e3 * cpu[name],
                          'wall_ms_per_step_best': 1e3 * s['seconds_per_step'],
                          'wall_ms_per_step_median': 1e3 * s['median_seconds_per_step'],
+                         'cpu_ms_per_step_median': 1e3 * s['cpu_per_step']['median'],
+                         'cpu_ms_interval_lo': 1e3 * s['cpu_per_step']['interval'][0],
+                         'cpu_ms_interval_hi': 1e3 * s['cpu_per_step']['interval'][1],
+                         'interval_confidence': s['cpu_per_step']['interval_confidence'],
+                         'load_before': load['before'], 'load_after': load['after'],
                          'neighbor_wall_ms_per_step': 1e3 * s['stage_seconds'].get('neighbor', 0.0),
                          'list_pairs': s['neighbor_pairs'], 'rebuilds': s['rebuilds'], 'contacts': s['contacts'],
                          'cpu_speedup_over_single_grid': base / cpu[name],
+                         # the same speedup round by round (the repetitions are interleaved: round k of every
+                         # strategy ran before round k + 1 of any), robust to the VM's drift between rounds
+                         **per_round_speedup(r['single-grid'], s),
                          'cpu_speedup_over_single_grid_paper': paper / cpu[name],
                          'build_cpu_ms': 1e3 * (s.get('build_cpu_seconds') or float('nan')),
                          'build_candidate_tests': s.get('build_candidate_tests', 0),

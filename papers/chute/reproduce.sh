@@ -12,24 +12,11 @@ source "$(dirname "$0")/../common.sh"
 repro_setup chute -- "$@"
 P=papers/chute
 A="$PY $P/analyze.py"
-STRATEGIES=single-grid,multi-grid,dynamic,multi-grid:litmus,single-grid-paper
-
-# the README's bench: 200 steps, 3 interleaved repetitions, 1 thread; --quick takes the least of 5, as the timings of
-# one loaded VM scatter more (the state hashes do not depend on it)
-REPEAT=3
-[ $QUICK = 1 ] && REPEAT=5
-bench() {  # scene json [--from checkpoint]
-  local scene=$1 json=$2
-  shift 2
-  $POLYDEM bench $scene "$@" --neighbor $STRATEGIES --steps 200 --repeat $REPEAT --threads 1 --json $json > /dev/null
-}
-snapshot_bench() {  # run_dir scene step json_dir: a bench scene at that output step of a run, and its bench
-  local name
-  name=$(basename $2 .toml)
-  local scene
-  scene=$($A snapshot $1/vtk/${name}_$(printf %09d $3).vtk $2 $OUT/bench)
-  bench $scene $4/cpu-$(basename $scene .toml).json
-}
+# the README's bench is bench.sh's (200 steps, 6 interleaved repetitions, 1 thread); --quick benches one state with
+# its functions, the least of 5
+export POLYDEM PY RUNS=$OUT
+REPEAT=5
+source $P/bench.sh
 
 if [ $QUICK = 1 ]; then
   # one infinite-chute run to 0.25 s (its VTK series is deterministic: compared with infinite_series.csv bit for
@@ -57,14 +44,6 @@ for kind in inf mini full; do
     cp $d/summary.json $P/data/$kind-$k-summary.json
   done
 done
-# the bench states: the infinite chute's snapshots (theta seed step), the reduced chute at 1.2 s, the full chute's
-# checkpoint at 1.25 s
-for s in "21 1 241933" "24 1 645152" "25 1 32260" "29 1 40325" "29 1 161289" "33 1 48390" "33 1 161289"; do
-  set -- $s
-  snapshot_bench $OUT/inf/out-$1-s$2 $OUT/inf/inf-$1-s$2.toml $3 $P/data
-done
-scene=$($A snapshot $OUT/minivtk/out-30-s1/vtk/minivtk-30-s1_000096780.vtk $OUT/mini/mini-30-s1.toml $OUT/bench)
-bench $scene $P/data/cpu-$(basename $scene .toml).json
-bench $OUT/full/full-30-s1.toml $P/data/cpu-full-30-s1-t1.250.json --from $OUT/full/full-30-s1-t1.250-checkpoint.bin
-$A bench $P/data/cpu-*.json --out $P
+# the bench states (already made by run.sh) and the bench
+$P/bench.sh
 repro_done

@@ -23,7 +23,7 @@ verification() {  # output file, test names: the tests' printed figures (two tar
     echo "verification: some tests fail (the README's 'not met at tcoll/50' rows); their figures are in $out"
 }
 gas_bench() {  # scene threads json: 2000 steps, best of the repetitions
-  $POLYDEM bench $1 --threads $2 --steps 2000 --repeat 5 --json $3 > /dev/null
+  $POLYDEM bench $1 --threads $2 --steps 2000 --repeat 6 --json $3 > /dev/null
 }
 
 if [ $QUICK = 1 ]; then
@@ -59,12 +59,12 @@ python3 experiments/lammps-l1/to_csv.py $L/l1_N20k.data $L/l1.csv
 for timing in resolved sampled; do
   scene=experiments/lammps-l1/l1-N20k.toml
   [ $timing = sampled ] && scene=experiments/lammps-l1/l1-N20k-sampled.toml
-  $POLYDEM bench $scene --threads 1 --steps 1000 --repeat 5 --json $P/bench-lammps-l1-$timing.json > /dev/null
+  $POLYDEM bench $scene --threads 1 --steps 1000 --repeat 6 --json $P/bench-lammps-l1-$timing.json > /dev/null
 done
 (cd $L && lmp -in l1_N20k.bin.in -log l1_bin.log -screen none)
 cp $L/l1_bin.log $P/lammps-l1-bin.txt
 $POLYDEM bench experiments/mixing-layer/lambda8-N97k.toml --neighbor single-grid,multi-grid --threads 1 --steps 200 \
-    --repeat 5 --json $P/bench-mixing-layer-l8.json > /dev/null
+    --repeat 6 --json $P/bench-mixing-layer-l8.json > /dev/null
 $PY $P/tables.py speed $P $P/speed.csv
 cargo bench --bench neighbor --bench contact > $P/criterion-output.txt 2>&1
 $PY $P/plot.py
