@@ -32,8 +32,8 @@ NOISE = re.compile(r'wall time|finished in|Running|Finished|Compiling|^running \
 
 
 def strategies(report):
-    """The strategies of a bench JSON: this binary's {"strategies": [...]} or the committed runs' bare list."""
-    return report['strategies'] if isinstance(report, dict) else report
+    """The strategies of a `polydem bench --json` report."""
+    return report['strategies']
 
 
 def figures(path):

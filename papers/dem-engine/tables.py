@@ -63,8 +63,8 @@ def write_restitution(src, dst):
 
 
 def strategies(report):
-    """The strategies of a bench JSON: this binary's {"strategies": [...]} or the committed runs' bare list."""
-    return report['strategies'] if isinstance(report, dict) else report
+    """The strategies of a `polydem bench --json` report."""
+    return report['strategies']
 
 
 def write_speed(folder, dst):

@@ -31,23 +31,26 @@ def tables(rows, out):
     for r in rows:
         by_scene.setdefault(r['scene'], []).append(r)
     lines = ['# Static vs dynamic MGNS: measured tables', '',
-             'From `results.csv` (1 thread, best of the repetitions; ms per step of the timed steps).', '']
+             'From `results.csv` (1 thread; ms per step of the timed steps: the least of the interleaved repetitions, '
+             'and their median with its order-statistic interval).', '']
     summary = ['| scene | particles | single-grid | best static MGNS (strategy) | dynamic | dynamic / best static '
                '| dynamic / best of SG and per-species MG | controller overhead | one state_hash |',
                '|---|---|---|---|---|---|---|---|---|']
     for scene, rs in by_scene.items():
         lines += [f'## {scene}', '',
-                  '| strategy | ms/step | neighbor ms | force ms | list pairs | rebuilds | boxes | per-box builds | '
-                  'regrids | overhead s | types at the end | state_hash |',
-                  '|---|---|---|---|---|---|---|---|---|---|---|---|']
+                  '| strategy | ms/step | median [interval] ms/step | neighbor ms | force ms | list pairs | rebuilds | '
+                  'boxes | per-box builds | regrids | overhead s | types at the end | state_hash |',
+                  '|---|---|---|---|---|---|---|---|---|---|---|---|---|']
         for r in rs:
+            median = (f"{float(r['median_ms_per_step']):.4f} [{float(r['interval_lo_ms']):.4f}, "
+                      f"{float(r['interval_hi_ms']):.4f}]")
             lines.append(
-                f"| {r['strategy']} | {float(r['ms_per_step']):.4f} | {float(r['neighbor_ms']):.4f} | "
+                f"| {r['strategy']} | {float(r['ms_per_step']):.4f} | {median} | {float(r['neighbor_ms']):.4f} | "
                 f"{float(r['force_ms']):.4f} | {r['list_pairs']} | {r['rebuilds']} | {r['box_dims']} | "
                 f"{r['boxed_builds']}{'/' + r['builds'] if r['builds'] else ''} | {r['regrids']} | "
                 f"{r['overhead_s'] and float(r['overhead_s']):.4} | {r['final_types']} | {r['state_hash']} |"
                 if r['overhead_s'] else
-                f"| {r['strategy']} | {float(r['ms_per_step']):.4f} | {float(r['neighbor_ms']):.4f} | "
+                f"| {r['strategy']} | {float(r['ms_per_step']):.4f} | {median} | {float(r['neighbor_ms']):.4f} | "
                 f"{float(r['force_ms']):.4f} | {r['list_pairs']} | {r['rebuilds']} |  |  |  |  |  | {r['state_hash']} |")
         lines.append('')
         t = {r['strategy']: float(r['ms_per_step']) for r in rs}

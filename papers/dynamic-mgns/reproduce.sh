@@ -34,7 +34,7 @@ analyze() {  # results.csv: analyze.py writes tables.md and the figures beside i
 
 mkdir -p $OUT/runs
 if [ $QUICK = 1 ]; then
-  # the drum: warmed, all 11 strategies benched (2000 steps, 2 repetitions, as the study), and its per-box forced
+  # the drum: warmed, all 11 strategies benched (2000 steps, 2 repetitions: the study has 6), and its per-box forced
   # decision run; every strategy's state_hash and the per-box run's are deterministic and compared bit for bit
   warm rotating-drum
   rm -f $OUT/results.csv
@@ -59,7 +59,7 @@ done
 python3 experiments/mixing-layer/warm_cases.py --cases $ML/cases --out $ML/warm --names l8_N20k,l4_N100k,l1.5_N20k \
     --steps 2000 --polydem $POLYDEM
 rm -f $P/results.csv
-$PY $P/study.py --steps 2000 --repeat 2 --csv $P/results.csv \
+$PY $P/study.py --steps 2000 --repeat 6 --csv $P/results.csv \
   --scene segregated-column=$W/segregated-column/segregated-column-warm.toml \
   --scene lognormal=$W/lognormal/lognormal-warm.toml \
   --scene rotating-drum=$W/rotating-drum/rotating-drum-warm.toml \
@@ -72,9 +72,9 @@ for e in rotating-drum segregated-column; do
   cp $OUT/runs/$e/decisions.csv $P/decisions/$e-decisions.csv
   cp $OUT/runs/$e-per-box/decisions.csv $P/decisions/$e-perbox.csv
 done
-# the Targets section's forced per-box grids against the global per-species grids: 600 steps x 3 interleaved
+# the Targets section's forced per-box grids against the global per-species grids: 600 steps x 6 interleaved
 for e in rotating-drum segregated-column; do
-  $POLYDEM bench $W/$e/$e-warm-per-box.toml --neighbor multi-grid,dynamic --steps 600 --repeat 3 --threads 1 \
+  $POLYDEM bench $W/$e/$e-warm-per-box.toml --neighbor multi-grid,dynamic --steps 600 --repeat 6 --threads 1 \
       --json $P/perbox-bench-$e.json
 done
 analyze $P/results.csv

@@ -6,7 +6,7 @@ Each scene is run by `polydem bench` (all strategies from the same initial state
 repetitions, best kept, one untimed warm-up step), 1 thread. Standard library only.
 
     python3 papers/dynamic-mgns/study.py --scene segregated-column=out/dynamic-mgns/warm/segregated-column/segregated-column-warm.toml \
-        --steps 2000 --repeat 2 --csv papers/dynamic-mgns/results.csv
+        --steps 2000 --repeat 6 --csv papers/dynamic-mgns/results.csv
 """
 import argparse
 import csv
@@ -30,6 +30,7 @@ STRATEGIES = [
 ]
 
 COLUMNS = ['scene', 'strategy', 'particles', 'steps', 'threads', 'repeats', 'ms_per_step', 'median_ms_per_step',
+           'interval_lo_ms', 'interval_hi_ms', 'interval_confidence', 'load_before', 'load_after',
            'neighbor_ms', 'force_ms', 'integrate_ms', 'list_pairs', 'candidate_tests', 'rebuilds', 'contacts',
            'state_hash', 'boxes', 'box_dims', 'controls', 'regrids', 'boxed_builds', 'builds', 'trial_builds',
            'overhead_s', 'final_types', 'note']
@@ -46,6 +47,7 @@ def bench(polydem, scene, strategies, steps, repeat, threads):
 
 
 def rows(label, report, note):
+    load = report['load_average_1min']
     for r in report['strategies']:
         c = r.get('controller') or {}
         st = r['stage_seconds']
@@ -53,7 +55,11 @@ def rows(label, report, note):
         yield {
             'scene': label, 'strategy': r['neighbor'], 'particles': r['particles'], 'steps': r['steps'],
             'threads': r['threads'], 'repeats': r['repeats'], 'ms_per_step': r['seconds_per_step'] * 1e3,
-            'median_ms_per_step': r['median_seconds_per_step'] * 1e3, 'neighbor_ms': st['neighbor'] * 1e3,
+            'median_ms_per_step': r['median_seconds_per_step'] * 1e3,
+            'interval_lo_ms': r['wall_per_step']['interval'][0] * 1e3,
+            'interval_hi_ms': r['wall_per_step']['interval'][1] * 1e3,
+            'interval_confidence': r['wall_per_step']['interval_confidence'],
+            'load_before': load['before'], 'load_after': load['after'], 'neighbor_ms': st['neighbor'] * 1e3,
             'force_ms': st['contact'] * 1e3, 'integrate_ms': st['integrate'] * 1e3,
             'list_pairs': r['neighbor_pairs'], 'candidate_tests': r['candidate_tests'], 'rebuilds': r['rebuilds'],
             'contacts': r['contacts'], 'state_hash': r['state_hash'], 'boxes': c.get('boxes', ''),
