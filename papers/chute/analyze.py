@@ -19,6 +19,7 @@ import importlib.util
 import json
 import os
 import re
+import statistics
 import tomllib
 
 import numpy as np
@@ -325,10 +326,8 @@ def snapshot(a):
 def per_round_speedup(base, s):
     """The median over the rounds of the single grid's CPU time / this strategy's, and the range of
     those ratios (with 6 rounds the median's 96.9% order-statistic interval)."""
-    q = sorted(b / t for b, t in zip(base['cpu_per_step']['samples'], s['cpu_per_step']['samples']))
-    n = len(q)
-    median = q[n // 2] if n % 2 else (q[n // 2 - 1] + q[n // 2]) / 2
-    return {'round_speedup_median': median, 'round_speedup_lo': q[0], 'round_speedup_hi': q[-1]}
+    q = [b / t for b, t in zip(base['cpu_per_step']['samples'], s['cpu_per_step']['samples'])]
+    return {'round_speedup_median': statistics.median(q), 'round_speedup_lo': min(q), 'round_speedup_hi': max(q)}
 
 
 def bench_table(a):
