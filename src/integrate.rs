@@ -10,7 +10,7 @@
 //! For the energy guard ([`crate::guard`]) the fused pass can also measure the kinetic energy
 //! at the force sample ([`Kick::sample`]).
 
-use crate::chunks::{block_len, CHUNK};
+use crate::chunks::CHUNK;
 use crate::domain::Domain;
 use crate::particles::Particles;
 use glam::DVec3;
@@ -157,23 +157,22 @@ impl Integrator {
 pub fn apply(p: &mut Particles, domain: &Domain, kick: &Kick) -> Motion {
     debug_assert!(kick.sample.is_none(), "a pass on its own has no force sample");
     let (force, torque, inv_m, inv_i) = (&p.force, &p.torque, &p.inv_mass, &p.inv_inertia);
-    let block = block_len(inv_m.len().div_ceil(CHUNK));
-    p.vel
+    let chunks = p
+        .vel
         .par_chunks_mut(CHUNK)
         .zip(p.omega.par_chunks_mut(CHUNK))
         .zip(p.pos.par_chunks_mut(CHUNK))
         .zip(force.par_chunks(CHUNK).zip(torque.par_chunks(CHUNK)))
         .zip(inv_m.par_chunks(CHUNK).zip(inv_i.par_chunks(CHUNK)))
-        .with_min_len(block)
         .map(|((((v, w), x), (f, t)), (im, ii))| {
             let mut sums = MotionSums::default();
             for k in 0..v.len() {
                 kick_one(kick, domain, &mut v[k], &mut w[k], &mut x[k], f[k], t[k], im[k], ii[k], &mut sums);
             }
             sums
-        })
-        .reduce(MotionSums::default, MotionSums::merge)
-        .motion(kick)
+        });
+    // (v2_sum's grouping may follow the threads: only its finiteness is read; no energy here)
+    crate::team::reduce(chunks, MotionSums::default(), MotionSums::merge).motion(kick)
 }
 
 /// The pass for one particle (fixed particles, inverse mass 0, never move).

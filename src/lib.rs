@@ -34,6 +34,7 @@ pub mod run;
 pub mod scene;
 pub mod sim;
 pub mod stats;
+pub mod team;
 pub mod timers;
 pub mod wall;
 

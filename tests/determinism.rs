@@ -3,9 +3,10 @@
 
 mod common;
 
-use polydem::chunks::{block_len, CHUNK};
+use polydem::chunks::CHUNK;
 use polydem::scene::Scene;
 use polydem::sim::Simulation;
+use polydem::team::block_len;
 
 /// A bidisperse (size ratio 2.5) gas between two walls, periodic in x and y, with gravity,
 /// spring-history friction and ~2600 particles (so the fixed 1024-particle chunks split).

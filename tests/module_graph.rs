@@ -166,6 +166,7 @@ fn stages_and_data_never_import_the_layers_above_them() {
         "particles",
         "prescribed",
         "stats",
+        "team",
         "timers",
         "wall",
     ];

@@ -6,6 +6,10 @@
     analyze.py --check out/scaling/quick.csv                 exit 1 unless every case's iterations
                                                              are pressure.csv's
     analyze.py --plot pressure.csv                           pressure.png (needs matplotlib)
+    analyze.py --threads 'out/scaling/threads/*.json' --threads-csv F
+                                                             the thread benches' JSONs as one CSV
+    analyze.py --threads-table threads.csv                   the strong-scaling tables
+    analyze.py --threads-plot threads.csv                    threads.png (needs matplotlib)
 
 Times are medians over the interleaved rounds with the order-statistic interval of the median
 (the k-th smallest to the k-th largest; for 6 rounds k = 1, a 96.9% interval) and the least.
@@ -91,6 +95,107 @@ def bed_table(path):
     return out
 
 
+STAGES = ('neighbor', 'contact', 'integrate', 'gas')
+CASE_ORDER = ('gas', 'l1_N20k', 'l1_N100k', 'l8_N20k', 'l8_N100k', 'bed')
+CASE_NAMES = {'gas': 'granular gas (default scene), 20k', 'l1_N20k': 'mixing layer λ1, 20k',
+              'l1_N100k': 'mixing layer λ1, 100k', 'l8_N20k': 'mixing layer λ8, 20k',
+              'l8_N100k': 'mixing layer λ8, 100k', 'bed': 'Goldschmidt narrow bed, gas'}
+
+
+def thread_rows(pattern):
+    rows = []
+    for path in sorted(glob.glob(pattern)):
+        m = re.search(r'/([A-Za-z0-9_]+)-(\w+?)-t(\d+)-r(\d+)\.json$', path)
+        if not m:
+            continue
+        d = json.load(open(path))
+        s = d['strategies'][0]
+        row = dict(case=m.group(1), code=m.group(2), threads=int(m.group(3)), round=int(m.group(4)),
+                   particles=s['particles'], steps=s['steps'], ms_per_step=s['seconds_per_step'] * 1e3,
+                   cpu_ms_per_step=s['cpu_seconds_per_step'] * 1e3)
+        for st in STAGES:
+            row[f'{st}_ms'] = s['stage_seconds'][st] * 1e3
+        row.update(build_ms=s['build_seconds'] * 1e3, rebuilds=s['rebuilds'], state_hash=s['state_hash'],
+                   loadavg=d['load_average_1min']['before'])
+        rows.append(row)
+    rows.sort(key=lambda r: (r['round'], CASE_ORDER.index(r['case']), r['code'], r['threads']))
+    return rows
+
+
+def paired(rows, case, code, key='ms_per_step'):
+    """Per round, the 1-thread over the 2-thread value of `key`, and the two series."""
+    by = {(int(r['threads']), int(r['round'])): float(r[key]) for r in rows if r['case'] == case and r['code'] == code}
+    rounds = sorted({k[1] for k in by if (1, k[1]) in by and (2, k[1]) in by})
+    one, two = [by[(1, k)] for k in rounds], [by[(2, k)] for k in rounds]
+    return [a / b for a, b in zip(one, two)], one, two
+
+
+def threads_table(path):
+    rows = list(csv.DictReader(open(path)))
+    codes = [c for c in ('polydem', 'before') if any(r['code'] == c for r in rows)]
+    out = ['| scene | code | 1 thread ms/step: median [interval] | 2 threads ms/step: median [interval] | '
+           'speedup per round: median [interval] | best of rounds: least 1 / least 2 | same state_hash |',
+           '|---|---|---|---|---|---|---|']
+    for case in CASE_ORDER:
+        for code in codes:
+            ratio, one, two = paired(rows, case, code)
+            if not ratio:
+                continue
+            hashes = {r['state_hash'] for r in rows if r['case'] == case and r['code'] == code}
+            (a, b), (c, d), (e, f) = interval(one), interval(two), interval(ratio)
+            out.append(f"| {CASE_NAMES[case]} | {code} | {statistics.median(one):.3f} [{a:.3f}, {b:.3f}] | "
+                       f"{statistics.median(two):.3f} [{c:.3f}, {d:.3f}] | {statistics.median(ratio):.2f} "
+                       f"[{e:.2f}, {f:.2f}] | {min(one) / min(two):.2f} | {'yes' if len(hashes) == 1 else 'NO'} |")
+    out += ['', '#### Per stage (polydem): ms per step, median of the rounds, and 2-thread speedup and parallel '
+            'efficiency (speedup / 2)', '',
+            '| scene | stage | 1 thread | 2 threads | speedup | efficiency |', '|---|---|---|---|---|---|']
+    for case in CASE_ORDER:
+        for st in STAGES + ('build',):
+            key = f'{st}_ms'
+            ratio, one, two = paired(rows, case, 'polydem', key)
+            if not one or statistics.median(one) < 1e-3:
+                continue
+            if st == 'build':
+                st = 'one list build'
+            out.append(f"| {CASE_NAMES[case]} | {st} | {statistics.median(one):.3f} | {statistics.median(two):.3f} | "
+                       f"{statistics.median(ratio):.2f} | {statistics.median(ratio) / 2:.2f} |")
+    return out
+
+
+def threads_plot(path):
+    """threads.png: the 2-thread speedup per scene (median and interval over rounds), now and before the team."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    rows = list(csv.DictReader(open(path)))
+    fig, ax = plt.subplots(figsize=(8, 4))
+    cases = [c for c in CASE_ORDER if any(r['case'] == c for r in rows)]
+    for k, (code, color) in enumerate((('before', 'tab:gray'), ('polydem', 'tab:blue'))):
+        xs, meds, errs = [], [], [[], []]
+        for i, case in enumerate(cases):
+            ratio, _, _ = paired(rows, case, code)
+            if not ratio:
+                continue
+            m, (lo, hi) = statistics.median(ratio), interval(ratio)
+            xs.append(i + (k - 0.5) * 0.35)
+            meds.append(m)
+            errs[0].append(m - lo)
+            errs[1].append(hi - m)
+        if xs:
+            label = 'before the team (rayon, 4de2cff)' if code == 'before' else 'persistent team'
+            ax.bar(xs, meds, 0.35, yerr=errs, color=color, label=label, capsize=3)
+    ax.axhline(1.8, color='k', ls=':', lw=0.8, label='target 1.8×')
+    ax.axhline(1.0, color='k', lw=0.5)
+    ax.set_xticks(range(len(cases)))
+    ax.set_xticklabels([CASE_NAMES[c].replace(', ', '\n', 1) for c in cases], fontsize=7)
+    ax.set_ylabel('2 threads over 1 (per round, median)')
+    ax.legend(fontsize=7)
+    ax.grid(axis='y', alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, 'threads.png'), dpi=130)
+    return 0
+
+
 def plot(path):
     """pressure.png: iterations and median solve time against cells, per preconditioner and threads."""
     import matplotlib
@@ -127,13 +232,19 @@ def main():
     a = sys.argv[1:]
     if a[:1] == ['--plot']:
         return plot(a[1])
-    if a[:1] == ['--bed']:
-        rows = bed_rows(a[1])
-        with open(a[a.index('--bed-csv') + 1], 'w', newline='') as f:
-            w = csv.DictWriter(f, list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+    if a[:1] == ['--threads-plot']:
+        return threads_plot(a[1])
+    if a[:1] == ['--threads-table']:
+        print('\n'.join(threads_table(a[1])))
         return 0
+    for flag, read in (('--threads', thread_rows), ('--bed', bed_rows)):
+        if a[:1] == [flag]:
+            rows = read(a[1])
+            with open(a[a.index(flag + '-csv') + 1], 'w', newline='') as f:
+                w = csv.DictWriter(f, list(rows[0]))
+                w.writeheader()
+                w.writerows(rows)
+            return 0
     if a[:1] == ['--check']:
         committed = {(r['grid'], r['preconditioner'], r['threads']): r['iterations']
                      for r in csv.DictReader(open(os.path.join(HERE, 'pressure.csv')))}
@@ -151,6 +262,9 @@ def main():
     if len(a) > 1:
         print('\n## The narrow Goldschmidt bed from its step-252000 checkpoint, 1000 steps (multi-grid search)\n')
         print('\n'.join(bed_table(a[1])))
+    if len(a) > 2:
+        print('\n## Strong scaling over threads (threads.sh)\n')
+        print('\n'.join(threads_table(a[2])))
     return 0
 
 

@@ -15,12 +15,14 @@ pub use law::{Kinematics, PairForce, PairHistory, TorqueArms};
 pub use model::{ContactModel, Model};
 pub use rolling::Rolling;
 
-use crate::chunks::{block_len, CHUNK};
+use crate::bucket::SortScratch;
+use crate::chunks::CHUNK;
 use crate::domain::Domain;
 use crate::integrate::{kick_one, Kick, Motion, MotionSums};
 use crate::material::{effective_mass, MaterialTable};
 use crate::neighbor::NeighborList;
 use crate::particles::Particles;
+use crate::team;
 use crate::wall::Wall;
 use glam::DVec3;
 use model::Visit;
@@ -224,7 +226,7 @@ pub struct ContactStage {
     /// Per-particle incidence (CSR): partner stable id and contact index | SIDE_B.
     incidence_offsets: Vec<u32>,
     incidence: Vec<(u32, u32)>,
-    cursor: Vec<u32>,
+    incidence_sort: SortScratch<(u32, u32)>,
     /// Particle–wall tangential history, [particle * n_walls + wall], in storage order.
     wall_history: Vec<PairHistory>,
     n_walls: usize,
@@ -252,7 +254,7 @@ impl ContactStage {
             prev_history: Vec::new(),
             incidence_offsets: Vec::new(),
             incidence: Vec::new(),
-            cursor: Vec::new(),
+            incidence_sort: SortScratch::default(),
             wall_history: if law.needs_history() { vec![PairHistory::ZERO; n_particles * n_walls] } else { Vec::new() },
             n_walls,
             pair_chunks: Vec::new(),
@@ -379,12 +381,8 @@ impl ContactStage {
         let margin = if self.law.timing == ContactTiming::Resolved { window.margin } else { 0.0 };
         {
             let pp = &*p;
-            self.chunk_hits
-                .par_iter_mut()
-                .zip(self.chunk_counts.par_iter_mut())
-                .enumerate()
-                .with_min_len(block_len(n_chunks))
-                .for_each(|(c, (hits, count))| *count = detect(pp, list, domain, c, margin, hits));
+            let chunks = self.chunk_hits.par_iter_mut().zip(self.chunk_counts.par_iter_mut()).enumerate();
+            team::for_each(chunks, |(c, (hits, count))| *count = detect(pp, list, domain, c, margin, hits));
         }
         self.contacts.clear();
         for (hits, &count) in self.chunk_hits.iter().zip(&self.chunk_counts) {
@@ -439,7 +437,8 @@ impl ContactStage {
         self.active.resize(nc, true);
         let contacts = &self.contacts;
         let (prev_e, prev_h) = (&self.prev_entries, &self.prev_history);
-        self.forces
+        let chunks = self
+            .forces
             .par_chunks_mut(CHUNK)
             .zip(self.history.par_chunks_mut(CHUNK))
             .zip(self.active.par_chunks_mut(CHUNK))
@@ -486,8 +485,8 @@ impl ContactStage {
                     };
                 }
                 sums
-            })
-            .collect_into_vec(&mut self.pair_chunks);
+            });
+        team::collect_into(chunks, &mut self.pair_chunks);
         let sums = self.pair_chunks.iter().fold(PairSums::default(), |a, &b| a.merge(b));
         if self.active.iter().any(|&on| !on) {
             let mut keep = 0;
@@ -516,17 +515,19 @@ impl ContactStage {
     /// Per-particle incidence (CSR) of the contacts: (partner stable id, contact | side).
     fn build_incidence(&mut self, p: &Particles) {
         let (contacts, id) = (&self.contacts, &p.id);
-        let items = || {
-            contacts.iter().enumerate().flat_map(|(k, c)| {
-                let (a, b) = (c.a as usize, c.b as usize);
-                [(a, (id[b], k as u32)), (b, (id[a], k as u32 | SIDE_B))]
+        let items = |s: usize| {
+            let k0 = s * CHUNK;
+            contacts[k0..(k0 + CHUNK).min(contacts.len())].iter().enumerate().flat_map(move |(o, c)| {
+                let (a, b, k) = (c.a as usize, c.b as usize, (k0 + o) as u32);
+                [(a, (id[b], k)), (b, (id[a], k | SIDE_B))]
             })
         };
         crate::bucket::counting_sort(
             p.len(),
+            contacts.len().div_ceil(CHUNK),
             items,
+            &mut self.incidence_sort,
             &mut self.incidence_offsets,
-            &mut self.cursor,
             &mut self.incidence,
         );
     }
@@ -569,14 +570,14 @@ impl ContactStage {
         };
         let (forces, external) = (&self.forces, &self.external);
         let (radius, inv_mass, inv_inertia, species) = (&p.radius, &p.inv_mass, &p.inv_inertia, &p.species);
-        p.force
+        let chunks = p
+            .force
             .par_chunks_mut(CHUNK)
             .zip(p.torque.par_chunks_mut(CHUNK))
             .zip(p.vel.par_chunks_mut(CHUNK).zip(p.omega.par_chunks_mut(CHUNK)).zip(p.pos.par_chunks_mut(CHUNK)))
             .zip(incidence_chunks.into_par_iter())
             .zip(wall_hist_chunks.into_par_iter())
             .enumerate()
-            .with_min_len(block_len(n_chunks))
             .map(|(c, ((((fs, ts), ((vs, ws), xs)), inc), wh))| {
                 let base = c * CHUNK;
                 let inc_base = offsets[base] as usize;
@@ -672,8 +673,8 @@ impl ContactStage {
                     }
                 }
                 g
-            })
-            .collect_into_vec(&mut self.gather_chunks);
+            });
+        team::collect_into(chunks, &mut self.gather_chunks);
         self.gather_chunks.iter().fold(GatherSums::default(), |acc, &c| acc.merge(c))
     }
 }

@@ -86,7 +86,7 @@ impl Flow<'_> {
     pub fn tendency(&self, c: usize, active: &[Range<isize>; 3], force: f64, out: &mut [f64]) {
         let g = self.grid;
         let plane = g.stride[2];
-        out.par_chunks_mut(plane).enumerate().for_each(|(kp, chunk)| {
+        crate::team::for_each(out.par_chunks_mut(plane).enumerate(), |(kp, chunk)| {
             let k = g.coord(kp * plane)[2];
             if !active[2].contains(&k) {
                 return;

@@ -166,7 +166,7 @@ impl GasStage {
         let x = &mut self.exchange;
         x.beta.resize(particles.len(), 0.0);
         let (u, eps, vol, vod, active) = (&self.u, &self.eps, &x.vol, &x.vol_over_d, &self.active);
-        x.beta.par_iter_mut().enumerate().for_each(|(i, beta)| {
+        crate::team::for_each(x.beta.par_iter_mut().enumerate(), |(i, beta)| {
             let pos = particles.pos[i];
             let ug = DVec3::from_array(
                 [0, 1, 2].map(|c| weights(g, c, &active[c], pos).iter().map(|&(p, w)| w * u[c][p]).sum()),
@@ -242,7 +242,7 @@ impl GasStage {
         // the gas velocity each particle's drag sees: the same u_f and weights
         x.ug.resize(particles.len(), DVec3::ZERO);
         let (u, active) = (&self.u, &self.active);
-        x.ug.par_iter_mut().enumerate().for_each(|(i, ug)| {
+        crate::team::for_each(x.ug.par_iter_mut().enumerate(), |(i, ug)| {
             let pos = particles.pos[i];
             *ug = DVec3::from_array(
                 [0, 1, 2].map(|c| weights(g, c, &active[c], pos).iter().map(|&(p, w)| w * u[c][p]).sum()),
@@ -294,7 +294,7 @@ impl GasStage {
             }
         }
         let (grad, beta, ug) = (&x.grad, &x.beta, &x.ug);
-        force.par_iter_mut().enumerate().for_each(|(i, f)| {
+        crate::team::for_each(force.par_iter_mut().enumerate(), |(i, f)| {
             let pos = particles.pos[i];
             let gp = DVec3::from_array(
                 [0, 1, 2].map(|c| weights(g, c, &self.active[c], pos).iter().map(|&(p, w)| w * grad[c][p]).sum()),

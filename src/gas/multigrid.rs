@@ -165,11 +165,12 @@ impl Multigrid {
 fn galerkin(a: &Stencil, fine: &Level, c: &mut Coarse) {
     let (n, r, nc) = (fine.n, fine.ratio, c.stencil.n());
     let [w0, w1, w2] = &mut c.w;
-    w0.par_chunks_mut(CHUNK)
-        .zip(w1.par_chunks_mut(CHUNK))
-        .zip(w2.par_chunks_mut(CHUNK).zip(c.extra.par_chunks_mut(CHUNK)))
-        .enumerate()
-        .for_each(|(k, ((w0, w1), (w2, extra)))| {
+    crate::team::for_each(
+        w0.par_chunks_mut(CHUNK)
+            .zip(w1.par_chunks_mut(CHUNK))
+            .zip(w2.par_chunks_mut(CHUNK).zip(c.extra.par_chunks_mut(CHUNK)))
+            .enumerate(),
+        |(k, ((w0, w1), (w2, extra)))| {
             for o in 0..w0.len() {
                 let big = coord(nc, k * CHUNK + o);
                 let lo = [0, 1, 2].map(|ax| big[ax] * r[ax]);
@@ -193,25 +194,23 @@ fn galerkin(a: &Stencil, fine: &Level, c: &mut Coarse) {
                 (w0[o], w1[o], w2[o], extra[o]) =
                     (w[0] / r[0] as f64, w[1] / r[1] as f64, w[2] / r[2] as f64, e / rmax);
             }
-        });
+        },
+    );
 }
 
 /// The smoother's inverse diagonal and Gershgorin's bound max_c (d_c + Σ_m w_cm) / d_c of
 /// the spectrum of D⁻¹A (a max: the same for any split).
 fn smoother(a: &Stencil, level: &mut Level) {
     level.inv_diag.iter_mut().zip(a.diag()).for_each(|(i, &d)| *i = if d > 0.0 { 1.0 / d } else { 0.0 });
-    level.upper = (0..a.cells())
-        .into_par_iter()
-        .with_min_len(CHUNK)
-        .map(|c| {
-            let d = a.diag()[c];
-            if d > 0.0 {
-                (d + a.neighbours(c).map(|(_, w)| w).sum::<f64>()) / d
-            } else {
-                0.0
-            }
-        })
-        .reduce(|| 0.0, f64::max);
+    let bounds = (0..a.cells()).into_par_iter().map(|c| {
+        let d = a.diag()[c];
+        if d > 0.0 {
+            (d + a.neighbours(c).map(|(_, w)| w).sum::<f64>()) / d
+        } else {
+            0.0
+        }
+    });
+    level.upper = crate::team::reduce(bounds, 0.0, f64::max);
 }
 
 /// The dense Cholesky factor L (row-major, lower) of `a`, with the pivot at cell 0 raised for
@@ -271,7 +270,7 @@ fn cycle(l: usize, fine: &Stencil, coarse: &[Coarse], levels: &mut [Level], fact
         let (here, below) = levels[l..].split_first_mut().expect("level l exists");
         smooth(a, here, true);
         a.apply(&here.x, &mut here.r);
-        here.r.par_chunks_mut(CHUNK).zip(here.b.par_chunks(CHUNK)).for_each(|(r, b)| {
+        crate::team::for_each(here.r.par_chunks_mut(CHUNK).zip(here.b.par_chunks(CHUNK)), |(r, b)| {
             r.iter_mut().zip(b).for_each(|(r, b)| *r = b - *r);
         });
         restrict(here, &mut below[0]);
@@ -279,7 +278,7 @@ fn cycle(l: usize, fine: &Stencil, coarse: &[Coarse], levels: &mut [Level], fact
     cycle(l + 1, fine, coarse, levels, factor);
     let (here, below) = levels[l..].split_first_mut().expect("level l exists");
     let e = &below[0].x;
-    here.x.par_chunks_mut(CHUNK).zip(here.parent.par_chunks(CHUNK)).for_each(|(x, parent)| {
+    crate::team::for_each(here.x.par_chunks_mut(CHUNK).zip(here.parent.par_chunks(CHUNK)), |(x, parent)| {
         x.iter_mut().zip(parent).for_each(|(x, &p)| *x += e[p as usize]);
     });
     smooth(a, here, false);
@@ -288,7 +287,7 @@ fn cycle(l: usize, fine: &Stencil, coarse: &[Coarse], levels: &mut [Level], fact
 /// The coarse right-hand side: each coarse cell sums its children's residuals (Pᵀ r).
 fn restrict(fine: &Level, coarse: &mut Level) {
     let (n, r, nc) = (fine.n, fine.ratio, coarse.n);
-    coarse.b.par_chunks_mut(CHUNK).enumerate().for_each(|(k, bs)| {
+    crate::team::for_each(coarse.b.par_chunks_mut(CHUNK).enumerate(), |(k, bs)| {
         for (o, b) in bs.iter_mut().enumerate() {
             let big = coord(nc, k * CHUNK + o);
             let lo = [0, 1, 2].map(|ax| big[ax] * r[ax]);
@@ -317,21 +316,25 @@ fn smooth(a: &Stencil, lv: &mut Level, from_zero: bool) {
     let sigma = theta / delta;
     let mut rho = 1.0 / sigma;
     if from_zero {
-        lv.x.par_iter_mut().for_each(|x| *x = 0.0);
+        crate::team::for_each(lv.x.par_iter_mut(), |x| *x = 0.0);
         lv.r.copy_from_slice(&lv.b);
     } else {
         a.apply(&lv.x, &mut lv.t);
-        lv.r.par_chunks_mut(CHUNK).zip(lv.b.par_chunks(CHUNK).zip(lv.t.par_chunks(CHUNK))).for_each(|(r, (b, t))| {
-            r.iter_mut().zip(b.iter().zip(t)).for_each(|(r, (b, t))| *r = b - t);
-        });
+        crate::team::for_each(
+            lv.r.par_chunks_mut(CHUNK).zip(lv.b.par_chunks(CHUNK).zip(lv.t.par_chunks(CHUNK))),
+            |(r, (b, t))| {
+                r.iter_mut().zip(b.iter().zip(t)).for_each(|(r, (b, t))| *r = b - t);
+            },
+        );
     }
-    lv.d.par_chunks_mut(CHUNK).zip(lv.r.par_chunks(CHUNK).zip(lv.inv_diag.par_chunks(CHUNK))).for_each(
+    crate::team::for_each(
+        lv.d.par_chunks_mut(CHUNK).zip(lv.r.par_chunks(CHUNK).zip(lv.inv_diag.par_chunks(CHUNK))),
         |(d, (r, id))| {
             d.iter_mut().zip(r.iter().zip(id)).for_each(|(d, (r, id))| *d = r * id / theta);
         },
     );
     for k in 0..DEGREE {
-        lv.x.par_chunks_mut(CHUNK).zip(lv.d.par_chunks(CHUNK)).for_each(|(x, d)| {
+        crate::team::for_each(lv.x.par_chunks_mut(CHUNK).zip(lv.d.par_chunks(CHUNK)), |(x, d)| {
             x.iter_mut().zip(d).for_each(|(x, d)| *x += d);
         });
         if k + 1 == DEGREE {
@@ -340,15 +343,17 @@ fn smooth(a: &Stencil, lv: &mut Level, from_zero: bool) {
         a.apply(&lv.d, &mut lv.t);
         let rho_new = 1.0 / (2.0 * sigma - rho);
         let (keep, add) = (rho_new * rho, 2.0 * rho_new / delta);
-        lv.r.par_chunks_mut(CHUNK)
-            .zip(lv.t.par_chunks(CHUNK))
-            .zip(lv.d.par_chunks_mut(CHUNK).zip(lv.inv_diag.par_chunks(CHUNK)))
-            .for_each(|((r, t), (d, id))| {
+        crate::team::for_each(
+            lv.r.par_chunks_mut(CHUNK)
+                .zip(lv.t.par_chunks(CHUNK))
+                .zip(lv.d.par_chunks_mut(CHUNK).zip(lv.inv_diag.par_chunks(CHUNK))),
+            |((r, t), (d, id))| {
                 for o in 0..r.len() {
                     r[o] -= t[o];
                     d[o] = keep * d[o] + add * id[o] * r[o];
                 }
-            });
+            },
+        );
         rho = rho_new;
     }
 }

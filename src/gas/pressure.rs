@@ -185,10 +185,10 @@ impl Pcg {
                     break; // only a zero direction (already converged to round-off) gets here
                 }
                 let alpha = rz / pq;
-                x.par_chunks_mut(CHUNK).zip(self.p.par_chunks(CHUNK)).for_each(|(x, p)| {
+                crate::team::for_each(x.par_chunks_mut(CHUNK).zip(self.p.par_chunks(CHUNK)), |(x, p)| {
                     x.iter_mut().zip(p).for_each(|(x, p)| *x += alpha * p);
                 });
-                self.r.par_chunks_mut(CHUNK).zip(self.q.par_chunks(CHUNK)).for_each(|(r, q)| {
+                crate::team::for_each(self.r.par_chunks_mut(CHUNK).zip(self.q.par_chunks(CHUNK)), |(r, q)| {
                     r.iter_mut().zip(q).for_each(|(r, q)| *r -= alpha * q);
                 });
                 if max_abs(&self.r) <= tol {
@@ -198,7 +198,7 @@ impl Pcg {
                 let rz_new = self.dot_rz();
                 let beta = rz_new / rz;
                 rz = rz_new;
-                self.p.par_chunks_mut(CHUNK).zip(self.z.par_chunks(CHUNK)).for_each(|(p, z)| {
+                crate::team::for_each(self.p.par_chunks_mut(CHUNK).zip(self.z.par_chunks(CHUNK)), |(p, z)| {
                     p.iter_mut().zip(z).for_each(|(p, z)| *p = z + beta * *p);
                 });
             }
@@ -227,7 +227,7 @@ impl Pcg {
 
 /// Σ a_i b_i over fixed chunks, the chunk sums added in chunk order (deterministic).
 fn dot(partial: &mut [f64], a: &[f64], b: &[f64]) -> f64 {
-    partial.par_iter_mut().enumerate().for_each(|(k, s)| {
+    crate::team::for_each(partial.par_iter_mut().enumerate(), |(k, s)| {
         let r = k * CHUNK..((k + 1) * CHUNK).min(a.len());
         *s = a[r.clone()].iter().zip(&b[r]).map(|(a, b)| a * b).sum();
     });
@@ -236,7 +236,7 @@ fn dot(partial: &mut [f64], a: &[f64], b: &[f64]) -> f64 {
 
 /// Σ a_i in the same fixed chunk order.
 fn sum(partial: &mut [f64], a: &[f64]) -> f64 {
-    partial.par_iter_mut().enumerate().for_each(|(k, s)| {
+    crate::team::for_each(partial.par_iter_mut().enumerate(), |(k, s)| {
         *s = a[k * CHUNK..((k + 1) * CHUNK).min(a.len())].iter().sum();
     });
     partial.iter().sum()
@@ -244,7 +244,7 @@ fn sum(partial: &mut [f64], a: &[f64]) -> f64 {
 
 /// max |v_i| (max is order-independent, so any parallel split gives the same value).
 pub fn max_abs(v: &[f64]) -> f64 {
-    v.par_chunks(CHUNK).map(|c| c.iter().fold(0.0f64, |m, x| m.max(x.abs()))).reduce(|| 0.0, f64::max)
+    crate::team::reduce(v.par_chunks(CHUNK).map(|c| c.iter().fold(0.0f64, |m, x| m.max(x.abs()))), 0.0, f64::max)
 }
 
 #[cfg(test)]

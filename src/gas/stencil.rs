@@ -113,7 +113,7 @@ impl Stencil {
     /// y = A x, element by element in parallel (each element's sum in a fixed order).
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
         let strides = [1, self.n[0], self.n[0] * self.n[1]];
-        y.par_chunks_mut(CHUNK).enumerate().for_each(|(k, ys)| {
+        crate::team::for_each(y.par_chunks_mut(CHUNK).enumerate(), |(k, ys)| {
             for (o, y) in ys.iter_mut().enumerate() {
                 let c = k * CHUNK + o;
                 let xc = coord(self.n, c);

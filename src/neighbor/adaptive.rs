@@ -13,6 +13,8 @@
 use super::bins::{CellGrid, StencilRuns};
 use super::boxes::BoxLayout;
 use super::{can_interact, BuildStats, NeighborList};
+use crate::bucket::SortScratch;
+use crate::chunks::CHUNK;
 use crate::domain::Domain;
 use crate::particles::Particles;
 use glam::DVec3;
@@ -45,17 +47,21 @@ struct Binned {
     index: Vec<u32>,
     /// Scratch of the sort, kept between builds.
     order: Vec<u32>,
-    cursor: Vec<u32>,
+    sort: SortScratch<u32>,
 }
 
 impl Binned {
     fn fill(&mut self, grid: &CellGrid, members: &[(u32, DVec3)], p: &Particles) {
-        let bucket = |k: usize| (grid.linear(grid.coords(members[k].1)), k as u32);
+        let items = |s: usize| {
+            (s * CHUNK..((s + 1) * CHUNK).min(members.len()))
+                .map(|k| (grid.linear(grid.coords(members[k].1)), k as u32))
+        };
         crate::bucket::counting_sort(
             grid.n_cells(),
-            || (0..members.len()).map(bucket),
+            members.len().div_ceil(CHUNK),
+            items,
+            &mut self.sort,
             &mut self.start,
-            &mut self.cursor,
             &mut self.order,
         );
         let sorted = || self.order.iter().map(|&k| members[k as usize]);
@@ -102,12 +108,14 @@ struct BoxGrids {
 pub struct BoxedMultiGrid {
     layout: BoxLayout,
     boxes: Vec<BoxGrids>,
+    /// The list assembly's sort scratch, kept between builds.
+    sort: SortScratch<u32>,
 }
 
 impl BoxedMultiGrid {
     pub fn new(layout: BoxLayout) -> Self {
         let boxes = (0..layout.n_boxes()).map(|_| BoxGrids::default()).collect();
-        Self { layout, boxes }
+        Self { layout, boxes, sort: SortScratch::default() }
     }
 
     pub fn layout(&self) -> &BoxLayout {
@@ -155,7 +163,7 @@ impl BoxedMultiGrid {
             bx.counts.seconds = t.elapsed().as_secs_f64();
         });
         let chunks: Vec<&Vec<(u32, u32)>> = self.boxes.iter().map(|b| &b.pairs).collect();
-        list.assemble_pairs(n, &chunks);
+        list.assemble_pairs(n, &chunks, &mut self.sort);
         let tests = self.boxes.iter().map(|b| b.counts.candidate_tests).sum();
         BuildStats { candidate_tests: tests, pairs: list.pairs() as u64 }
     }

@@ -1,8 +1,12 @@
 //! Binning: a uniform cell grid over the domain and a counting sort of particles into it
 //! (dense bins: `start[c]..start[c + 1]` indexes `sorted`).
 
+use crate::bucket::SortScratch;
+use crate::chunks::CHUNK;
 use crate::domain::Domain;
+use crate::team;
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// Never allocate more cells than this many per particle (plus a floor): a tiny cutoff in a
 /// large, sparse domain would otherwise make the grid, not the particles, the cost.
@@ -175,27 +179,34 @@ impl CellGrid {
 pub struct DenseBins {
     pub start: Vec<u32>,
     pub sorted: Vec<u32>,
+    /// Each particle's cell (fills of every particle only).
     pub cell_of: Vec<u32>,
     /// Scratch of the counting sort, kept between fills.
-    cursor: Vec<u32>,
+    sort: SortScratch<u32>,
 }
 
 impl DenseBins {
     /// Bins the particles whose indices `members` yields (all when `None`).
     pub fn fill(&mut self, grid: &CellGrid, pos: &[DVec3], members: Option<&[u32]>) {
+        let nc = grid.n_cells();
+        let (start, sorted, sort) = (&mut self.start, &mut self.sorted, &mut self.sort);
+        let cell = |i: usize| grid.linear(grid.coords(pos[i]));
+        let chunk = |s: usize, len: usize| s * CHUNK..((s + 1) * CHUNK).min(len);
         self.cell_of.clear();
-        self.cell_of.resize(pos.len(), u32::MAX);
-        let mut mark = |i: usize| self.cell_of[i] = grid.linear(grid.coords(pos[i])) as u32;
         match members {
-            Some(m) => m.iter().for_each(|&i| mark(i as usize)),
-            None => (0..pos.len()).for_each(mark),
-        }
-        let (cell_of, nc) = (&self.cell_of, grid.n_cells());
-        let (start, sorted, cursor) = (&mut self.start, &mut self.sorted, &mut self.cursor);
-        let bucket = |i: u32| (cell_of[i as usize] as usize, i);
-        match members {
-            Some(m) => crate::bucket::counting_sort(nc, || m.iter().map(|&i| bucket(i)), start, cursor, sorted),
-            None => crate::bucket::counting_sort(nc, || (0..pos.len() as u32).map(bucket), start, cursor, sorted),
+            Some(m) => {
+                let items = |s: usize| m[chunk(s, m.len())].iter().map(|&i| (cell(i as usize), i));
+                crate::bucket::counting_sort(nc, m.len().div_ceil(CHUNK), items, sort, start, sorted);
+            }
+            None => {
+                self.cell_of.resize(pos.len(), 0);
+                team::for_each(self.cell_of.par_chunks_mut(CHUNK).enumerate(), |(s, cells)| {
+                    cells.iter_mut().zip(chunk(s, pos.len())).for_each(|(c, i)| *c = cell(i) as u32)
+                });
+                let cell_of = &self.cell_of;
+                let items = |s: usize| chunk(s, pos.len()).map(|i| (cell_of[i] as usize, i as u32));
+                crate::bucket::counting_sort(nc, pos.len().div_ceil(CHUNK), items, sort, start, sorted);
+            }
         }
     }
 }

@@ -2,6 +2,11 @@
 //! `neighbors[offsets[i]..offsets[i + 1]]`. Each pair is stored once, under the particle
 //! with the lower stable id, so the pair's canonical frame is known without a comparison.
 
+use crate::bucket::SortScratch;
+use crate::chunks::CHUNK;
+use crate::team::{self, Disjoint};
+use rayon::prelude::*;
+
 /// Most particles a list can address.
 pub const MAX_PARTICLES: usize = u32::MAX as usize;
 
@@ -67,9 +72,14 @@ impl NeighborList {
 
     /// Builds the list from (owner, partner) pairs in any owner order (a counting sort by
     /// owner; within an owner, pairs keep their order of appearance, chunk after chunk).
-    pub(crate) fn assemble_pairs<C: AsRef<[(u32, u32)]>>(&mut self, n: usize, chunks: &[C]) {
-        let items = || chunks.iter().flat_map(|c| c.as_ref()).map(|&(i, j)| (i as usize, j));
-        crate::bucket::counting_sort(n, items, &mut self.offsets, &mut Vec::new(), &mut self.neighbors);
+    pub(crate) fn assemble_pairs<C: AsRef<[(u32, u32)]> + Sync>(
+        &mut self,
+        n: usize,
+        chunks: &[C],
+        scratch: &mut SortScratch<u32>,
+    ) {
+        let items = |s: usize| chunks[s].as_ref().iter().map(|&(i, j)| (i as usize, j));
+        crate::bucket::counting_sort(n, chunks.len(), items, scratch, &mut self.offsets, &mut self.neighbors);
         self.fill_owners();
     }
 
@@ -96,13 +106,22 @@ impl NeighborList {
     /// out of bounds later (one pass over the entries, a small share of a build).
     fn fill_owners(&mut self) {
         let n = self.particles();
-        if let Some(j) = self.neighbors.iter().find(|&&j| j as usize >= n) {
+        let largest =
+            team::reduce(self.neighbors.par_chunks(CHUNK).map(|c| c.iter().copied().max()), None, Option::max);
+        if let Some(j) = largest.filter(|&j| j as usize >= n) {
             panic!("a neighbor build stored partner {j} for a set of {n} particles");
         }
         self.owners.clear();
-        self.owners.reserve(self.neighbors.len());
-        for (i, w) in self.offsets.windows(2).enumerate() {
-            self.owners.extend(std::iter::repeat_n(i as u32, (w[1] - w[0]) as usize));
-        }
+        self.owners.resize(self.neighbors.len(), 0);
+        let (offsets, owners) = (&self.offsets, Disjoint::new(&mut self.owners));
+        team::for_each((0..n.div_ceil(CHUNK)).into_par_iter(), |c| {
+            for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                for e in offsets[i]..offsets[i + 1] {
+                    // SAFETY: entry e belongs to particle i alone (offsets ascend), and particle
+                    // i to chunk c alone: no other block writes it.
+                    unsafe { owners.write(e as usize, i as u32) };
+                }
+            }
+        });
     }
 }

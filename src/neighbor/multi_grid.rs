@@ -71,6 +71,8 @@ pub struct MultiGrid {
     /// The non-empty types of fixed particles only, which moving particles search.
     walls: Vec<usize>,
     chunks: Vec<ChunkScratch>,
+    /// The list assembly's sort scratch, kept between builds.
+    sort: crate::bucket::SortScratch<u32>,
 }
 
 /// What one chunk of `visit` keeps from build to build.
@@ -95,6 +97,7 @@ impl MultiGrid {
             mobile: Vec::new(),
             walls: Vec::new(),
             chunks: Vec::new(),
+            sort: Default::default(),
         }
     }
 
@@ -207,67 +210,62 @@ impl NeighborSearch for MultiGrid {
         self.chunks.resize_with(n_chunks, Default::default);
         let (grids, order, type_of, rule) = (&self.grids, &self.order, &self.type_of, self.rule);
         let (sorted_rank, visit, walls) = (&self.sorted_rank, &self.visit, &self.walls);
-        let tests: u64 = self
-            .chunks
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(crate::chunks::block_len(n_chunks))
-            .map(|(c, ChunkScratch { pairs, runs: cache })| {
-                pairs.clear();
-                cache.clear();
-                cache.resize_with(grids.len(), || (u64::MAX, StencilRuns::default()));
-                let mut tests = 0u64;
-                for &i in &visit[c * CHUNK..((c + 1) * CHUNK).min(searchers)] {
-                    let i = i as usize;
-                    let s = type_of[i] as usize;
-                    let (xi, ri, idi) = (p.pos[i], p.radius[i], p.id[i]);
-                    let wall_grids: &[usize] = if p.inv_mass[i] == 0.0 { &[] } else { walls };
-                    for &l in order[rank[s]..].iter().chain(wall_grids) {
-                        let tg = &grids[l];
-                        let paper_cut = match rule {
-                            CutoffRule::SizeAware => 0.0,
-                            CutoffRule::Paper => 1.5 * (tg.radius + grids[s].radius),
-                        };
-                        // Same type on a grid that allows it: the rest of the own cell and the
-                        // forward half stencil (each pair once). Otherwise all 27 cells, and for
-                        // the same type only partners with a greater id.
-                        let half = l == s && tg.grid.half_stencil_ok();
-                        let Some(at) = tg.grid.reach(xi) else {
-                            continue; // beyond the grid's members by more than a cell
-                        };
-                        let cell = tg.grid.linear(at);
-                        let (key, runs) = &mut cache[l];
-                        if *key != (cell as u64) << 1 | half as u64 {
-                            *key = (cell as u64) << 1 | half as u64;
-                            if half {
-                                runs.fill_forward(&tg.grid, &tg.bins.start, at);
-                            } else {
-                                runs.fill(&tg.grid, &tg.bins.start, at);
-                            }
+        let chunks = self.chunks.par_iter_mut().enumerate().map(|(c, ChunkScratch { pairs, runs: cache })| {
+            pairs.clear();
+            cache.clear();
+            cache.resize_with(grids.len(), || (u64::MAX, StencilRuns::default()));
+            let mut tests = 0u64;
+            for &i in &visit[c * CHUNK..((c + 1) * CHUNK).min(searchers)] {
+                let i = i as usize;
+                let s = type_of[i] as usize;
+                let (xi, ri, idi) = (p.pos[i], p.radius[i], p.id[i]);
+                let wall_grids: &[usize] = if p.inv_mass[i] == 0.0 { &[] } else { walls };
+                for &l in order[rank[s]..].iter().chain(wall_grids) {
+                    let tg = &grids[l];
+                    let paper_cut = match rule {
+                        CutoffRule::SizeAware => 0.0,
+                        CutoffRule::Paper => 1.5 * (tg.radius + grids[s].radius),
+                    };
+                    // Same type on a grid that allows it: the rest of the own cell and the
+                    // forward half stencil (each pair once). Otherwise all 27 cells, and for
+                    // the same type only partners with a greater id.
+                    let half = l == s && tg.grid.half_stencil_ok();
+                    let Some(at) = tg.grid.reach(xi) else {
+                        continue; // beyond the grid's members by more than a cell
+                    };
+                    let cell = tg.grid.linear(at);
+                    let (key, runs) = &mut cache[l];
+                    if *key != (cell as u64) << 1 | half as u64 {
+                        *key = (cell as u64) << 1 | half as u64;
+                        if half {
+                            runs.fill_forward(&tg.grid, &tg.bins.start, at);
+                        } else {
+                            runs.fill(&tg.grid, &tg.bins.start, at);
                         }
-                        let own_rest = if half { (sorted_rank[i] + 1, tg.bins.start[cell + 1]) } else { (0, 0) };
-                        for r in std::iter::once(&own_rest).chain(&runs.runs[..runs.len]) {
-                            for k in r.0 as usize..r.1 as usize {
-                                let idj = tg.id[k];
-                                let fresh = half || l != s || idj > idi;
-                                tests += fresh as u64;
-                                let cut = (ri + tg.radius_of[k] + skin).max(paper_cut);
-                                let d = domain.min_image(tg.pos[k] - xi);
-                                if fresh & (d.length_squared() < cut * cut) {
-                                    let j = tg.bins.sorted[k] as usize;
-                                    if can_interact(p, i, j) {
-                                        pairs.push(if idi < idj { (i as u32, j as u32) } else { (j as u32, i as u32) });
-                                    }
+                    }
+                    let own_rest = if half { (sorted_rank[i] + 1, tg.bins.start[cell + 1]) } else { (0, 0) };
+                    for r in std::iter::once(&own_rest).chain(&runs.runs[..runs.len]) {
+                        for k in r.0 as usize..r.1 as usize {
+                            let idj = tg.id[k];
+                            let fresh = half || l != s || idj > idi;
+                            tests += fresh as u64;
+                            let cut = (ri + tg.radius_of[k] + skin).max(paper_cut);
+                            let d = domain.min_image(tg.pos[k] - xi);
+                            if fresh & (d.length_squared() < cut * cut) {
+                                let j = tg.bins.sorted[k] as usize;
+                                if can_interact(p, i, j) {
+                                    pairs.push(if idi < idj { (i as u32, j as u32) } else { (j as u32, i as u32) });
                                 }
                             }
                         }
                     }
                 }
-                tests
-            })
-            .sum();
+            }
+            tests
+        });
+        let tests: u64 = crate::team::reduce(chunks, 0, |a, b| a + b);
         let found: Vec<&Vec<(u32, u32)>> = self.chunks.iter().map(|c| &c.pairs).collect();
-        list.assemble_pairs(n, &found);
+        list.assemble_pairs(n, &found, &mut self.sort);
         BuildStats { candidate_tests: tests, pairs: list.pairs() as u64 }
     }
 }

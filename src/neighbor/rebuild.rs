@@ -94,15 +94,10 @@ impl RebuildTracker {
 
     /// Largest distance any particle has moved since the last build (a full pass).
     pub fn max_displacement(&self, p: &Particles, domain: &Domain) -> f64 {
-        p.pos
-            .par_chunks(crate::chunks::CHUNK)
-            .zip(self.built_at.par_chunks(crate::chunks::CHUNK))
-            .with_min_len(crate::chunks::block_len(p.len().div_ceil(crate::chunks::CHUNK)))
-            .map(|(x, x0)| {
-                x.iter().zip(x0).map(|(a, b)| domain.min_image(*a - *b).length_squared()).fold(0.0, f64::max)
-            })
-            .reduce(|| 0.0, f64::max)
-            .sqrt()
+        let chunks = p.pos.par_chunks(crate::chunks::CHUNK).zip(self.built_at.par_chunks(crate::chunks::CHUNK)).map(
+            |(x, x0)| x.iter().zip(x0).map(|(a, b)| domain.min_image(*a - *b).length_squared()).fold(0.0, f64::max),
+        );
+        crate::team::reduce(chunks, 0.0, f64::max).sqrt()
     }
 
     /// Records that no particle moved more than `distance` in the last drift.

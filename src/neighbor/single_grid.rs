@@ -15,11 +15,12 @@ pub struct SingleGrid {
     bins: DenseBins,
     chunks: Vec<(Vec<u32>, Vec<u32>)>,
     pairs: Vec<Vec<(u32, u32)>>,
+    sort: crate::bucket::SortScratch<u32>,
 }
 
 impl SingleGrid {
     pub fn new(rule: CutoffRule) -> Self {
-        Self { rule, bins: DenseBins::default(), chunks: Vec::new(), pairs: Vec::new() }
+        Self { rule, bins: DenseBins::default(), chunks: Vec::new(), pairs: Vec::new(), sort: Default::default() }
     }
 }
 
@@ -47,29 +48,19 @@ impl NeighborSearch for SingleGrid {
         let bins = &self.bins;
         let tests: u64 = if grid.half_stencil_ok() {
             self.pairs.resize_with(n_chunks, Vec::new);
-            let tests = self
-                .pairs
-                .par_iter_mut()
-                .enumerate()
-                .with_min_len(crate::chunks::block_len(n_chunks))
-                .map(|(c, pairs)| {
-                    let ranks = c * CHUNK..((c + 1) * CHUNK).min(n);
-                    forward_pairs(p, domain, &grid, bins, ranks, skin, paper_cut, pairs)
-                })
-                .sum();
-            list.assemble_pairs(n, &self.pairs);
+            let chunks = self.pairs.par_iter_mut().enumerate().map(|(c, pairs)| {
+                let ranks = c * CHUNK..((c + 1) * CHUNK).min(n);
+                forward_pairs(p, domain, &grid, bins, ranks, skin, paper_cut, pairs)
+            });
+            let tests = crate::team::reduce(chunks, 0, |a, b| a + b);
+            list.assemble_pairs(n, &self.pairs, &mut self.sort);
             tests
         } else {
-            let tests = self
-                .chunks
-                .par_iter_mut()
-                .enumerate()
-                .with_min_len(crate::chunks::block_len(n_chunks))
-                .map(|(c, (counts, nbrs))| {
-                    let owners = c * CHUNK..((c + 1) * CHUNK).min(n);
-                    pairs_of_owners(p, domain, &grid, bins, owners, skin, paper_cut, counts, nbrs)
-                })
-                .sum();
+            let chunks = self.chunks.par_iter_mut().enumerate().map(|(c, (counts, nbrs))| {
+                let owners = c * CHUNK..((c + 1) * CHUNK).min(n);
+                pairs_of_owners(p, domain, &grid, bins, owners, skin, paper_cut, counts, nbrs)
+            });
+            let tests = crate::team::reduce(chunks, 0, |a, b| a + b);
             list.assemble(n, &self.chunks);
             tests
         };

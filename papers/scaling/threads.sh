@@ -1,0 +1,63 @@
+#!/bin/bash
+# papers/scaling, strong scaling over threads (issue 17, items 1 and 5): `polydem bench` of six scenes with 1 and 2
+# threads (THREADS, default "1 2"), ROUNDS interleaved rounds (default 6), one JSON per run in out/scaling/threads/,
+# then threads.csv (analyze.py --threads).
+#
+#   papers/scaling/threads.sh                  the committed threads.csv
+#   BEFORE=path/to/polydem papers/scaling/threads.sh
+#                                              also times a second binary in the same rounds (code "before": the
+#                                              committed rows used the build of commit 4de2cff, the last before the
+#                                              team, made with `git worktree add` and CARGO_TARGET_DIR)
+#
+# The scenes: the default granular gas (experiments/granular-gas, its single grid, from its lattice start); the
+# mixing layer at lambda 1 and 8, 20k and 100k particles, warmed cases as papers/mgns-cpu makes them (multi-grid at
+# the warmed cases' skin); the narrow Goldschmidt bed with gas from its step-252000 checkpoint
+# (papers/goldschmidt/bench.sh makes it when missing).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+OUT=out/scaling/threads
+ROUNDS=${ROUNDS:-6}
+THREADS=${THREADS:-"1 2"}
+mkdir -p $OUT
+[ -x target/release/polydem ] || cargo build --release
+ML=out/mixing-layer/cases
+MLW=out/mixing-layer/warm
+PY=target/venv/bin/python
+if [ ! -x "$PY" ]; then python3 -m venv target/venv && $PY -m pip install numpy scipy matplotlib; fi
+mkdir -p $ML $MLW
+for c in l1_N20k l1_N100k l8_N20k l8_N100k; do
+  if [ ! -f $MLW/$c.toml ]; then
+    $PY experiments/mixing-layer/make_cases.py --lam 1,8 --N 20000,100000 --outdir $ML
+    python3 experiments/mixing-layer/warm_cases.py --cases $ML --out $MLW --names l1_N20k,l1_N100k,l8_N20k,l8_N100k \
+        --steps 2000
+    break
+  fi
+done
+ckpt=out/goldschmidt/goldschmidt-x25-narrow-r2-t1.26-checkpoint.bin
+[ -f $ckpt ] || (RUNS=out/goldschmidt papers/goldschmidt/bench.sh)
+bed=experiments/goldschmidt/goldschmidt-x25-narrow-r2.toml
+# name | scene and its options | steps
+CASES="gas|experiments/granular-gas/granular-gas.toml --neighbor single-grid|1000
+l1_N20k|$MLW/l1_N20k.toml --neighbor multi-grid|1000
+l1_N100k|$MLW/l1_N100k.toml --neighbor multi-grid|400
+l8_N20k|$MLW/l8_N20k.toml --neighbor multi-grid|1000
+l8_N100k|$MLW/l8_N100k.toml --neighbor multi-grid|400
+bed|$bed --from $ckpt --neighbor multi-grid|1000"
+codes="polydem=target/release/polydem"
+[ -n "${BEFORE:-}" ] && codes="$codes before=$BEFORE"
+echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+for round in $(seq 0 $((ROUNDS - 1))); do
+  while IFS='|' read -r name args steps; do
+    for threads in $THREADS; do
+      for code in $codes; do
+        label=${code%%=*}
+        bin=${code#*=}
+        # shellcheck disable=SC2086
+        $bin bench $args --steps "$steps" --repeat 1 --threads "$threads" \
+            --json $OUT/$name-$label-t$threads-r$round.json > /dev/null
+      done
+    done
+  done <<< "$CASES"
+  echo "round $round done, load $(cut -d' ' -f1 /proc/loadavg)"
+done
+python3 papers/scaling/analyze.py --threads "$OUT/*.json" --threads-csv papers/scaling/threads.csv
