@@ -39,20 +39,25 @@ pub fn counting_sort<T, I>(
     I: Iterator<Item = (usize, T)>,
 {
     assert!(buckets < u32::MAX as usize, "{buckets} buckets: more than a u32 addresses");
-    offsets.clear();
-    offsets.resize(buckets + 1, 0);
     let blocks = sources.div_ceil(team::block_len(sources)).max(1);
     if blocks == 1 {
+        offsets.clear();
+        offsets.resize(buckets + 1, 0);
         return serial(buckets, sources, &items, offsets, out);
     }
+    // (every place of `offsets`, `staged` and `out` is written below: resizing without clearing
+    // spares a memset of each per call)
+    offsets.resize(buckets + 1, 0);
     let per = team::block_len(sources);
     let groups = buckets.div_ceil(GROUP).max(1);
     let block_sources = |b: usize| b * per..((b + 1) * per).min(sources);
-    // 1. each block counts its items per group
+    // 1. each block counts its items per group (a block's counters a whole number of cache
+    // lines apart from the next block's: counting into one shared line made two threads slower)
+    let stride = (groups + 16).next_multiple_of(16);
     let counts = &mut scratch.counts;
     counts.clear();
-    counts.resize(blocks * groups, 0);
-    team::for_each(counts.par_chunks_mut(groups).enumerate(), |(b, count)| {
+    counts.resize(blocks * stride, 0);
+    team::for_each(counts.par_chunks_mut(stride).enumerate(), |(b, count)| {
         for s in block_sources(b) {
             items(s).for_each(|(k, _)| count[k / GROUP] += 1);
         }
@@ -64,19 +69,18 @@ pub fn counting_sort<T, I>(
     for g in 0..groups {
         group_first.push(acc);
         for b in 0..blocks {
-            let c = counts[b * groups + g];
-            counts[b * groups + g] = acc;
+            let c = counts[b * stride + g];
+            counts[b * stride + g] = acc;
             acc += c;
         }
     }
     group_first.push(acc);
     let total = acc as usize;
     // 3. each block places its items, stably, into its share of each group
-    scratch.staged.clear();
     scratch.staged.resize(total, (0, T::default()));
     {
         let staged = Disjoint::new(&mut scratch.staged);
-        team::for_each(counts.par_chunks_mut(groups).enumerate(), |(b, next)| {
+        team::for_each(counts.par_chunks_mut(stride).enumerate(), |(b, next)| {
             for s in block_sources(b) {
                 for (k, v) in items(s) {
                     let at = &mut next[k / GROUP];
@@ -92,7 +96,6 @@ pub fn counting_sort<T, I>(
     // 4. each group sorts its own items by bucket: offsets of its buckets, then the values
     // (group g's items run from block 0's first place in it to the next group's)
     let first = |g: usize| scratch.group_first[g] as usize;
-    out.clear();
     out.resize(total, T::default());
     let staged = &scratch.staged;
     let (group_offsets, last) = offsets.split_at_mut(buckets);

@@ -48,7 +48,19 @@ where
     F: Fn(I::Item) + Sync,
 {
     let op = &op;
-    fold_blocks(iter, &|items: &mut dyn Iterator<Item = I::Item>| items.for_each(op), &mut |()| {});
+    fold_blocks(iter, None, &|items: &mut dyn Iterator<Item = I::Item>| items.for_each(op), &mut |()| {});
+}
+
+/// [`for_each`] with blocks of about equal total `cost(item index)` instead of equal item
+/// counts: for loops whose work per chunk varies across the particles (a bed's dense bottom
+/// under its freeboard). Blocks stay contiguous; no result depends on where they end.
+pub fn for_each_by_cost<I, F>(iter: I, cost: &(dyn Fn(usize) -> usize + Sync), op: F)
+where
+    I: IndexedParallelIterator,
+    F: Fn(I::Item) + Sync,
+{
+    let op = &op;
+    fold_blocks(iter, Some(cost), &|items: &mut dyn Iterator<Item = I::Item>| items.for_each(op), &mut |()| {});
 }
 
 /// Collects the items of `iter` into `out` in order (its allocation kept: no allocation per
@@ -58,10 +70,25 @@ where
     I: IndexedParallelIterator<Item = T>,
     T: Send + Default,
 {
+    collect_into_by_cost(iter, None, out)
+}
+
+/// [`collect_into`] with [`for_each_by_cost`]'s blocks (none: equal item counts).
+pub fn collect_into_by_cost<I, T>(iter: I, cost: Option<&(dyn Fn(usize) -> usize + Sync)>, out: &mut Vec<T>)
+where
+    I: IndexedParallelIterator<Item = T>,
+    T: Send + Default,
+{
     let n = iter.len();
     out.clear();
     out.resize_with(n, T::default);
-    for_each(iter.zip(out.as_mut_slice()), |(item, slot): (T, &mut T)| *slot = item);
+    let place = |(item, slot): (T, &mut T)| *slot = item;
+    fold_blocks(
+        iter.zip(out.as_mut_slice()),
+        cost,
+        &|items: &mut dyn Iterator<Item = _>| items.for_each(place),
+        &mut |()| {},
+    );
 }
 
 /// The reduction of the items of `iter` by `op`, from `identity`: each block folds its items in
@@ -75,7 +102,7 @@ where
 {
     let op = &op;
     let mut acc = identity;
-    fold_blocks(iter, &|items: &mut dyn Iterator<Item = T>| items.fold(identity, op), &mut |b| acc = op(acc, b));
+    fold_blocks(iter, None, &|items: &mut dyn Iterator<Item = T>| items.fold(identity, op), &mut |b| acc = op(acc, b));
     acc
 }
 
@@ -111,7 +138,7 @@ impl<'a, T> Disjoint<'a, T> {
 
 /// Splits `iter` into one block per thread of the current team, runs `block` on each (worker `t`
 /// on block `t`) and hands their results to `gather` in block order.
-fn fold_blocks<I, R>(iter: I, block: &BlockFn<'_, I::Item, R>, gather: &mut dyn FnMut(R))
+fn fold_blocks<I, R>(iter: I, cost: Option<&Cost<'_>>, block: &BlockFn<'_, I::Item, R>, gather: &mut dyn FnMut(R))
 where
     I: IndexedParallelIterator,
     R: Send,
@@ -119,20 +146,24 @@ where
     /// The callback rayon hands the iterator's producer to.
     struct Split<'a, 'b, T, R> {
         len: usize,
+        cost: Option<&'a Cost<'b>>,
         block: &'a BlockFn<'b, T, R>,
         gather: &'a mut dyn FnMut(R),
     }
     impl<T, R: Send> ProducerCallback<T> for Split<'_, '_, T, R> {
         type Output = ();
         fn callback<P: Producer<Item = T>>(self, producer: P) {
-            run_blocks(producer, self.len, self.block, self.gather)
+            run_blocks(producer, self.len, self.cost, self.block, self.gather)
         }
     }
     let len = iter.len();
     if len > 0 {
-        iter.with_producer(Split { len, block, gather });
+        iter.with_producer(Split { len, cost, block, gather });
     }
 }
+
+/// The cost of the item at an index.
+type Cost<'a> = dyn Fn(usize) -> usize + Sync + 'a;
 
 /// What a block runs: its items in order, to one result.
 type BlockFn<'a, T, R> = dyn Fn(&mut dyn Iterator<Item = T>) -> R + Sync + 'a;
@@ -151,8 +182,13 @@ struct Slot<P, R> {
 unsafe impl<P: Send, R: Send> Sync for Slot<P, R> {}
 
 /// [`fold_blocks`] once the items are a producer of `len` items.
-fn run_blocks<P, R>(producer: P, len: usize, block: &BlockFn<'_, P::Item, R>, gather: &mut dyn FnMut(R))
-where
+fn run_blocks<P, R>(
+    producer: P,
+    len: usize,
+    cost: Option<&Cost<'_>>,
+    block: &BlockFn<'_, P::Item, R>,
+    gather: &mut dyn FnMut(R),
+) where
     P: Producer,
     R: Send,
 {
@@ -164,14 +200,14 @@ where
         Err(TryLockError::WouldBlock) => return serial(producer, gather),
     };
     let blocks = team.threads;
-    let per = block_len(len);
+    let ends = block_ends(len, blocks, cost);
     let slots: [Slot<P, R>; MAX_THREADS] =
         std::array::from_fn(|_| Slot { input: UnsafeCell::new(None), output: UnsafeCell::new(None) });
     let mut rest = producer;
-    let mut left = len;
-    for slot in &slots[..blocks - 1] {
-        let (head, tail) = rest.split_at(per.min(left));
-        left -= per.min(left);
+    let mut start = 0;
+    for (slot, &end) in slots[..blocks - 1].iter().zip(&ends) {
+        let (head, tail) = rest.split_at(end - start);
+        start = end;
         // SAFETY: no job is running: the caller alone touches the slots (see `Slot`).
         unsafe { *slot.input.get() = Some(head) };
         rest = tail;
@@ -192,6 +228,31 @@ where
             gather(r);
         }
     }
+}
+
+/// Where each of `blocks` blocks of `len` items ends: equal counts, or equal shares of `cost`.
+fn block_ends(len: usize, blocks: usize, cost: Option<&Cost<'_>>) -> [usize; MAX_THREADS] {
+    let mut ends = [len; MAX_THREADS];
+    match cost {
+        None => {
+            let per = len.div_ceil(blocks);
+            for (b, e) in ends[..blocks].iter_mut().enumerate() {
+                *e = ((b + 1) * per).min(len);
+            }
+        }
+        Some(cost) => {
+            let total: usize = (0..len).map(cost).sum::<usize>().max(1);
+            let (mut acc, mut b) = (0, 0);
+            for i in 0..len {
+                acc += cost(i);
+                while b + 1 < blocks && acc * blocks >= total * (b + 1) {
+                    ends[b] = i + 1;
+                    b += 1;
+                }
+            }
+        }
+    }
+    ends
 }
 
 thread_local! {
@@ -400,6 +461,18 @@ mod tests {
         assert_eq!(in_pool(5, || block_len(n)), 13);
         assert_eq!((owner[12].as_str(), owner[13].as_str()), (owner[0].as_str(), "polydem-team5-1"));
         assert_eq!(owner[n - 1], "polydem-team5-4");
+    }
+
+    #[test]
+    fn cost_blocks_split_the_cost_evenly() {
+        // items 0..7 cost 1 and items 8..10 cost 10: two blocks end after item 8 (cost 19 of 38)
+        let cost = |i: usize| if i < 8 { 1 } else { 10 };
+        assert_eq!(block_ends(11, 2, Some(&cost))[..2], [9, 11]);
+        assert_eq!(block_ends(11, 3, None)[..3], [4, 8, 11]);
+        assert_eq!(block_ends(2, 3, Some(&cost))[..3], [1, 2, 2]);
+        let mut seen = vec![0u32; 11];
+        in_pool(2, || for_each_by_cost(seen.par_iter_mut(), &cost, |s| *s += 1));
+        assert!(seen.iter().all(|&s| s == 1));
     }
 
     #[test]

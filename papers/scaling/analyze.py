@@ -127,7 +127,7 @@ def paired(rows, case, code, key='ms_per_step'):
     by = {(int(r['threads']), int(r['round'])): float(r[key]) for r in rows if r['case'] == case and r['code'] == code}
     rounds = sorted({k[1] for k in by if (1, k[1]) in by and (2, k[1]) in by})
     one, two = [by[(1, k)] for k in rounds], [by[(2, k)] for k in rounds]
-    return [a / b for a, b in zip(one, two)], one, two
+    return [a / b if b > 0 else math.nan for a, b in zip(one, two)], one, two
 
 
 def threads_table(path):

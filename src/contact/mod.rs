@@ -16,7 +16,7 @@ pub use model::{ContactModel, Model};
 pub use rolling::Rolling;
 
 use crate::bucket::SortScratch;
-use crate::chunks::CHUNK;
+use crate::chunks::{CHUNK, PAIR_CHUNK};
 use crate::domain::Domain;
 use crate::integrate::{kick_one, Kick, Motion, MotionSums};
 use crate::material::{effective_mass, MaterialTable};
@@ -382,7 +382,11 @@ impl ContactStage {
         {
             let pp = &*p;
             let chunks = self.chunk_hits.par_iter_mut().zip(self.chunk_counts.par_iter_mut()).enumerate();
-            team::for_each(chunks, |(c, (hits, count))| *count = detect(pp, list, domain, c, margin, hits));
+            let offsets = list.offsets();
+            let entries = |c: usize| (offsets[((c + 1) * CHUNK).min(n)] - offsets[c * CHUNK]) as usize + 1;
+            team::for_each_by_cost(chunks, &entries, |(c, (hits, count))| {
+                *count = detect(pp, list, domain, c, margin, hits)
+            });
         }
         self.contacts.clear();
         for (hits, &count) in self.chunk_hits.iter().zip(&self.chunk_counts) {
@@ -439,14 +443,14 @@ impl ContactStage {
         let (prev_e, prev_h) = (&self.prev_entries, &self.prev_history);
         let chunks = self
             .forces
-            .par_chunks_mut(CHUNK)
-            .zip(self.history.par_chunks_mut(CHUNK))
-            .zip(self.active.par_chunks_mut(CHUNK))
+            .par_chunks_mut(PAIR_CHUNK)
+            .zip(self.history.par_chunks_mut(PAIR_CHUNK))
+            .zip(self.active.par_chunks_mut(PAIR_CHUNK))
             .enumerate()
             .map(|(ci, ((fs, hs), act))| {
                 // contacts and the previous histories are both sorted by entry: one search
                 // per chunk, then a merge
-                let k0 = ci * CHUNK;
+                let k0 = ci * PAIR_CHUNK;
                 let mut sums = PairSums::default();
                 let mut idx = if with_history { prev_e.partition_point(|&e| e < contacts[k0].entry) } else { 0 };
                 for (o, ((f, h), on)) in fs.iter_mut().zip(hs.iter_mut()).zip(act.iter_mut()).enumerate() {
@@ -506,8 +510,8 @@ impl ContactStage {
             // contacts are in entry order (chunks in particle order, entries ascending within)
             self.prev_entries.clear();
             self.prev_entries.extend(self.contacts.iter().map(|c| c.entry));
-            self.prev_history.clear();
-            self.prev_history.extend_from_slice(&self.history);
+            // (the pass overwrites every history of the next call: a swap spares the copy)
+            std::mem::swap(&mut self.prev_history, &mut self.history);
         }
         sums
     }
@@ -516,15 +520,15 @@ impl ContactStage {
     fn build_incidence(&mut self, p: &Particles) {
         let (contacts, id) = (&self.contacts, &p.id);
         let items = |s: usize| {
-            let k0 = s * CHUNK;
-            contacts[k0..(k0 + CHUNK).min(contacts.len())].iter().enumerate().flat_map(move |(o, c)| {
+            let k0 = s * PAIR_CHUNK;
+            contacts[k0..(k0 + PAIR_CHUNK).min(contacts.len())].iter().enumerate().flat_map(move |(o, c)| {
                 let (a, b, k) = (c.a as usize, c.b as usize, (k0 + o) as u32);
                 [(a, (id[b], k)), (b, (id[a], k | SIDE_B))]
             })
         };
         crate::bucket::counting_sort(
             p.len(),
-            contacts.len().div_ceil(CHUNK),
+            contacts.len().div_ceil(PAIR_CHUNK),
             items,
             &mut self.incidence_sort,
             &mut self.incidence_offsets,
@@ -674,7 +678,12 @@ impl ContactStage {
                 }
                 g
             });
-        team::collect_into(chunks, &mut self.gather_chunks);
+        // a particle's own work (its walls, its kick) against the contacts it sums
+        let cost = |c: usize| {
+            let (lo, hi) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+            (hi - lo) * (2 + nw) + 2 * (offsets[hi] - offsets[lo]) as usize
+        };
+        team::collect_into_by_cost(chunks, Some(&cost), &mut self.gather_chunks);
         self.gather_chunks.iter().fold(GatherSums::default(), |acc, &c| acc.merge(c))
     }
 }
