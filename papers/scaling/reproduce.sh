@@ -1,12 +1,15 @@
 #!/bin/bash
-# papers/scaling, the pressure solve (issue 17, item 3): DILU against the multigrid V-cycle as the CG's preconditioner.
+# papers/scaling: the pressure solve (issue 17, item 3: DILU against the multigrid V-cycle as the CG's
+# preconditioner), then strong scaling over threads (items 1 and 5: threads.sh).
 #
 #   papers/scaling/reproduce.sh          the cube bench (cargo bench --bench pressure: 32³, 64³, 128³ beds, both
 #                                        preconditioners, 1 and 2 threads, 6 interleaved rounds) into pressure.csv, and
 #                                        the narrow Goldschmidt bed from its step-252000 checkpoint
 #                                        (papers/goldschmidt/bench.sh makes it when missing) with each preconditioner,
 #                                        1000 steps, 1 and 2 threads, 6 interleaved rounds, into pressure-bed.csv; then
-#                                        tables.md and pressure.png
+#                                        threads.sh (six scenes, 1 and 2 threads, 6 interleaved rounds, into
+#                                        threads.csv; BEFORE=binary also times an older build in the same rounds),
+#                                        then tables.md, pressure.png and threads.png
 #   papers/scaling/reproduce.sh --quick  32³ and 64³, 1 thread, 3 rounds into out/scaling/quick.csv: exit 1 unless
 #                                        every case's iteration count is the committed one
 #
@@ -40,8 +43,11 @@ for round in 0 1 2 3 4 5; do
   done
 done
 python3 papers/scaling/analyze.py --bed "$OUT/bed-*.json" --bed-csv papers/scaling/pressure-bed.csv
-python3 papers/scaling/analyze.py papers/scaling/pressure.csv papers/scaling/pressure-bed.csv > papers/scaling/tables.md
+papers/scaling/threads.sh
+python3 papers/scaling/analyze.py papers/scaling/pressure.csv papers/scaling/pressure-bed.csv papers/scaling/threads.csv \
+    > papers/scaling/tables.md
 PY=target/venv/bin/python
 if [ ! -x "$PY" ]; then python3 -m venv target/venv && $PY -m pip install numpy scipy matplotlib; fi
 $PY papers/scaling/analyze.py --plot papers/scaling/pressure.csv
+$PY papers/scaling/analyze.py --threads-plot papers/scaling/threads.csv
 echo REPRODUCE DONE
