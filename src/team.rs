@@ -6,7 +6,7 @@
 //! two threads were no faster than one. A team keeps its workers spinning between the loops of a
 //! step (they park only after [`SPIN`] without work, i.e. between `advance` calls) and gives worker
 //! `t` always the `t`-th contiguous block of the items, so a thread keeps the same particles from
-//! stage to stage. Items are the fixed chunks of [`crate::chunks`], so no result depends on the
+//! stage to stage; a thread done with its block takes the last pieces of a slower one. Items are the fixed chunks of [`crate::chunks`], so no result depends on the
 //! thread count or on which thread ran a block.
 //!
 //! The thread count is rayon's (`rayon::current_num_threads()`: `--threads` installs a pool), one
@@ -18,7 +18,7 @@ use rayon::iter::IndexedParallelIterator;
 use std::any::Any;
 use std::cell::{Cell, UnsafeCell};
 use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex, OnceLock, TryLockError};
 use std::time::{Duration, Instant};
 
@@ -41,7 +41,7 @@ fn threads() -> usize {
 }
 
 /// Calls `op` on every item of `iter`, worker `t` of the current team taking the `t`-th
-/// contiguous block of items.
+/// contiguous block of items (and, when done, the last pieces of slower blocks).
 pub fn for_each<I, F>(iter: I, op: F)
 where
     I: IndexedParallelIterator,
@@ -173,13 +173,19 @@ type BlockFn<'a, T, R> = dyn Fn(&mut dyn Iterator<Item = T>) -> R + Sync + 'a;
 struct Slot<P, R> {
     input: UnsafeCell<Option<P>>,
     output: UnsafeCell<Option<R>>,
+    /// Set by the one thread that runs this piece.
+    taken: AtomicBool,
 }
 
-// SAFETY: during a job slot `t` is touched only by the thread that runs block `t`; before the
-// job (filling inputs) and after it (taking outputs) only by the caller, ordered with the
-// workers by the job's epoch (release/acquire) and its pending count (release/acquire). P and R
-// are Send, so moving them to that thread and back is allowed.
+// SAFETY: during a job a slot is touched only by the thread that set its `taken` flag (a swap:
+// one winner); before the job (filling inputs) and after it (taking outputs) only by the caller,
+// ordered with the workers by the job's epoch (release/acquire) and its pending count
+// (release/acquire). P and R are Send, so moving them to that thread and back is allowed.
 unsafe impl<P: Send, R: Send> Sync for Slot<P, R> {}
+
+/// Pieces per block: a thread that finishes its own block takes the last pieces of a slower
+/// thread's (the other core was busy, or its particles' cache cold), at this granularity.
+const PIECES: usize = 4;
 
 /// [`fold_blocks`] once the items are a producer of `len` items.
 fn run_blocks<P, R>(
@@ -201,28 +207,44 @@ fn run_blocks<P, R>(
     };
     let blocks = team.threads;
     let ends = block_ends(len, blocks, cost);
-    let slots: [Slot<P, R>; MAX_THREADS] =
-        std::array::from_fn(|_| Slot { input: UnsafeCell::new(None), output: UnsafeCell::new(None) });
-    let mut rest = producer;
-    let mut start = 0;
-    for (slot, &end) in slots[..blocks - 1].iter().zip(&ends) {
-        let (head, tail) = rest.split_at(end - start);
+    let slots: [Slot<P, R>; MAX_THREADS * PIECES] = std::array::from_fn(|_| Slot {
+        input: UnsafeCell::new(None),
+        output: UnsafeCell::new(None),
+        taken: AtomicBool::new(false),
+    });
+    // block b's items in PIECES pieces of near-equal counts, in order
+    let mut rest = Some(producer);
+    let (mut start, mut at) = (0, 0);
+    for (b, &end) in ends[..blocks].iter().enumerate() {
+        for k in 0..PIECES {
+            let piece_end =
+                if b + 1 == blocks && k + 1 == PIECES { len } else { start + (end - start) * (k + 1) / PIECES };
+            let (head, tail) = rest.take().expect("a rest").split_at(piece_end - at);
+            at = piece_end;
+            // SAFETY: no job is running: the caller alone touches the slots (see `Slot`).
+            unsafe { *slots[b * PIECES + k].input.get() = Some(head) };
+            rest = Some(tail);
+        }
         start = end;
-        // SAFETY: no job is running: the caller alone touches the slots (see `Slot`).
-        unsafe { *slot.input.get() = Some(head) };
-        rest = tail;
     }
-    // SAFETY: as above.
-    unsafe { *slots[blocks - 1].input.get() = Some(rest) };
+    let run_piece = |k: usize| {
+        let slot = &slots[k];
+        if !slot.taken.swap(true, Ordering::AcqRel) {
+            // SAFETY: this thread won the swap: the only one to touch slot k in this job.
+            unsafe {
+                let input = (*slot.input.get()).take().expect("each piece runs once");
+                *slot.output.get() = Some(block(&mut input.into_iter()));
+            }
+        }
+    };
     team.run(&|t| {
-        let slot = &slots[t];
-        // SAFETY: block `t` is run by one thread, the only one to touch slot `t` in this job.
-        unsafe {
-            let input = (*slot.input.get()).take().expect("each block runs once");
-            *slot.output.get() = Some(block(&mut input.into_iter()));
+        // own pieces front to back, then the others' back to front
+        (t * PIECES..(t + 1) * PIECES).for_each(run_piece);
+        for v in (1..blocks).map(|d| (t + d) % blocks) {
+            (v * PIECES..(v + 1) * PIECES).rev().for_each(run_piece);
         }
     });
-    for slot in &slots[..blocks] {
+    for slot in &slots[..blocks * PIECES] {
         // SAFETY: the job is over (`run` returned): the caller alone touches the slots.
         if let Some(r) = unsafe { (*slot.output.get()).take() } {
             gather(r);
@@ -446,28 +468,45 @@ mod tests {
         }
     }
 
+    /// Which thread ran each of `n` items on a team of `threads`, each item sleeping `ms(i)`.
+    fn owners(threads: usize, n: usize, ms: impl Fn(usize) -> u64 + Sync) -> Vec<String> {
+        let mut owner = vec![String::new(); n];
+        in_pool(threads, || {
+            for_each(owner.par_iter_mut().enumerate(), |(i, o)| {
+                std::thread::sleep(std::time::Duration::from_millis(ms(i)));
+                *o = std::thread::current().name().unwrap_or("caller").to_string()
+            })
+        });
+        owner
+    }
+
     #[test]
     fn blocks_are_contiguous_and_run_on_the_team() {
-        // (5 threads: a count no other test uses, so that no other test holds this team)
-        let n = 64;
-        let mut owner = vec![String::new(); n];
-        in_pool(5, || {
-            for_each(owner.par_iter_mut(), |o| *o = std::thread::current().name().unwrap_or("caller").to_string())
-        });
-        // five blocks of 13, 13, 13, 13, 12 items, each on one thread, blocks 1-4 on team workers
-        let mut runs = owner.clone();
-        runs.dedup();
-        assert_eq!(runs.len(), 5, "{owner:?}");
-        assert_eq!(in_pool(5, || block_len(n)), 13);
-        assert_eq!((owner[12].as_str(), owner[13].as_str()), (owner[0].as_str(), "polydem-team5-1"));
-        assert_eq!(owner[n - 1], "polydem-team5-4");
+        // (5 threads: a count no other test uses, so that no other test holds this team.) Five
+        // blocks of 13, 13, 13, 13, 12 items of 4 ms: each block's first item is its owner's
+        // (a thief takes pieces from a block's end, once its own block is done)
+        let owner = owners(5, 64, |_| 4);
+        assert_eq!(in_pool(5, || block_len(64)), 13);
+        assert_eq!(owner[0], "caller");
+        for t in 1..5 {
+            assert_eq!(owner[13 * t], format!("polydem-team5-{t}"), "{owner:?}");
+        }
+    }
+
+    #[test]
+    fn a_slow_block_is_finished_by_the_others() {
+        // 6 threads (used by no other test), blocks of 10 items; block 5's items take 4 ms, the
+        // rest none: the idle threads take block 5's last pieces
+        let owner = owners(6, 60, |i| if i >= 50 { 4 } else { 0 });
+        assert_ne!(owner[59], "polydem-team6-5", "{owner:?}");
     }
 
     #[test]
     fn cost_blocks_split_the_cost_evenly() {
-        // items 0..7 cost 1 and items 8..10 cost 10: two blocks end after item 8 (cost 19 of 38)
+        // items 0..7 cost 1 and items 8..10 cost 10 (38 in all): the first of two blocks ends
+        // where its cost first reaches half, after item 9 (28)
         let cost = |i: usize| if i < 8 { 1 } else { 10 };
-        assert_eq!(block_ends(11, 2, Some(&cost))[..2], [9, 11]);
+        assert_eq!(block_ends(11, 2, Some(&cost))[..2], [10, 11]);
         assert_eq!(block_ends(11, 3, None)[..3], [4, 8, 11]);
         assert_eq!(block_ends(2, 3, Some(&cost))[..3], [1, 2, 2]);
         let mut seen = vec![0u32; 11];

@@ -9,6 +9,7 @@
     analyze.py --threads 'out/scaling/threads/*.json' --threads-csv F
                                                              the thread benches' JSONs as one CSV
     analyze.py --threads-table threads.csv                   the strong-scaling tables
+    analyze.py --sizes-table sizes.csv                       cost per particle-step against N
     analyze.py --threads-plot threads.csv                    threads.png (needs matplotlib)
 
 Times are medians over the interleaved rounds with the order-statistic interval of the median
@@ -96,7 +97,8 @@ def bed_table(path):
 
 
 STAGES = ('neighbor', 'contact', 'integrate', 'gas')
-CASE_ORDER = ('gas', 'l1_N20k', 'l1_N100k', 'l8_N20k', 'l8_N100k', 'bed')
+CASE_ORDER = ('gas', 'l1_N20k', 'l1_N100k', 'l8_N20k', 'l8_N100k', 'bed', 'l1_N200k', 'l1_N1M', 'l8_N200k', 'l8_N1M')
+SIZES = (('20k', 2e4), ('100k', 1e5), ('200k', 2e5), ('1M', 1e6))
 CASE_NAMES = {'gas': 'granular gas (default scene), 20k', 'l1_N20k': 'mixing layer λ1, 20k',
               'l1_N100k': 'mixing layer λ1, 100k', 'l8_N20k': 'mixing layer λ8, 20k',
               'l8_N100k': 'mixing layer λ8, 100k', 'bed': 'Goldschmidt narrow bed, gas'}
@@ -159,6 +161,35 @@ def threads_table(path):
                 st = 'one list build'
             out.append(f"| {CASE_NAMES[case]} | {st} | {statistics.median(one):.3f} | {statistics.median(two):.3f} | "
                        f"{statistics.median(ratio):.2f} | {statistics.median(ratio) / 2:.2f} |")
+    return out
+
+
+def sizes_table(path):
+    """Cost per particle-step against N (medians over the rounds), per stage, and the exponent a of
+    time per step ~ N^a from a least-squares fit over the four sizes (log-log)."""
+    rows = list(csv.DictReader(open(path)))
+    out = ['| lambda | threads | ' + ' | '.join(f'{n}: ns per particle-step [interval]' for n, _ in SIZES) +
+           ' | a (time ~ N^a) | contact ns, 20k → 1M | neighbor ns, 20k → 1M |', '|---|---|' + '---|' * (len(SIZES) + 3)]
+    for lam in ('1', '8'):
+        for t in ('1', '2'):
+            cells, xs, ys, stage = [], [], [], {}
+            for n, _ in SIZES:
+                rs = [r for r in rows if r['case'] == f'l{lam}_N{n}' and r['threads'] == t]
+                if not rs:
+                    cells.append('not run')
+                    continue
+                per = [float(r['ms_per_step']) * 1e6 / int(r['particles']) for r in rs]
+                (lo, hi), med = interval(per), statistics.median(per)
+                cells.append(f'{med:.1f} [{lo:.1f}, {hi:.1f}]')
+                xs.append(math.log(int(rs[0]['particles'])))
+                ys.append(math.log(statistics.median(float(r['ms_per_step']) for r in rs)))
+                for st in ('contact', 'neighbor'):
+                    stage.setdefault(st, []).append(
+                        statistics.median(float(r[f'{st}_ms']) * 1e6 / int(r['particles']) for r in rs))
+            mx, my = statistics.mean(xs), statistics.mean(ys)
+            a = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+            ends = {st: f'{v[0]:.1f} → {v[-1]:.1f}' for st, v in stage.items()}
+            out.append(f"| {lam} | {t} | {' | '.join(cells)} | {a:.2f} | {ends['contact']} | {ends['neighbor']} |")
     return out
 
 
@@ -237,6 +268,9 @@ def main():
     if a[:1] == ['--threads-table']:
         print('\n'.join(threads_table(a[1])))
         return 0
+    if a[:1] == ['--sizes-table']:
+        print('\n'.join(sizes_table(a[1])))
+        return 0
     for flag, read in (('--threads', thread_rows), ('--bed', bed_rows)):
         if a[:1] == [flag]:
             rows = read(a[1])
@@ -265,6 +299,9 @@ def main():
     if len(a) > 2:
         print('\n## Strong scaling over threads (threads.sh)\n')
         print('\n'.join(threads_table(a[2])))
+    if len(a) > 3:
+        print('\n## Cost per particle-step against N (threads.sh --sizes)\n')
+        print('\n'.join(sizes_table(a[3])))
     return 0
 
 

@@ -4,6 +4,9 @@
 # then threads.csv (analyze.py --threads).
 #
 #   papers/scaling/threads.sh                  the committed threads.csv
+#   papers/scaling/threads.sh --sizes          the cost per particle-step against N instead: the mixing layer at
+#                                              lambda 1 and 8, 20k, 100k, 200k and 1M particles, 1 and 2 threads,
+#                                              ROUNDS rounds (committed: 5), into out/scaling/sizes/ and sizes.csv
 #   BEFORE=path/to/polydem papers/scaling/threads.sh
 #                                              also times a second binary in the same rounds (code "before": the
 #                                              committed rows used the build of commit 4de2cff, the last before the
@@ -16,6 +19,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 OUT=out/scaling/threads
+CSV=papers/scaling/threads.csv
+SIZES=
+if [ "${1:-}" = --sizes ]; then
+  SIZES=1
+  OUT=out/scaling/sizes
+  CSV=papers/scaling/sizes.csv
+fi
 ROUNDS=${ROUNDS:-6}
 THREADS=${THREADS:-"1 2"}
 mkdir -p $OUT
@@ -25,12 +35,14 @@ MLW=out/mixing-layer/warm
 PY=target/venv/bin/python
 if [ ! -x "$PY" ]; then python3 -m venv target/venv && $PY -m pip install numpy scipy matplotlib; fi
 mkdir -p $ML $MLW
-for c in l1_N20k l1_N100k l8_N20k l8_N100k; do
+for c in l1_N20k l1_N100k l8_N20k l8_N100k l1_N200k l8_N200k l1_N1M l8_N1M; do
+  case $c in *200k|*1M) [ -n "$SIZES" ] || continue ;; esac
   if [ ! -f $MLW/$c.toml ]; then
-    $PY experiments/mixing-layer/make_cases.py --lam 1,8 --N 20000,100000 --outdir $ML
-    python3 experiments/mixing-layer/warm_cases.py --cases $ML --out $MLW --names l1_N20k,l1_N100k,l8_N20k,l8_N100k \
-        --steps 2000
-    break
+    n=${c#*_N}
+    n=${n/k/000}
+    n=${n/1M/1000000}
+    $PY experiments/mixing-layer/make_cases.py --lam "${c:1:1}" --N "$n" --outdir $ML
+    python3 experiments/mixing-layer/warm_cases.py --cases $ML --out $MLW --names "$c" --steps 2000
   fi
 done
 ckpt=out/goldschmidt/goldschmidt-x25-narrow-r2-t1.26-checkpoint.bin
@@ -43,6 +55,17 @@ l1_N100k|$MLW/l1_N100k.toml --neighbor multi-grid|400
 l8_N20k|$MLW/l8_N20k.toml --neighbor multi-grid|1000
 l8_N100k|$MLW/l8_N100k.toml --neighbor multi-grid|400
 bed|$bed --from $ckpt --neighbor multi-grid|1000"
+if [ -n "$SIZES" ]; then
+  CASES=""
+  for lam in 1 8; do
+    CASES="$CASES
+l${lam}_N20k|$MLW/l${lam}_N20k.toml --neighbor multi-grid|1000
+l${lam}_N100k|$MLW/l${lam}_N100k.toml --neighbor multi-grid|300
+l${lam}_N200k|$MLW/l${lam}_N200k.toml --neighbor multi-grid|150
+l${lam}_N1M|$MLW/l${lam}_N1M.toml --neighbor multi-grid|60"
+  done
+  CASES=${CASES#$'\n'}
+fi
 codes="polydem=target/release/polydem"
 [ -n "${BEFORE:-}" ] && codes="$codes before=$BEFORE"
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
@@ -60,4 +83,4 @@ for round in $(seq 0 $((ROUNDS - 1))); do
   done <<< "$CASES"
   echo "round $round done, load $(cut -d' ' -f1 /proc/loadavg)"
 done
-python3 papers/scaling/analyze.py --threads "$OUT/*.json" --threads-csv papers/scaling/threads.csv
+python3 papers/scaling/analyze.py --threads "$OUT/*.json" --threads-csv $CSV
