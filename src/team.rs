@@ -5,9 +5,10 @@
 //! several parallel loops of a step paid a wake-up and met its particles in another core's cache:
 //! two threads were no faster than one. A team keeps its workers spinning between the loops of a
 //! step (they park only after [`SPIN`] without work, i.e. between `advance` calls) and gives worker
-//! `t` always the `t`-th contiguous block of the items, so a thread keeps the same particles from
-//! stage to stage; a thread done with its block takes the last pieces of a slower one. Items are the fixed chunks of [`crate::chunks`], so no result depends on the
-//! thread count or on which thread ran a block.
+//! `t` first the `t`-th contiguous block of the items, so a thread keeps the same particles from
+//! stage to stage; a thread done with its block takes the last pieces of a slower one. Items are
+//! the fixed chunks of [`crate::chunks`], so no result depends on the thread count or on which
+//! thread ran a piece.
 //!
 //! The thread count is rayon's (`rayon::current_num_threads()`: `--threads` installs a pool), one
 //! team per count for the life of the process. A loop started from inside another team loop, or
@@ -22,9 +23,8 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Condvar, Mutex, OnceLock, TryLockError};
 use std::time::{Duration, Instant};
 
-/// How long a worker spins for the next loop before it parks: longer than any serial gap within
-/// a step (the longest measured, a list assembly at 1M particles, is a few ms), far shorter than
-/// a person notices.
+/// How long a worker spins for the next loop before it parks: meant to outlast the serial gaps
+/// between the loops of a step, and to end soon after an `advance` call does.
 pub const SPIN: Duration = Duration::from_millis(5);
 
 /// The most threads a team has (blocks are stack slots); a larger pool uses this many.
