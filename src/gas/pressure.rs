@@ -266,19 +266,12 @@ mod tests {
             .collect()
     }
 
-    /// Couplings from a cell-centred eps (face value: the mean of its two cells) on the unit
-    /// cube, h = 1/n, with the z faces Dirichlet (outlets) when `dirichlet_z`.
-    fn system(
-        n: [usize; 3],
-        periodic: [bool; 3],
-        dirichlet_z: bool,
-        eps: impl Fn([f64; 3]) -> f64,
-        kind: Preconditioner,
-    ) -> Poisson {
-        system_in([1.0; 3], n, periodic, dirichlet_z, eps, kind)
-    }
+    /// The unit cube's edges.
+    const UNIT: [f64; 3] = [1.0; 3];
 
-    /// The same on a box of edges `lengths` (cubic cells where `lengths` ∝ `n`).
+    /// Couplings from a cell-centred eps (face value: the mean of its two cells) on a box of
+    /// edges `lengths` (cubic cells where `lengths` ∝ `n`; [`UNIT`]: the unit cube, h = 1/n),
+    /// with the z faces Dirichlet (outlets) when `dirichlet_z`.
     fn system_in(
         lengths: [f64; 3],
         n: [usize; 3],
@@ -332,7 +325,7 @@ mod tests {
     #[test]
     fn the_matrix_is_symmetric_and_positive_definite() {
         for (n, periodic, dz) in [([5, 4, 3], [false; 3], true), ([4, 2, 3], [true, true, false], true)] {
-            let a = system(n, periodic, dz, eps_of, Preconditioner::Dilu);
+            let a = system_in(UNIT, n, periodic, dz, eps_of, Preconditioner::Dilu);
             let cells = a.cells();
             let (x, y) = (noise(cells, 1), noise(cells, 2));
             let (mut ax, mut ay) = (vec![0.0; cells], vec![0.0; cells]);
@@ -356,7 +349,7 @@ mod tests {
             ([1, 4, 33], [false; 3], true),
             ([16, 16, 16], [true, true, false], true),
         ] {
-            let mut a = system(n, periodic, dz, bed_eps, Preconditioner::Multigrid);
+            let mut a = system_in(UNIT, n, periodic, dz, bed_eps, Preconditioner::Multigrid);
             let cells = a.cells();
             let (x, y) = (noise(cells, 4), noise(cells, 5));
             let (mut bx, mut by) = (vec![0.0; cells], vec![0.0; cells]);
@@ -372,7 +365,7 @@ mod tests {
     #[test]
     fn without_an_outlet_the_constants_are_the_null_space() {
         for kind in KINDS {
-            let mut a = system([4, 3, 5], [true, false, false], false, eps_of, kind);
+            let mut a = system_in(UNIT, [4, 3, 5], [true, false, false], false, eps_of, kind);
             assert!(a.singular());
             let mut y = vec![1.0; a.cells()];
             a.apply(&vec![1.0; a.cells()], &mut y);
@@ -394,7 +387,7 @@ mod tests {
     /// and 1; eps = 0.7 + 0.25 sin(2πx) cos(2πy); f = −div(eps grad phi) analytically.
     fn manufactured_error(m: usize, kind: Preconditioner) -> (f64, usize) {
         let n = [m, m, m];
-        let mut a = system(n, [true, true, false], true, eps_of, kind);
+        let mut a = system_in(UNIT, n, [true, true, false], true, eps_of, kind);
         let h = 1.0 / m as f64;
         let tp = 2.0 * PI;
         let phi = |x: [f64; 3]| (tp * x[0]).cos() * (tp * x[1]).cos() * x[2].exp();
@@ -488,7 +481,7 @@ mod tests {
             let solve = |threads: usize| {
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
                 pool.install(|| {
-                    let mut a = system([20, 18, 40], [true, false, false], true, bed_eps, kind);
+                    let mut a = system_in(UNIT, [20, 18, 40], [true, false, false], true, bed_eps, kind);
                     let cells = a.cells();
                     let mut b = noise(cells, 11);
                     let mut x = vec![0.0; cells];
@@ -506,7 +499,7 @@ mod tests {
     #[test]
     fn dilu_beats_no_preconditioning() {
         // plain CG on the same system takes many more iterations (M = I reference)
-        let mut a = system([24, 24, 24], [true, true, false], true, eps_of, Preconditioner::Dilu);
+        let mut a = system_in(UNIT, [24, 24, 24], [true, true, false], true, eps_of, Preconditioner::Dilu);
         let cells = a.cells();
         let b0 = noise(cells, 7);
         let mut x = vec![0.0; cells];
