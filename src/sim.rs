@@ -8,7 +8,7 @@ use crate::guard::{self, Enclosure, Guard, RunView, Trip};
 use crate::integrate::{self, Half, Integrator, Motion};
 use crate::material::MaterialTable;
 use crate::neighbor::{
-    cell_order, first_missed_pair, BuildStats, NeighborList, NeighborSearch, RebuildTracker, SearchReport,
+    first_missed_pair, morton_order, BuildStats, NeighborList, NeighborSearch, RebuildTracker, SearchReport,
 };
 use crate::particles::Particles;
 use crate::prescribed::Prescribed;
@@ -126,7 +126,7 @@ impl Simulation {
         self.neighbor.report()
     }
 
-    /// The particles in storage order (cell order, re-sorted every few list builds; `id` is
+    /// The particles in storage order (Morton order, re-sorted every few list builds; `id` is
     /// their identity).
     pub fn particles(&self) -> &Particles {
         &self.particles
@@ -357,18 +357,18 @@ impl Simulation {
         ForceWindow { from: -0.5 * dt, to: 0.5 * dt, margin, half, gravity: self.config.gravity }
     }
 
-    /// Sorts particles into cell order (locality), rebuilds the list, carries pair history.
+    /// Sorts particles into Morton order (locality), rebuilds the list, carries pair history.
     fn rebuild_list(&mut self) {
         if !self.guard.finite() {
             return; // the guard reports the blow-up with a diagnosis
         }
         let t = std::time::Instant::now();
         let history = self.contacts.export_history(&self.particles, &self.list);
-        // Particles drift by at most skin/2 between builds, so cell order stays good for a
+        // Particles drift by at most skin/2 between builds, so the order stays good for a
         // few builds: re-sort only every REORDER_EVERY builds (it changes no results).
         if self.rebuild.rebuilds % REORDER_EVERY == 0 {
-            let cell = 2.0 * self.particles.max_radius() + self.config.skin;
-            let perm = cell_order(&self.particles.pos, &self.domain, cell);
+            let cell = 2.0 * self.particles.min_radius() + self.config.skin;
+            let perm = morton_order(&self.particles.pos, &self.domain, cell);
             self.particles.permute(&perm);
             self.contacts.permute(&perm);
         }

@@ -11,6 +11,11 @@
     analyze.py --threads-table threads.csv                   the strong-scaling tables
     analyze.py --sizes-table sizes.csv                       cost per particle-step against N
     analyze.py --threads-plot threads.csv                    threads.png (needs matplotlib)
+    analyze.py --memory-table memory.csv                     storage order and huge pages at 100k and 1M
+    analyze.py --peers-table peers.csv                       polydem against LAMMPS at its best, per cell
+    perf script | analyze.py --profile-stacks BENCH.json     one profiled bench's stages as CSV rows
+    analyze.py --profile-csv 'out/scaling/profile/*.csv'     those rows as one CSV (profile.csv)
+    analyze.py --profile-table profile.csv                   ns per particle-step per stage, 100k against 1M
 
 Times are medians over the interleaved rounds with the order-statistic interval of the median
 (the k-th smallest to the k-th largest; for 6 rounds k = 1, a 96.9% interval) and the least.
@@ -166,30 +171,145 @@ def threads_table(path):
 
 def sizes_table(path):
     """Cost per particle-step against N (medians over the rounds), per stage, and the exponent a of
-    time per step ~ N^a from a least-squares fit over the four sizes (log-log)."""
+    time per step ~ N^a from a least-squares fit over the four sizes (log-log); a row per code
+    (polydem, and `before` when the CSV has it)."""
     rows = list(csv.DictReader(open(path)))
-    out = ['| lambda | threads | ' + ' | '.join(f'{n}: ns per particle-step [interval]' for n, _ in SIZES) +
-           ' | a (time ~ N^a) | contact ns, 20k → 1M | neighbor ns, 20k → 1M |', '|---|---|' + '---|' * (len(SIZES) + 3)]
+    codes = [c for c in ('polydem', 'before') if any(r['code'] == c for r in rows)]
+    out = ['| lambda | threads | code | ' + ' | '.join(f'{n}: ns per particle-step [interval]' for n, _ in SIZES) +
+           ' | a (time ~ N^a) | contact ns, 20k → 1M | neighbor ns, 20k → 1M |', '|---|---|---|' + '---|' * (len(SIZES) + 3)]
     for lam in ('1', '8'):
         for t in ('1', '2'):
-            cells, xs, ys, stage = [], [], [], {}
-            for n, _ in SIZES:
-                rs = [r for r in rows if r['case'] == f'l{lam}_N{n}' and r['threads'] == t]
-                if not rs:
-                    cells.append('not run')
-                    continue
-                per = [float(r['ms_per_step']) * 1e6 / int(r['particles']) for r in rs]
-                (lo, hi), med = interval(per), statistics.median(per)
-                cells.append(f'{med:.1f} [{lo:.1f}, {hi:.1f}]')
-                xs.append(math.log(int(rs[0]['particles'])))
-                ys.append(math.log(statistics.median(float(r['ms_per_step']) for r in rs)))
-                for st in ('contact', 'neighbor'):
-                    stage.setdefault(st, []).append(
-                        statistics.median(float(r[f'{st}_ms']) * 1e6 / int(r['particles']) for r in rs))
-            mx, my = statistics.mean(xs), statistics.mean(ys)
-            a = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
-            ends = {st: f'{v[0]:.1f} → {v[-1]:.1f}' for st, v in stage.items()}
-            out.append(f"| {lam} | {t} | {' | '.join(cells)} | {a:.2f} | {ends['contact']} | {ends['neighbor']} |")
+            for code in codes:
+                cells, xs, ys, stage = [], [], [], {}
+                for n, _ in SIZES:
+                    rs = [r for r in rows if r['case'] == f'l{lam}_N{n}' and r['threads'] == t and r['code'] == code]
+                    if not rs:
+                        cells.append('not run')
+                        continue
+                    per = [float(r['ms_per_step']) * 1e6 / int(r['particles']) for r in rs]
+                    (lo, hi), med = interval(per), statistics.median(per)
+                    cells.append(f'{med:.1f} [{lo:.1f}, {hi:.1f}]')
+                    xs.append(math.log(int(rs[0]['particles'])))
+                    ys.append(math.log(statistics.median(float(r['ms_per_step']) for r in rs)))
+                    for st in ('contact', 'neighbor'):
+                        stage.setdefault(st, []).append(
+                            statistics.median(float(r[f'{st}_ms']) * 1e6 / int(r['particles']) for r in rs))
+                mx, my = statistics.mean(xs), statistics.mean(ys)
+                a = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+                ends = {st: f'{v[0]:.1f} → {v[-1]:.1f}' for st, v in stage.items()}
+                out.append(f"| {lam} | {t} | {code} | {' | '.join(cells)} | {a:.2f} | {ends['contact']} | "
+                           f"{ends['neighbor']} |")
+    return out
+
+
+# A profile sample belongs to the innermost frame of its stack that names a stage (functions are
+# inlined, but DWARF call graphs keep inlined frames); samples outside Simulation::advance are setup.
+PROFILE_STAGES = [
+    ('distance filter', 'polydem::contact::detect'),
+    ('pair forces', 'polydem::contact::ContactStage::pair_forces'),
+    ('incidence sort', 'polydem::contact::ContactStage::build_incidence'),
+    ('gather + kick', 'polydem::contact::ContactStage::gather'),
+    ('list build', 'polydem::sim::Simulation::rebuild_list'),
+    ('displacement check', 'polydem::neighbor::rebuild::RebuildTracker::max_displacement'),
+    ('rest of the step', 'polydem::sim::Simulation::advance'),
+]
+
+
+def profile_stacks(bench_json, text):
+    """CSV rows of one profiled bench: each stage's samples, share of the step's, and that share of
+    the bench's own time per step per particle."""
+    s = json.load(open(bench_json))['strategies'][0]
+    counts = {name: 0 for name, _ in PROFILE_STAGES}
+    setup = 0
+    frame = re.compile(r'^\s*[0-9a-f]+\s+(\S.*?)(\+0x[0-9a-f]+)?\s+\(')
+    for sample in text.split('\n\n'):
+        stage = None
+        for line in sample.split('\n')[1:]:
+            m = frame.match(line)
+            if not m:
+                continue
+            name = m.group(1)
+            stage = next((st for st, fn in PROFILE_STAGES if name == fn), None)
+            if stage:
+                break
+        if stage:
+            counts[stage] += 1
+        elif sample.strip():
+            setup += 1
+    step = sum(counts.values())
+    case = os.path.splitext(os.path.basename(bench_json))[0]
+    ns = s['seconds_per_step'] * 1e9 / s['particles']
+    rows = [{'case': case, 'particles': s['particles'], 'steps': s['steps'], 'stage': st, 'samples': c,
+             'share': f'{c / step:.4f}', 'ns_per_particle_step': f'{c / step * ns:.2f}'} for st, c in counts.items()]
+    rows.append({'case': case, 'particles': s['particles'], 'steps': s['steps'], 'stage': 'setup (not timed)',
+                 'samples': setup, 'share': '', 'ns_per_particle_step': ''})
+    return rows
+
+
+def profile_table(path):
+    """Stages against cases, and each stage's growth in ns per particle-step from 100k to 1M."""
+    rows = [r for r in csv.DictReader(open(path)) if r['share']]
+    cases = sorted({r['case'] for r in rows}, key=lambda c: (c.split('_')[0], int(c.split('_N')[1].rstrip('kM')) *
+                                                             (1000 if c.endswith('M') else 1)))
+    get = {(r['case'], r['stage']): float(r['ns_per_particle_step']) for r in rows}
+    out = ['| stage | ' + ' | '.join(f'{c}: ns per particle-step' for c in cases) + ' | ' +
+           ' | '.join(f'lambda {lam[1:]}: 1M − 100k' for lam in sorted({c.split("_")[0] for c in cases})) + ' |',
+           '|---|' + '---|' * (len(cases) + len({c.split('_')[0] for c in cases}))]
+    for st, _ in PROFILE_STAGES + [('step', None)]:
+        val = (lambda c: sum(get[(c, s)] for s, _ in PROFILE_STAGES)) if st == 'step' else (lambda c: get[(c, st)])
+        growth = [val(f'{lam}_N1M') - val(f'{lam}_N100k') for lam in sorted({c.split('_')[0] for c in cases})]
+        out.append(f"| {st} | {' | '.join(f'{val(c):.1f}' for c in cases)} | {' | '.join(f'{g:+.1f}' for g in growth)} |")
+    return out
+
+
+def memory_table(path):
+    """Per case: ns per particle-step of the row-major cell order (before), the Morton order (polydem)
+    and Morton with transparent huge pages, medians and intervals over the rounds, and the per-round
+    ratios of each to the one before it in that list."""
+    rows = list(csv.DictReader(open(path)))
+    codes = [c for c in ('before', 'polydem', 'hugepages') if any(r['code'] == c for r in rows)]
+    names = {'before': 'row-major cell order', 'polydem': 'Morton order', 'hugepages': 'Morton + huge pages'}
+    out = ['| case | ' + ' | '.join(f'{names[c]}: ns per particle-step [interval]' for c in codes) + ' | ' +
+           ' | '.join(f'{names[b]} / {names[a]} per round [interval]' for a, b in zip(codes, codes[1:])) + ' | same state_hash |',
+           '|---|' + '---|' * (2 * len(codes))]
+    for case in [c for c in CASE_ORDER if any(r['case'] == c for r in rows)]:
+        by = {(r['code'], int(r['round'])): r for r in rows if r['case'] == case}
+        rounds = sorted({k for _, k in by})
+        cells = []
+        for c in codes:
+            per = [float(by[(c, k)]['ms_per_step']) * 1e6 / int(by[(c, k)]['particles']) for k in rounds]
+            lo, hi = interval(per)
+            cells.append(f'{statistics.median(per):.1f} [{lo:.1f}, {hi:.1f}]')
+        for a, b in zip(codes, codes[1:]):
+            q = [float(by[(b, k)]['ms_per_step']) / float(by[(a, k)]['ms_per_step']) for k in rounds]
+            lo, hi = interval(q)
+            cells.append(f'{statistics.median(q):.3f} [{lo:.3f}, {hi:.3f}]')
+        same = 'yes' if len({r['state_hash'] for r in by.values()}) == 1 else 'NO'
+        out.append(f"| {case} | {' | '.join(cells)} | {same} |")
+    return out
+
+
+def peers_table(path):
+    """Per cell and thread count: each code's best strategy or input by its best of the rounds (the
+    target's measure), the median of that strategy's rounds, and polydem's best over LAMMPS's best."""
+    rows = list(csv.DictReader(open(path)))
+    cells = sorted({(int(r['threads']), r['N'], float(r['lam'])) for r in rows},
+                   key=lambda c: (c[0], float(c[1].rstrip('kM')) * (1e3 if c[1].endswith('M') else 1), c[2]))
+    out = ['| threads (LAMMPS ranks) | N | lambda | polydem best: strategy | ms/step, best [median] | '
+           'LAMMPS best: input | ms/step, best [median] | polydem / LAMMPS, best of rounds | rounds |',
+           '|---|---|---|---|---|---|---|---|---|']
+    for t, n, lam in cells:
+        best = {}
+        for code in ('polydem', 'lammps'):
+            runs = {}
+            for r in rows:
+                if (int(r['threads']), r['N'], float(r['lam'])) == (t, n, lam) and r['code'] == code:
+                    runs.setdefault(r['strategy'], []).append(float(r['ms_per_step']))
+            strat = min(runs, key=lambda k: min(runs[k]))
+            best[code] = (strat, min(runs[strat]), statistics.median(runs[strat]), len(runs[strat]))
+        (ps, pb, pm, pn), (ls, lb, lm, _) = best['polydem'], best['lammps']
+        out.append(f"| {t} | {n} | {lam:g} | {ps} | {pb:.3f} [{pm:.3f}] | {ls} | {lb:.3f} [{lm:.3f}] | "
+                   f"{pb / lb:.2f} | {pn} |")
     return out
 
 
@@ -268,6 +388,27 @@ def main():
     if a[:1] == ['--threads-table']:
         print('\n'.join(threads_table(a[1])))
         return 0
+    if a[:1] == ['--profile-stacks']:
+        rows = profile_stacks(a[1], sys.stdin.read())
+        w = csv.DictWriter(sys.stdout, list(rows[0]), lineterminator='\n')
+        w.writeheader()
+        w.writerows(rows)
+        return 0
+    if a[:1] == ['--profile-csv']:
+        rows = [r for f in sorted(glob.glob(a[1])) for r in csv.DictReader(open(f))]
+        w = csv.DictWriter(sys.stdout, list(rows[0]), lineterminator='\n')
+        w.writeheader()
+        w.writerows(rows)
+        return 0
+    if a[:1] == ['--memory-table']:
+        print('\n'.join(memory_table(a[1])))
+        return 0
+    if a[:1] == ['--peers-table']:
+        print('\n'.join(peers_table(a[1])))
+        return 0
+    if a[:1] == ['--profile-table']:
+        print('\n'.join(profile_table(a[1])))
+        return 0
     if a[:1] == ['--sizes-table']:
         print('\n'.join(sizes_table(a[1])))
         return 0
@@ -302,6 +443,15 @@ def main():
     if len(a) > 3:
         print('\n## Cost per particle-step against N (threads.sh --sizes)\n')
         print('\n'.join(sizes_table(a[3])))
+    if len(a) > 4:
+        print('\n## Where the cost per particle-step goes, 100k against 1M (profile.sh)\n')
+        print('\n'.join(profile_table(a[4])))
+    if len(a) > 5:
+        print('\n## Storage order and huge pages (threads.sh --memory)\n')
+        print('\n'.join(memory_table(a[5])))
+    if len(a) > 6:
+        print('\n## Against LAMMPS at its best settings (peers.sh)\n')
+        print('\n'.join(peers_table(a[6])))
     return 0
 
 

@@ -9,7 +9,10 @@
 #                                        1000 steps, 1 and 2 threads, 6 interleaved rounds, into pressure-bed.csv; then
 #                                        threads.sh (six scenes, 1 and 2 threads, 6 interleaved rounds, into
 #                                        threads.csv; BEFORE=binary also times an older build in the same rounds),
-#                                        then tables.md, pressure.png and threads.png
+#                                        threads.sh --sizes (sizes.csv) and --memory (memory.csv; ROW_MAJOR=binary:
+#                                        the row-major build), profile.sh (profile.csv; needs perf), peers.sh
+#                                        (peers.csv; needs lmp and mpirun), then tables.md, pressure.png and
+#                                        threads.png: about 2 hours on 2 cores
 #   papers/scaling/reproduce.sh --quick  32³ and 64³, 1 thread, 3 rounds into out/scaling/quick.csv: exit 1 unless
 #                                        every case's iteration count is the committed one
 #
@@ -44,7 +47,11 @@ for round in 0 1 2 3 4 5; do
 done
 python3 papers/scaling/analyze.py --bed "$OUT/bed-*.json" --bed-csv papers/scaling/pressure-bed.csv
 papers/scaling/threads.sh
-python3 papers/scaling/analyze.py papers/scaling/pressure.csv papers/scaling/pressure-bed.csv papers/scaling/threads.csv \
+ROUNDS=5 papers/scaling/threads.sh --sizes
+BEFORE=${ROW_MAJOR:-} ROUNDS=5 papers/scaling/threads.sh --memory
+papers/scaling/profile.sh
+papers/scaling/peers.sh
+python3 papers/scaling/analyze.py papers/scaling/{pressure,pressure-bed,threads,sizes,profile,memory,peers}.csv \
     > papers/scaling/tables.md
 PY=target/venv/bin/python
 if [ ! -x "$PY" ]; then python3 -m venv target/venv && $PY -m pip install numpy scipy matplotlib; fi

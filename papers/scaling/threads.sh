@@ -7,6 +7,15 @@
 #   papers/scaling/threads.sh --sizes          the cost per particle-step against N instead: the mixing layer at
 #                                              lambda 1 and 8, 20k, 100k, 200k and 1M particles, 1 and 2 threads,
 #                                              ROUNDS rounds (committed: 5), into out/scaling/sizes/ and sizes.csv
+#   BEFORE=path/to/polydem papers/scaling/threads.sh --memory
+#                                              the memory trials at 100k and 1M particles (lambda 1 and 8, 1
+#                                              thread, ROUNDS rounds, committed: 5), into out/scaling/memory/ and
+#                                              memory.csv: this build (Morton storage order) against BEFORE (the
+#                                              committed rows: the build of aef0943, row-major cell order) and, where
+#                                              /sys/kernel/mm/transparent_hugepage/enabled is writable (root), this
+#                                              build with transparent huge pages `always` (code "hugepages"; the
+#                                              others run under `madvise`, where polydem gets none); the setting is
+#                                              put back to what it was
 #   BEFORE=path/to/polydem papers/scaling/threads.sh
 #                                              also times a second binary in the same rounds (code "before": the
 #                                              committed rows used the build of commit 4de2cff, the last before the
@@ -21,10 +30,18 @@ cd "$(dirname "$0")/../.."
 OUT=out/scaling/threads
 CSV=papers/scaling/threads.csv
 SIZES=
+MEMORY=
 if [ "${1:-}" = --sizes ]; then
   SIZES=1
   OUT=out/scaling/sizes
   CSV=papers/scaling/sizes.csv
+fi
+if [ "${1:-}" = --memory ]; then
+  SIZES=1
+  MEMORY=1
+  OUT=out/scaling/memory
+  CSV=papers/scaling/memory.csv
+  THREADS=${THREADS:-1}
 fi
 ROUNDS=${ROUNDS:-6}
 THREADS=${THREADS:-"1 2"}
@@ -66,8 +83,18 @@ l${lam}_N1M|$MLW/l${lam}_N1M.toml --neighbor multi-grid|60"
   done
   CASES=${CASES#$'\n'}
 fi
+if [ -n "$MEMORY" ]; then
+  CASES=$(grep -E '_N(100k|1M)\|' <<< "$CASES")
+fi
 codes="polydem=target/release/polydem"
 [ -n "${BEFORE:-}" ] && codes="$codes before=$BEFORE"
+THP=/sys/kernel/mm/transparent_hugepage/enabled
+thp_was=
+if [ -n "$MEMORY" ] && [ -w $THP ]; then
+  thp_was=$(sed 's/.*\[\(.*\)\].*/\1/' $THP)
+  trap 'echo $thp_was > $THP' EXIT
+  codes="$codes hugepages=target/release/polydem"
+fi
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 for round in $(seq 0 $((ROUNDS - 1))); do
   while IFS='|' read -r name args steps; do
@@ -75,6 +102,9 @@ for round in $(seq 0 $((ROUNDS - 1))); do
       for code in $codes; do
         label=${code%%=*}
         bin=${code#*=}
+        if [ -n "$thp_was" ]; then
+          if [ "$label" = hugepages ]; then echo always > $THP; else echo madvise > $THP; fi
+        fi
         # shellcheck disable=SC2086
         $bin bench $args --steps "$steps" --repeat 1 --threads "$threads" \
             --json $OUT/$name-$label-t$threads-r$round.json > /dev/null

@@ -454,6 +454,18 @@ impl ContactStage {
                 let mut sums = PairSums::default();
                 let mut idx = if with_history { prev_e.partition_point(|&e| e < contacts[k0].entry) } else { 0 };
                 for (o, ((f, h), on)) in fs.iter_mut().zip(hs.iter_mut()).zip(act.iter_mut()).enumerate() {
+                    if let Some(ahead) = contacts.get(k0 + o + PAIR_PREFETCH_AHEAD) {
+                        for i in [ahead.a as usize, ahead.b as usize] {
+                            prefetch(&p.pos, i);
+                            prefetch(&p.vel, i);
+                            prefetch(&p.omega, i);
+                            prefetch(&p.force, i);
+                            prefetch(&p.radius, i);
+                            prefetch(&p.inv_mass, i);
+                            prefetch(&p.species, i);
+                            prefetch(&p.id, i);
+                        }
+                    }
                     let c = contacts[k0 + o];
                     let (a, b) = (c.a as usize, c.b as usize);
                     let mut kin = pair_kinematics(p, domain, a, b);
@@ -770,6 +782,26 @@ fn detect(
         count += (d.length_squared() < rs * rs) as usize;
     }
     count
+}
+
+/// How many contacts ahead the pair pass asks for both particles' lines. Contacts are a few
+/// percent of the list entries, so at a million particles each one's particles are lines the
+/// filter did not touch, far apart in memory: without the hint the pass waits on each in turn
+/// (`papers/scaling`: 9% of the 1M step). Sixteen lines a contact, six contacts ahead, is
+/// about what a core keeps in flight.
+const PAIR_PREFETCH_AHEAD: usize = 6;
+
+/// Asks the core to bring `v[i]`'s cache line in (a hint: it never faults and changes nothing).
+#[inline(always)]
+fn prefetch<T>(v: &[T], i: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if i < v.len() {
+        // SAFETY: `_mm_prefetch` only hints the cache and never dereferences; the pointer is
+        // in bounds of `v` (checked above) all the same.
+        unsafe { std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(v.as_ptr().add(i).cast()) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (v, i);
 }
 
 /// Canonical-frame kinematics of touching particles a and b (a has the lower stable id).

@@ -273,18 +273,73 @@ impl StencilRuns {
     }
 }
 
-/// A storage order that puts particles of the same cell next to each other (for cache
-/// locality of every later stage; it changes no results).
-pub fn cell_order(pos: &[DVec3], domain: &Domain, cell: f64) -> Vec<u32> {
+/// A storage order along a Morton (Z-order) curve through cells at least `cell` wide: particles
+/// of one cell sit together, and so do those of nearby cells along every axis, so the partners
+/// a particle reads in the contact stage are mostly a few cache lines away even at a million
+/// particles (a row-major cell order puts the next layer of cells `nx * ny` cells away). Grids
+/// coarser by powers of two keep the order's locality, so one key at the finest cell size
+/// serves every grid of a multi-grid search. It changes no results: every sum runs in
+/// stable-id or fixed-chunk order of the list, which the order does not touch.
+pub fn morton_order(pos: &[DVec3], domain: &Domain, cell: f64) -> Vec<u32> {
     let grid = CellGrid::new(domain, cell, pos.len());
-    let mut bins = DenseBins::default();
-    bins.fill(&grid, pos, None);
-    bins.sorted
+    let mut keyed: Vec<(u64, u32)> = Vec::with_capacity(pos.len());
+    team::collect_into(pos.par_iter().enumerate().map(|(i, &x)| (morton_key(grid.coords(x)), i as u32)), &mut keyed);
+    // (key, index) pairs are distinct, so the sorted order is unique whatever the sort does
+    keyed.par_sort_unstable();
+    keyed.into_iter().map(|(_, i)| i).collect()
+}
+
+/// Interleaves the bits of three cell coordinates (each below 2^20, as [`CellGrid`] caps them).
+#[inline]
+fn morton_key(c: [usize; 3]) -> u64 {
+    /// Spreads the low 21 bits of `v` to every third bit.
+    fn spread(v: u64) -> u64 {
+        let mut x = v & 0x1f_ffff;
+        x = (x | x << 32) & 0x001f_0000_0000_ffff;
+        x = (x | x << 16) & 0x001f_0000_ff00_00ff;
+        x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+        x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+        x = (x | x << 2) & 0x1249_2492_4924_9249;
+        x
+    }
+    spread(c[0] as u64) | spread(c[1] as u64) << 1 | spread(c[2] as u64) << 2
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn morton_keys_interleave_the_coordinates_bits() {
+        let naive = |c: [usize; 3]| {
+            (0..21).fold(0u64, |k, b| k | (0..3).fold(0, |m, a| m | ((c[a] as u64 >> b) & 1) << (3 * b + a)))
+        };
+        for c in [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [5, 9, 3], [(1 << 20) - 1, 77_777, 1 << 19]] {
+            assert_eq!(morton_key(c), naive(c), "{c:?}");
+        }
+    }
+
+    #[test]
+    fn morton_order_is_a_permutation_along_the_curve() {
+        // a 4 × 4 × 4 lattice shuffled: the order visits every particle once, in key order, and
+        // each 2 × 2 × 2 block of cells (8 keys sharing their high bits) is one run of 8
+        let d = Domain::new(DVec3::ZERO, DVec3::splat(4.0), [false; 3]);
+        let mut pos: Vec<DVec3> =
+            (0..64).map(|k| DVec3::new((k % 4) as f64, (k / 4 % 4) as f64, (k / 16) as f64)).collect();
+        pos.iter_mut().for_each(|x| *x += DVec3::splat(0.5));
+        pos.swap(3, 40);
+        pos.swap(7, 63);
+        let order = morton_order(&pos, &d, 1.0);
+        let mut seen = order.clone();
+        seen.sort();
+        assert_eq!(seen, (0..64).collect::<Vec<u32>>());
+        let grid = CellGrid::new(&d, 1.0, 64);
+        let keys: Vec<u64> = order.iter().map(|&i| morton_key(grid.coords(pos[i as usize]))).collect();
+        assert!(keys.windows(2).all(|w| w[0] < w[1]));
+        for block in keys.chunks(8) {
+            assert!(block.iter().all(|&k| k >> 3 == block[0] >> 3), "{block:?}");
+        }
+    }
 
     #[test]
     fn cells_are_never_smaller_than_asked() {

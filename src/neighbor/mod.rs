@@ -16,7 +16,7 @@ mod single_grid;
 mod verify;
 
 pub use adaptive::{BoxCounts, BoxedMultiGrid};
-pub use bins::{cell_order, CellGrid, DenseBins, StencilRuns};
+pub use bins::{morton_order, CellGrid, DenseBins, StencilRuns};
 pub use boxes::{BoxLayout, HaloImage};
 pub use brute_force::BruteForce;
 pub use list::{NeighborList, MAX_PARTICLES};
