@@ -109,13 +109,13 @@ fn run(mut sim: Simulation, steps: usize, threads: usize) -> (Vec<Vec<(u32, u32)
     })
 }
 
-/// 1, 2, 3 and 7 threads: every step's contacts and the final hash equal the one-thread run's.
+/// 1, 2, 3, 7 and 16 threads: every step's contacts and the final hash equal the one-thread run's.
 fn same_bits_on_any_thread_count(text: &str, steps: usize) {
     let _t = common::Timer::start("thread counts");
     let chunks = build(text, "multi-grid").particles().len().div_ceil(CHUNK);
     let (c1, h1) = run(build(text, "multi-grid"), steps, 1);
     assert!(c1.iter().map(Vec::len).sum::<usize>() > 1000, "the scene must actually collide");
-    for threads in [2, 3, 7] {
+    for threads in [2, 3, 7, 16] {
         let blocks = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| {
             let len = block_len(chunks);
             (0..chunks).step_by(len).map(|start| len.min(chunks - start)).collect::<Vec<_>>()
@@ -131,7 +131,7 @@ fn same_bits_on_any_thread_count(text: &str, steps: usize) {
 }
 
 #[test]
-fn one_two_three_and_seven_threads_give_bitwise_identical_state() {
+fn one_two_three_seven_and_sixteen_threads_give_bitwise_identical_state() {
     same_bits_on_any_thread_count(&five_chunks(false), 400);
 }
 

@@ -22,7 +22,7 @@ use crate::integrate::{kick_one, Kick, Motion, MotionSums};
 use crate::material::{effective_mass, MaterialTable};
 use crate::neighbor::NeighborList;
 use crate::particles::Particles;
-use crate::team;
+use crate::team::{self, Disjoint};
 use crate::wall::Wall;
 use glam::DVec3;
 use model::Visit;
@@ -128,7 +128,7 @@ impl ContactLaw {
 
 /// One touching pair: `a` (the list owner) has the lower stable id; `entry` is its
 /// neighbor-list entry.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 struct Contact {
     a: u32,
     b: u32,
@@ -215,12 +215,18 @@ pub struct ContactStage {
     pub law: ContactLaw,
     chunk_hits: Vec<Vec<Contact>>,
     chunk_counts: Vec<usize>,
+    /// Where each chunk's hits start in `contacts`.
+    hits_at: Vec<usize>,
     contacts: Vec<Contact>,
     forces: Vec<PairForce>,
     /// History of this step's contacts (same order) and of the previous step's (sorted by entry).
     history: Vec<PairHistory>,
-    /// Whether each candidate touches within the step (near-contacts may not).
+    /// Whether each candidate touches within the step (near-contacts may not). The others stay
+    /// in place with a zero force and no history: adding +0.0 to a sum that started at +0.0
+    /// changes no bit, and a compaction would copy every contact once more per step.
     active: Vec<bool>,
+    /// How many candidates touch.
+    touching: usize,
     prev_entries: Vec<u32>,
     prev_history: Vec<PairHistory>,
     /// Per-particle incidence (CSR): partner stable id and contact index | SIDE_B.
@@ -246,12 +252,14 @@ impl ContactStage {
             law,
             chunk_hits: Vec::new(),
             chunk_counts: Vec::new(),
+            hits_at: Vec::new(),
             contacts: Vec::new(),
             forces: Vec::new(),
             history: Vec::new(),
             active: Vec::new(),
             prev_entries: Vec::new(),
             prev_history: Vec::new(),
+            touching: 0,
             incidence_offsets: Vec::new(),
             incidence: Vec::new(),
             incidence_sort: SortScratch::default(),
@@ -266,12 +274,13 @@ impl ContactStage {
 
     /// Number of particle–particle contacts found by the last evaluation.
     pub fn contact_count(&self) -> usize {
-        self.contacts.len()
+        self.touching
     }
 
     /// The touching pairs of the last evaluation as sorted (id_a, id_b) with id_a < id_b.
     pub fn contact_pairs(&self, p: &Particles) -> Vec<(u32, u32)> {
-        let mut v: Vec<_> = self.contacts.iter().map(|c| (p.id[c.a as usize], p.id[c.b as usize])).collect();
+        let touching = self.contacts.iter().zip(&self.active).filter(|(_, &on)| on);
+        let mut v: Vec<_> = touching.map(|(c, _)| (p.id[c.a as usize], p.id[c.b as usize])).collect();
         v.sort_unstable();
         v
     }
@@ -388,9 +397,18 @@ impl ContactStage {
                 *count = detect(pp, list, domain, c, margin, hits)
             });
         }
-        self.contacts.clear();
-        for (hits, &count) in self.chunk_hits.iter().zip(&self.chunk_counts) {
-            self.contacts.extend_from_slice(&hits[..count]);
+        let total = starts(self.chunk_counts.iter().copied(), &mut self.hits_at);
+        self.contacts.resize(total, Contact::default());
+        {
+            let (out, hits, counts, at) =
+                (Disjoint::new(&mut self.contacts), &self.chunk_hits, &self.chunk_counts, &self.hits_at);
+            segments(n_chunks, total, |c| {
+                for (o, &hit) in hits[c][..counts[c]].iter().enumerate() {
+                    // SAFETY: chunk c writes places at[c]..at[c] + counts[c], which `starts` keeps
+                    // apart from every other chunk's; each place is written once.
+                    unsafe { out.write(at[c] + o, hit) };
+                }
+            });
         }
         let sample = kick.is_some_and(|k| k.sample.is_some());
         let pairs = self.pair_forces(model, p, domain, materials, dt, window, sample);
@@ -408,7 +426,7 @@ impl ContactStage {
             pairs.worst.max(Worst { ratio: g.worst_wall.0, ids: (p.id[g.worst_wall.1 as usize], u32::MAX) })
         };
         self.stats = ContactStats {
-            contacts: self.contacts.len(),
+            contacts: self.touching,
             wall_contacts: g.wall_contacts,
             max_overlap_ratio: worst.ratio,
             max_overlap_ids: worst.ids,
@@ -418,8 +436,8 @@ impl ContactStage {
         (self.stats, kick.map(|k| g.motion.motion(k)))
     }
 
-    /// Evaluates the law for every contact, in parallel into the per-contact array; drops the
-    /// near-contacts that turn out not to touch within the step. Returns the largest overlap
+    /// Evaluates the law for every contact, in parallel into the per-contact array; marks the
+    /// near-contacts that turn out not to touch within the step inactive. Returns the largest overlap
     /// relative to the smaller radius among the candidates and, with `sample`, the energy in
     /// the springs.
     #[allow(clippy::too_many_arguments)]
@@ -480,6 +498,7 @@ impl ContactStage {
                         (kin.fraction, kin.delta) = crossing(kin.delta, kin.normal_rate, window);
                     }
                     *on = kin.fraction > 0.0;
+                    sums.kept += *on as usize;
                     *h = PairHistory::ZERO;
                     if with_history {
                         while idx < prev_e.len() && prev_e[idx] < c.entry {
@@ -504,20 +523,7 @@ impl ContactStage {
             });
         team::collect_into(chunks, &mut self.pair_chunks);
         let sums = self.pair_chunks.iter().fold(PairSums::default(), |a, &b| a.merge(b));
-        if self.active.iter().any(|&on| !on) {
-            let mut keep = 0;
-            for k in 0..nc {
-                if self.active[k] {
-                    self.contacts[keep] = self.contacts[k];
-                    self.forces[keep] = self.forces[k];
-                    self.history[keep] = self.history[k];
-                    keep += 1;
-                }
-            }
-            self.contacts.truncate(keep);
-            self.forces.truncate(keep);
-            self.history.truncate(keep);
-        }
+        self.touching = sums.kept;
         if with_history {
             // contacts are in entry order (chunks in particle order, entries ascending within)
             self.prev_entries.clear();
@@ -700,16 +706,44 @@ impl ContactStage {
     }
 }
 
+/// Fills `at` with each segment's start in the concatenation of segments of these lengths;
+/// returns the total length.
+fn starts(lengths: impl Iterator<Item = usize>, at: &mut Vec<usize>) -> usize {
+    at.clear();
+    lengths.fold(0, |start, len| {
+        at.push(start);
+        start + len
+    })
+}
+
+/// Below this many items a copy of segments into one array is cheaper on the calling thread
+/// than a dispatch to the team (a dilute gas's few hundred contacts; a bed has tens of
+/// thousands).
+const PARALLEL_COPY: usize = 4096;
+
+/// Runs `copy(segment)` for each of `n` segments of `items` items in all: on the team when
+/// there are enough to pay for it, else in order on this thread (a copy has the same bits
+/// either way).
+fn segments(n: usize, items: usize, copy: impl Fn(usize) + Sync) {
+    if items < PARALLEL_COPY {
+        (0..n).for_each(copy);
+    } else {
+        team::for_each((0..n).into_par_iter(), copy);
+    }
+}
+
 /// What the pair pass over one chunk of contacts saw.
 #[derive(Clone, Copy, Debug, Default)]
 struct PairSums {
     worst: Worst,
     elastic: f64,
+    /// Contacts that touch within the step.
+    kept: usize,
 }
 
 impl PairSums {
     fn merge(self, o: PairSums) -> PairSums {
-        PairSums { worst: self.worst.max(o.worst), elastic: self.elastic + o.elastic }
+        PairSums { worst: self.worst.max(o.worst), elastic: self.elastic + o.elastic, kept: self.kept + o.kept }
     }
 }
 
@@ -761,7 +795,7 @@ fn detect(
     let offsets = list.offsets();
     let (first, last) = (offsets[chunk * CHUNK] as usize, offsets[((chunk + 1) * CHUNK).min(n)] as usize);
     if hits.len() < last - first {
-        hits.resize(last - first, Contact { a: 0, b: 0, entry: 0 });
+        hits.resize(last - first, Contact::default());
     }
     let (pos, rad) = (&p.pos[..n], &p.radius[..n]);
     assert_eq!(list.particles(), n, "the neighbor list was built for another particle set");
