@@ -72,8 +72,8 @@ skin = {skin}
     )
 }
 
-/// The same scene with ~4600 particles: five chunks, which 2, 3 and 7 threads split unevenly
-/// (3 + 2, 2 + 2 + 1, and two threads idle). With `gas`, a gas blown up through the floor.
+/// The same scene with ~4600 particles: five chunks, which 2, 3, 7 and 16 threads split
+/// unevenly (3 + 2, 2 + 2 + 1, and two or eleven threads idle). With `gas`, a gas blown up through the floor.
 fn five_chunks(gas: bool) -> String {
     let text = scene(0.4e-3, "").replace("count = 600", "count = 900").replace("count = 2000", "count = 3700");
     if !gas {

@@ -116,20 +116,24 @@ pub(super) fn pair_reports(
     speed: f64,
 ) -> PairTimes {
     let ns = species.len();
-    // the two lightest particles (their masses and radii, and the smallest radius) per species:
-    // the lightest pair sets a species' own collision time, and a species with one particle has
-    // no such pair
-    let mut light = vec![(f64::INFINITY, 0.0); ns];
-    let mut second = vec![(f64::INFINITY, 0.0); ns];
+    // per species, the two lightest particles (mass, radius), whose pair sets the species' own
+    // collision time, and the two heaviest, whose pair overlaps most under a linear spring (a
+    // species with a size distribution has both); a species with one particle has no such pair
+    let mut light = vec![[(f64::INFINITY, 0.0); 2]; ns];
+    let mut heavy = vec![[(f64::NEG_INFINITY, 0.0); 2]; ns];
     let mut small = vec![f64::INFINITY; ns];
     for i in 0..p.len() {
         let s = p.species[i] as usize;
         let m = (p.mass[i], p.radius[i]);
-        if m.0 < light[s].0 {
-            second[s] = light[s];
-            light[s] = m;
-        } else if m.0 < second[s].0 {
-            second[s] = m;
+        if m.0 < light[s][0].0 {
+            light[s] = [m, light[s][0]];
+        } else if m.0 < light[s][1].0 {
+            light[s][1] = m;
+        }
+        if m.0 > heavy[s][0].0 {
+            heavy[s] = [m, heavy[s][0]];
+        } else if m.0 > heavy[s][1].0 {
+            heavy[s][1] = m;
         }
         small[s] = small[s].min(p.radius[i]);
     }
@@ -139,44 +143,55 @@ pub(super) fn pair_reports(
     let mut out = Vec::new();
     let (mut tmin, mut tmin_walls) = (f64::INFINITY, f64::INFINITY);
     let (mut limiting, mut limiting_walls) = (String::new(), String::new());
-    // `counted`: a rule that counts pairs of wall particles times this pair
-    let mut consider =
-        |between: [String; 2], m: &PairMaterial, m_eff: f64, r_eff: f64, r_small: f64, touches, counted| {
-            let tcoll = law.collision_time(m, m_eff, r_eff, speed);
-            let name = || format!("{}–{}", between[0], between[1]);
-            if touches && tcoll < tmin {
-                (tmin, limiting) = (tcoll, name());
-            }
-            if (touches || counted) && tcoll < tmin_walls {
-                (tmin_walls, limiting_walls) = (tcoll, name());
-            }
-            out.push(PairReport {
-                between,
-                kn: (!elastic).then_some(m.kn),
-                young_eff: elastic.then_some(m.young_eff),
-                restitution: m.restitution_at(m_eff),
-                friction: m.friction,
-                tcoll,
-                peak_overlap_ratio: law.peak_overlap(m, m_eff, r_eff, speed) / r_small,
-                sets_dt: touches,
-            });
-        };
+    // `light`: the lightest pair's effective mass and radius (its collision time), `overlaps`: the
+    // pairs whose peak overlap may be the largest against their smaller radius (m*, R*, that
+    // radius); `counted`: a rule that counts pairs of wall particles times this pair
+    let mut consider = |between: [String; 2],
+                        m: &PairMaterial,
+                        light: (f64, f64),
+                        overlaps: [(f64, f64, f64); 2],
+                        touches,
+                        counted| {
+        let tcoll = law.collision_time(m, light.0, light.1, speed);
+        let peak = overlaps.iter().map(|&(m_eff, r_eff, r)| law.peak_overlap(m, m_eff, r_eff, speed) / r);
+        let name = || format!("{}–{}", between[0], between[1]);
+        if touches && tcoll < tmin {
+            (tmin, limiting) = (tcoll, name());
+        }
+        if (touches || counted) && tcoll < tmin_walls {
+            (tmin_walls, limiting_walls) = (tcoll, name());
+        }
+        out.push(PairReport {
+            between,
+            kn: (!elastic).then_some(m.kn),
+            young_eff: elastic.then_some(m.young_eff),
+            restitution: m.restitution_at(light.0),
+            friction: m.friction,
+            tcoll,
+            peak_overlap_ratio: peak.fold(0.0, f64::max),
+            sets_dt: touches,
+        });
+    };
     for a in 0..ns {
         for b in a..ns {
-            let partner = if a == b { second[a] } else { light[b] };
+            let (partner, heaviest) = if a == b { (light[a][1], heavy[a][1]) } else { (light[b][0], heavy[b][0]) };
             let touches = !(fixed(a) && fixed(b)) && partner.0.is_finite();
             let inv = |s: usize, m: f64| if fixed(s) { 0.0 } else { 1.0 / m };
-            let (m_eff, r_eff) = if touches {
-                (effective_mass(inv(a, light[a].0), inv(b, partner.0)), reduced(light[a].1, partner.1))
+            let pair = |x: (f64, f64), y: (f64, f64)| (effective_mass(inv(a, x.0), inv(b, y.0)), reduced(x.1, y.1));
+            let (lightest, heaviest) = if touches {
+                (pair(light[a][0], partner), (pair(heavy[a][0], heaviest), heavy[a][0].1.min(heaviest.1)))
             } else {
-                (effective_mass(1.0 / light[a].0, 1.0 / light[b].0), reduced(light[a].1, light[b].1))
+                let free =
+                    (effective_mass(1.0 / light[a][0].0, 1.0 / light[b][0].0), reduced(light[a][0].1, light[b][0].1));
+                (free, (free, light[a][0].1.min(light[b][0].1)))
             };
+            let overlaps =
+                [(lightest.0, lightest.1, small[a].min(small[b])), (heaviest.0 .0, heaviest.0 .1, heaviest.1)];
             consider(
                 [species[a].name.clone(), species[b].name.clone()],
                 mats.pair(a as u16, b as u16),
-                m_eff,
-                r_eff,
-                small[a].min(small[b]),
+                lightest,
+                overlaps,
                 touches,
                 partner.0.is_finite(),
             );
@@ -184,12 +199,12 @@ pub(super) fn pair_reports(
     }
     for (w, wall) in walls.iter().enumerate() {
         for a in 0..ns {
+            let ([lightest, _], [heaviest, _]) = (light[a], heavy[a]);
             consider(
                 [species[a].name.clone(), wall.wall.name.clone()],
                 mats.wall(w, a as u16),
-                light[a].0,
-                light[a].1,
-                small[a],
+                lightest,
+                [(lightest.0, lightest.1, small[a]), (heaviest.0, heaviest.1, heaviest.1)],
                 !fixed(a),
                 false,
             );
@@ -219,4 +234,44 @@ pub(super) fn species_reports(p: &Particles, species: &[SpeciesDef], domain: &Do
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scene::{Overrides, Scene};
+
+    /// A species of radius 1–4 mm in an empty periodic box under a linear spring: `particles`
+    /// (radius, x position), one of them moving at 1 m/s, so every scene meets at 2 m/s.
+    fn grains_grains_peak_ratio(particles: &[(f64, f64)]) -> f64 {
+        let list: Vec<String> = particles
+            .iter()
+            .enumerate()
+            .map(|(k, (r, x))| {
+                let v = if k == 0 { 1.0 } else { 0.0 };
+                format!("{{ species = \"grains\", position = [{x}, 0.05, 0.05], velocity = [{v}, 0.0, 0.0], radius = {r} }}")
+            })
+            .collect();
+        let text = format!(
+            "[domain]\nlo = [0.0, 0.0, 0.0]\nhi = [0.1, 0.1, 0.1]\nperiodic = [true, true, true]\n\
+             [contact]\nmodel = \"spring-history\"\nkn = 1000.0\nrestitution = 0.8\nfriction = 0.3\n\
+             [[species]]\nname = \"grains\"\ndistribution = {{ kind = \"uniform\", min = 0.001, max = 0.004 }}\n\
+             density = 2500.0\n[[init]]\nkind = \"particles\"\nparticles = [{}]\n[run]\nsteps = 1\n",
+            list.join(", ")
+        );
+        let built = Scene::parse(&text, ".".into(), "psd").and_then(|s| s.build(&Overrides::default()));
+        let report = built.unwrap_or_else(|e| panic!("{e}")).report;
+        assert_eq!(report.estimated_impact_speed, 2.0);
+        report.pairs.iter().find(|p| p.between == ["grains", "grains"]).unwrap().peak_overlap_ratio
+    }
+
+    /// A linear spring's peak overlap goes as sqrt(m*): over the smaller radius, as sqrt(r) for
+    /// equal spheres, so a species' two largest grains overlap most. Its 4 mm pair must set the
+    /// ratio, 2× the 1 mm pair's alone (the check used to take the two lightest grains).
+    #[test]
+    fn a_size_distribution_reports_the_peak_overlap_of_its_heaviest_pair() {
+        let small = grains_grains_peak_ratio(&[(0.001, 0.01), (0.001, 0.02)]);
+        let wide = grains_grains_peak_ratio(&[(0.001, 0.01), (0.001, 0.02), (0.004, 0.04), (0.004, 0.06)]);
+        assert!(small > 0.0 && small.is_finite(), "{small}");
+        assert!((wide / small - 2.0).abs() < 1e-12, "wide {wide}, 1 mm pair {small}");
+    }
 }
