@@ -47,7 +47,7 @@ for round in 0 1 2 3 4 5; do
 done
 python3 papers/scaling/analyze.py --bed "$OUT/bed-*.json" --bed-csv papers/scaling/pressure-bed.csv
 papers/scaling/threads.sh
-ROUNDS=5 papers/scaling/threads.sh --sizes
+BEFORE=${ROW_MAJOR:-} ROUNDS=5 papers/scaling/threads.sh --sizes
 BEFORE=${ROW_MAJOR:-} ROUNDS=5 papers/scaling/threads.sh --memory
 papers/scaling/profile.sh
 papers/scaling/peers.sh
