@@ -379,15 +379,30 @@ def plot(path):
     return 0
 
 
+# tables.md's sections, in the order of the CSVs on the command line
+TABLES = [
+    ('The pressure solve on cube beds (cargo bench --bench pressure)', cube_table),
+    ('The narrow Goldschmidt bed from its step-252000 checkpoint, 1000 steps (multi-grid search)', bed_table),
+    ('Strong scaling over threads (threads.sh)', threads_table),
+    ('Cost per particle-step against N (threads.sh --sizes)', sizes_table),
+    ('Where the cost per particle-step goes, 100k against 1M (profile.sh)', profile_table),
+    ('Storage order and huge pages (threads.sh --memory)', memory_table),
+    ('Against LAMMPS at its best settings (peers.sh)', peers_table),
+]
+# one table alone: --NAME-table CSV
+ONE_TABLE = {'--threads-table': threads_table, '--sizes-table': sizes_table, '--profile-table': profile_table,
+             '--memory-table': memory_table, '--peers-table': peers_table}
+
+
 def main():
     a = sys.argv[1:]
+    if a[:1] and a[0] in ONE_TABLE:
+        print('\n'.join(ONE_TABLE[a[0]](a[1])))
+        return 0
     if a[:1] == ['--plot']:
         return plot(a[1])
     if a[:1] == ['--threads-plot']:
         return threads_plot(a[1])
-    if a[:1] == ['--threads-table']:
-        print('\n'.join(threads_table(a[1])))
-        return 0
     if a[:1] == ['--profile-stacks']:
         rows = profile_stacks(a[1], sys.stdin.read())
         w = csv.DictWriter(sys.stdout, list(rows[0]), lineterminator='\n')
@@ -399,18 +414,6 @@ def main():
         w = csv.DictWriter(sys.stdout, list(rows[0]), lineterminator='\n')
         w.writeheader()
         w.writerows(rows)
-        return 0
-    if a[:1] == ['--memory-table']:
-        print('\n'.join(memory_table(a[1])))
-        return 0
-    if a[:1] == ['--peers-table']:
-        print('\n'.join(peers_table(a[1])))
-        return 0
-    if a[:1] == ['--profile-table']:
-        print('\n'.join(profile_table(a[1])))
-        return 0
-    if a[:1] == ['--sizes-table']:
-        print('\n'.join(sizes_table(a[1])))
         return 0
     for flag, read in (('--threads', thread_rows), ('--bed', bed_rows)):
         if a[:1] == [flag]:
@@ -431,27 +434,10 @@ def main():
                 bad += 1
         print('quick check:', 'FAILED' if bad else 'every iteration count as committed')
         return 1 if bad else 0
-    print('# papers/scaling tables (analyze.py; do not edit)\n')
-    print('## The pressure solve on cube beds (cargo bench --bench pressure)\n')
-    print('\n'.join(cube_table(a[0])))
-    if len(a) > 1:
-        print('\n## The narrow Goldschmidt bed from its step-252000 checkpoint, 1000 steps (multi-grid search)\n')
-        print('\n'.join(bed_table(a[1])))
-    if len(a) > 2:
-        print('\n## Strong scaling over threads (threads.sh)\n')
-        print('\n'.join(threads_table(a[2])))
-    if len(a) > 3:
-        print('\n## Cost per particle-step against N (threads.sh --sizes)\n')
-        print('\n'.join(sizes_table(a[3])))
-    if len(a) > 4:
-        print('\n## Where the cost per particle-step goes, 100k against 1M (profile.sh)\n')
-        print('\n'.join(profile_table(a[4])))
-    if len(a) > 5:
-        print('\n## Storage order and huge pages (threads.sh --memory)\n')
-        print('\n'.join(memory_table(a[5])))
-    if len(a) > 6:
-        print('\n## Against LAMMPS at its best settings (peers.sh)\n')
-        print('\n'.join(peers_table(a[6])))
+    print('# papers/scaling tables (analyze.py; do not edit)')
+    for (title, table), path in zip(TABLES, a):
+        print(f'\n## {title}\n')
+        print('\n'.join(table(path)))
     return 0
 
 
