@@ -821,8 +821,8 @@ fn detect(
 /// How many contacts ahead the pair pass asks for both particles' lines. Contacts are a few
 /// percent of the list entries, so at a million particles each one's particles are lines the
 /// filter did not touch, far apart in memory: without the hint the pass waits on each in turn
-/// (`papers/scaling`: 9% of the 1M step). Sixteen lines a contact, six contacts ahead, is
-/// about what a core keeps in flight.
+/// (`papers/scaling`: the 1M step 5–10% faster with it in three of four cells). Sixteen lines
+/// a contact, six contacts ahead, is about what a core keeps in flight.
 const PAIR_PREFETCH_AHEAD: usize = 6;
 
 /// Asks the core to bring `v[i]`'s cache line in (a hint: it never faults and changes nothing).

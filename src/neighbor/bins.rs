@@ -278,8 +278,11 @@ impl StencilRuns {
 /// a particle reads in the contact stage are mostly a few cache lines away even at a million
 /// particles (a row-major cell order puts the next layer of cells `nx * ny` cells away). Grids
 /// coarser by powers of two keep the order's locality, so one key at the finest cell size
-/// serves every grid of a multi-grid search. It changes no results: every sum runs in
-/// stable-id or fixed-chunk order of the list, which the order does not touch.
+/// serves every grid of a multi-grid search. On the mixing layer it measured no faster than the
+/// row-major order up to a million particles (`papers/scaling`): a layer of its cube's cells
+/// holds about 10^4 particles there, so the row-major order's reach of a layer is a few hundred
+/// kB an array, within L2. It changes no results: every sum runs in stable-id or fixed-chunk
+/// order of the list, which the order does not touch.
 pub fn morton_order(pos: &[DVec3], domain: &Domain, cell: f64) -> Vec<u32> {
     let grid = CellGrid::new(domain, cell, pos.len());
     let mut keyed: Vec<(u64, u32)> = Vec::with_capacity(pos.len());
