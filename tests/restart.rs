@@ -96,12 +96,12 @@ fn next(state: &mut u64) -> f64 {
     (z ^ (z >> 31)) as f64 / u64::MAX as f64
 }
 
-/// Runs the case into `out`, killing it with SIGKILL `case.kills` times, each a pseudo-random
-/// share of the uninterrupted run's stepping time after the run began stepping, and
-/// restarting it from its last checkpoint (from scratch, replacing what the killed run wrote,
-/// while there is none); then lets it finish. After every kill nothing in `out` is torn
-/// (against the uninterrupted run's folder `reference`). Also returns the steps the runs
-/// restarted at.
+/// Runs the case into `out`, killing it with SIGKILL `case.kills` times (more if the last kill
+/// left no checkpoint), each a pseudo-random share of the uninterrupted run's stepping time
+/// after the run began stepping, and restarting it from its last checkpoint (from scratch,
+/// replacing what the killed run wrote, while there is none); then lets it finish. After every
+/// kill nothing in `out` is torn (against the uninterrupted run's folder `reference`). Also
+/// returns the steps the runs restarted at.
 fn killed_and_restarted(
     case: &Case,
     out: &Path,
@@ -120,7 +120,10 @@ fn killed_and_restarted(
         } else if out.exists() {
             args.push("--overwrite");
         }
-        if kills == case.kills {
+        // the last run must resume from a checkpoint: when the last kill came before a fresh
+        // run's first one (a restarted run can finish before its kill, and the series then
+        // starts again from scratch), kill on until there is one
+        if kills >= case.kills && ckpt.exists() {
             return (polydem(&args).output().unwrap(), restarts);
         }
         let (mut child, _stderr, head) = start(&args);
