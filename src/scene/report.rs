@@ -174,19 +174,20 @@ pub(super) fn pair_reports(
     };
     for a in 0..ns {
         for b in a..ns {
-            let (partner, heaviest) = if a == b { (light[a][1], heavy[a][1]) } else { (light[b][0], heavy[b][0]) };
+            let (partner, heavy_partner) = if a == b { (light[a][1], heavy[a][1]) } else { (light[b][0], heavy[b][0]) };
             let touches = !(fixed(a) && fixed(b)) && partner.0.is_finite();
             let inv = |s: usize, m: f64| if fixed(s) { 0.0 } else { 1.0 / m };
             let pair = |x: (f64, f64), y: (f64, f64)| (effective_mass(inv(a, x.0), inv(b, y.0)), reduced(x.1, y.1));
-            let (lightest, heaviest) = if touches {
-                (pair(light[a][0], partner), (pair(heavy[a][0], heaviest), heavy[a][0].1.min(heaviest.1)))
+            let r_small = small[a].min(small[b]);
+            // (m*, R*) of the lightest and of the heaviest pair, and the latter's smaller radius
+            let (lightest, heaviest, r_heavy) = if touches {
+                (pair(light[a][0], partner), pair(heavy[a][0], heavy_partner), heavy[a][0].1.min(heavy_partner.1))
             } else {
                 let free =
                     (effective_mass(1.0 / light[a][0].0, 1.0 / light[b][0].0), reduced(light[a][0].1, light[b][0].1));
-                (free, (free, light[a][0].1.min(light[b][0].1)))
+                (free, free, r_small)
             };
-            let overlaps =
-                [(lightest.0, lightest.1, small[a].min(small[b])), (heaviest.0 .0, heaviest.0 .1, heaviest.1)];
+            let overlaps = [(lightest.0, lightest.1, r_small), (heaviest.0, heaviest.1, r_heavy)];
             consider(
                 [species[a].name.clone(), species[b].name.clone()],
                 mats.pair(a as u16, b as u16),
