@@ -11,6 +11,8 @@
     analyze.py --threads-table threads.csv                   the strong-scaling tables
     analyze.py --sizes-table sizes.csv                       cost per particle-step against N
     analyze.py --threads-plot threads.csv                    threads.png (needs matplotlib)
+    analyze.py --sizes-plot sizes.csv profile.csv            sizes.png: cost per particle-step against N, and
+                                                             the profile's stages at 100k and 1M (matplotlib)
     analyze.py --memory-table memory.csv                     storage order and huge pages at 100k and 1M
     analyze.py --peers-table peers.csv                       polydem against LAMMPS at its best, per cell
     perf script | analyze.py --profile-stacks BENCH.json     one profiled bench's stages as CSV rows
@@ -313,6 +315,47 @@ def peers_table(path):
     return out
 
 
+def sizes_plot(sizes_path, profile_path):
+    """sizes.png: ns per particle-step against N (medians over the rounds) per lambda, thread count
+    and build; beside it the profile's stages stacked, 100k and 1M."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    rows = list(csv.DictReader(open(sizes_path)))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for lam, color in (('1', 'tab:blue'), ('8', 'tab:orange')):
+        for t, mark in (('1', 'o'), ('2', 's')):
+            for code, style in (('polydem', '-'), ('before', ':')):
+                ns, ys = [], []
+                for n, _ in SIZES:
+                    rs = [r for r in rows if r['case'] == f'l{lam}_N{n}' and r['threads'] == t and r['code'] == code]
+                    if rs:
+                        ns.append(int(rs[0]['particles']))
+                        ys.append(statistics.median(float(r['ms_per_step']) * 1e6 / int(r['particles']) for r in rs))
+                if ns:
+                    ax.plot(ns, ys, style, marker=mark, color=color, label=f'λ{lam}, {t} thread(s), {code}')
+    ax.set_xscale('log')
+    ax.set_xlabel('particles')
+    ax.set_ylabel('ns per particle-step (median of rounds)')
+    ax.set_title('mixing layer, multi-grid (sizes.csv)', fontsize=9)
+    ax.legend(fontsize=6)
+    ax.grid(alpha=0.3)
+    prof = [r for r in csv.DictReader(open(profile_path)) if r['share']]
+    cases = [c for c in ('l1_N100k', 'l1_N1M', 'l8_N100k', 'l8_N1M') if any(r['case'] == c for r in prof)]
+    bottom = [0.0] * len(cases)
+    for st, _ in PROFILE_STAGES:
+        v = [next(float(r['ns_per_particle_step']) for r in prof if r['case'] == c and r['stage'] == st) for c in cases]
+        ax2.bar(range(len(cases)), v, bottom=bottom, label=st)
+        bottom = [b + x for b, x in zip(bottom, v)]
+    ax2.set_xticks(range(len(cases)), cases, fontsize=8)
+    ax2.set_ylabel('ns per particle-step, 1 thread')
+    ax2.set_title('where it goes (profile.csv, perf cpu-clock)', fontsize=9)
+    ax2.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(HERE, 'sizes.png'), dpi=130)
+    return 0
+
+
 def threads_plot(path):
     """threads.png: the 2-thread speedup per scene (median and interval over rounds), now and before the team."""
     import matplotlib
@@ -401,6 +444,8 @@ def main():
         return 0
     if a[:1] == ['--plot']:
         return plot(a[1])
+    if a[:1] == ['--sizes-plot']:
+        return sizes_plot(a[1], a[2])
     if a[:1] == ['--threads-plot']:
         return threads_plot(a[1])
     if a[:1] == ['--profile-stacks']:

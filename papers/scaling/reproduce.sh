@@ -11,8 +11,8 @@
 #                                        threads.csv; BEFORE=binary also times an older build in the same rounds),
 #                                        threads.sh --sizes (sizes.csv) and --memory (memory.csv; ROW_MAJOR=binary:
 #                                        the row-major build), profile.sh (profile.csv; needs perf), peers.sh
-#                                        (peers.csv; needs lmp and mpirun), then tables.md, pressure.png and
-#                                        threads.png: about 2 hours on 2 cores
+#                                        (peers.csv; needs lmp and mpirun), then tables.md, pressure.png,
+#                                        threads.png and sizes.png: about 2 hours on 2 cores
 #   papers/scaling/reproduce.sh --quick  32³ and 64³, 1 thread, 3 rounds into out/scaling/quick.csv: exit 1 unless
 #                                        every case's iteration count is the committed one
 #
@@ -57,4 +57,5 @@ PY=target/venv/bin/python
 if [ ! -x "$PY" ]; then python3 -m venv target/venv && $PY -m pip install numpy scipy matplotlib; fi
 $PY papers/scaling/analyze.py --plot papers/scaling/pressure.csv
 $PY papers/scaling/analyze.py --threads-plot papers/scaling/threads.csv
+$PY papers/scaling/analyze.py --sizes-plot papers/scaling/sizes.csv papers/scaling/profile.csv
 echo REPRODUCE DONE
