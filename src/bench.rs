@@ -227,11 +227,11 @@ pub fn cpu_seconds() -> Option<f64> {
 pub fn bench(
     scene: &Scene,
     neighbors: &[String],
-    binning: Option<&str>,
-    steps: u64,
+    overrides: &Overrides,
     repeats: usize,
     from: Option<&std::path::Path>,
 ) -> Result<BenchReport, Failure> {
+    let steps = overrides.steps.unwrap_or(1000);
     if neighbors.is_empty() {
         return Err(
             SceneError::new("--neighbor", "lists no strategy: give one or more, e.g. single-grid,multi-grid").into()
@@ -249,10 +249,9 @@ pub fn bench(
             // the scene reads an entry's own `:BINNING` (and reports it under `--neighbor`)
             let takes_binning = ["multi-grid", "dynamic"].contains(&name.as_str());
             let mut built = scene.build(&Overrides {
-                steps: Some(steps),
                 neighbor: Some(name.clone()),
-                binning: binning.filter(|_| takes_binning).map(String::from),
-                ..Default::default()
+                binning: overrides.binning.clone().filter(|_| takes_binning),
+                ..overrides.clone()
             })?;
             if let Some(path) = from {
                 built.plan.steps = u64::MAX; // the checkpoint's step only starts the timed steps

@@ -9,6 +9,7 @@ pub mod accuracy;
 pub mod atomic_file;
 pub mod bench;
 pub mod bucket;
+pub mod calibrate;
 pub mod checkpoint;
 pub mod chunks;
 pub mod codec;

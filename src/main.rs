@@ -46,6 +46,10 @@ enum Command {
         /// initial state.
         #[arg(long)]
         from: Option<PathBuf>,
+        /// The binning controller's costs from this file (`polydem calibrate`; overrides
+        /// neighbor.controller.calibration).
+        #[arg(long, value_name = "FILE")]
+        calibration: Option<PathBuf>,
     },
     /// Sweep numerical knobs (dt ratio, integrator, contact timing, skin, neighbor strategy,
     /// rebuild policy) against a tight reference run: wall time and error of a quantity of
@@ -87,6 +91,26 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Time list builds of built-in gases (one size to a size ratio of 40) with every kind of
+    /// search and write the costs per counted operation: a calibration file, which runs load
+    /// with --calibration to decide their neighbor grids from counts alone (reproducibly).
+    Calibrate {
+        /// The calibration file to write.
+        #[arg(long, default_value = "calibration.toml")]
+        out: PathBuf,
+        /// Particles of each gas.
+        #[arg(long, default_value_t = 20000)]
+        particles: usize,
+        /// Timed builds of each search (the least is kept), after one untimed.
+        #[arg(long, default_value_t = 5)]
+        repeat: usize,
+        /// Worker threads (default: all cores): calibrate with the threads the runs will use.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Also write every timed build, measured and predicted, as CSV to this file.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
     /// Validate a scene and print derived quantities (counts, volume fractions, tcoll, dt).
     Check {
         scene: PathBuf,
@@ -127,6 +151,10 @@ struct RunArgs {
     /// Also write the final state as DIR/state.csv (a `kind = "csv"` init reads it back).
     #[arg(long)]
     write_state: bool,
+    /// The binning controller's costs from this file (`polydem calibrate`; overrides
+    /// neighbor.controller.calibration): decisions from counts alone, the same in every run.
+    #[arg(long, value_name = "FILE")]
+    calibration: Option<PathBuf>,
     /// Write DIR/checkpoint.bin every N steps and at the end (overrides
     /// output.checkpoint_interval; 0: none).
     #[arg(long, value_name = "N")]
@@ -179,7 +207,10 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run(args) => run_command(args),
-        Command::Bench { scene, neighbor, binning, steps, threads, repeat, json, from } => {
+        Command::Calibrate { out, particles, repeat, threads, csv } => {
+            calibrate_command(&out, particles, repeat, threads, csv.as_deref())
+        }
+        Command::Bench { scene, neighbor, binning, steps, threads, repeat, json, from, calibration } => {
             if repeat == 0 {
                 return bad_input(&SceneError::new("--repeat", "must be at least 1"));
             }
@@ -194,7 +225,10 @@ fn main() -> ExitCode {
                 Err(e) => return bad_input(&e),
             };
             let report = match pool
-                .install(|| polydem::bench::bench(&scene, &names, binning.as_deref(), steps, repeat, from.as_deref()))
+                .install(|| {
+                    let ov = Overrides { steps: Some(steps), binning, calibration, ..Default::default() };
+                    polydem::bench::bench(&scene, &names, &ov, repeat, from.as_deref())
+                })
             {
                 Ok(r) => r,
                 Err(e) => return failed(&e),
@@ -420,6 +454,7 @@ fn run_command(args: RunArgs) -> ExitCode {
         verify_neighbors,
         dt_tolerance,
         write_state,
+        calibration,
         checkpoint_every,
         restart,
         overwrite,
@@ -434,7 +469,7 @@ fn run_command(args: RunArgs) -> ExitCode {
         if let Some(k) = seed {
             s.reseed(k)?;
         }
-        s.build(&Overrides { steps, neighbor, binning, verify_neighbors, dt_tolerance })
+        s.build(&Overrides { steps, neighbor, binning, verify_neighbors, dt_tolerance, calibration })
     }) {
         Ok(b) => b,
         Err(e) => return bad_input(&e),
@@ -521,6 +556,62 @@ fn run_command(args: RunArgs) -> ExitCode {
     }
 }
 
+/// `polydem calibrate`: times the built-in gases, prints each build against the fit, writes
+/// the file.
+fn calibrate_command(out: &Path, particles: usize, repeat: usize, threads: Option<usize>, csv: Option<&Path>) -> ExitCode {
+    use polydem::atomic_file::{self, Durability};
+    use std::io::Write;
+    let pool = match worker_pool(threads) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let outcome = match pool.install(|| polydem::calibrate::calibrate(particles, repeat)) {
+        Ok(o) => o,
+        Err(e) => return bad_input(&e),
+    };
+    println!("{:<12} {:>9} {:<10} {:>5} {:>12} {:>12} {:>7}", "gas", "particles", "search", "grids", "measured ms", "predicted ms", "error");
+    for r in &outcome.rows {
+        println!(
+            "{:<12} {:>9} {:<10} {:>5} {:>12.4} {:>12.4} {:>+6.1}%",
+            r.gas,
+            r.particles,
+            r.search,
+            r.grids,
+            r.measured_s * 1e3,
+            r.predicted_s * 1e3,
+            (r.predicted_s / r.measured_s - 1.0) * 100.0
+        );
+    }
+    let c = &outcome.calibration;
+    println!(
+        "fit over {} binned and {} hierarchical builds: median error {:.1}%, largest {:.1}%",
+        c.fit.binned_builds,
+        c.fit.hierarchy_builds,
+        c.fit.median_error * 100.0,
+        c.fit.max_error * 100.0
+    );
+    let text = polydem::calibrate::file_text(c);
+    if let Err(e) = atomic_file::write(out, Durability::Process, |f| f.write_all(text.as_bytes())) {
+        eprintln!("error: cannot write `{}`: {e}", out.display());
+        return ExitCode::from(1);
+    }
+    if let Some(path) = csv {
+        let written = atomic_file::write(path, Durability::Process, |f| {
+            writeln!(f, "gas,particles,search,grids,measured_s,predicted_s")?;
+            for r in &outcome.rows {
+                writeln!(f, "{},{},{},{},{:e},{:e}", r.gas, r.particles, r.search, r.grids, r.measured_s, r.predicted_s)?;
+            }
+            Ok(())
+        });
+        if let Err(e) = written {
+            eprintln!("error: cannot write `{}`: {e}", path.display());
+            return ExitCode::from(1);
+        }
+    }
+    println!("calibration for {} thread(s) on {} written to {}", c.threads, c.machine, out.display());
+    ExitCode::SUCCESS
+}
+
 /// `polydem run --replicates R`: the batch's runs as child processes, then the statistics of
 /// every probe column across them (`polydem::run::batch`).
 fn replicates_command(args: RunArgs, count: u32) -> ExitCode {
@@ -533,6 +624,7 @@ fn replicates_command(args: RunArgs, count: u32) -> ExitCode {
         binning: args.binning.clone(),
         verify_neighbors: args.verify_neighbors,
         dt_tolerance: args.dt_tolerance,
+        calibration: args.calibration.clone(),
     };
     let built = match Scene::from_file(&args.scene).and_then(|mut s| {
         s.reseed(first_seed)?;
@@ -581,6 +673,9 @@ fn replicates_command(args: RunArgs, count: u32) -> ExitCode {
     }
     if let Some(t) = args.dt_tolerance {
         shared.extend(["--dt-tolerance".into(), t.to_string().into()]);
+    }
+    if let Some(c) = &args.calibration {
+        shared.extend(["--calibration".into(), c.into()]);
     }
     for (on, flag) in [
         (args.verify_neighbors, "--verify-neighbors"),

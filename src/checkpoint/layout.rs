@@ -78,6 +78,7 @@ codec_struct!(ControllerReport {
     hierarchy_builds,
     final_types,
     cost_model,
+    calibrated_for,
 });
 
 impl Encode for Scope {

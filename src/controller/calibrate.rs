@@ -1,9 +1,15 @@
-//! Calibrating the cost model on the running machine: the binnings the start-up
-//! micro-benchmark times, and the translation of measured counts into the model's inputs.
+//! Calibrating the cost model on the running machine: the binnings a run's first builds try,
+//! the translation of measured counts into the model's inputs, and the procedure behind
+//! `polydem calibrate` (timed builds of every kind on given particles, and the fit of their
+//! costs per counted operation, [`super::Calibration`]).
 
-use crate::neighbor::BoxCounts;
+use super::calibration::{Calibration, FitQuality, BACKEND, FORMAT};
+use crate::domain::Domain;
+use crate::neighbor::{BoxCounts, BoxLayout, CellGrid, CutoffRule, MultiGrid, NeighborList, NeighborSearch, SingleGrid, TypeMap};
+use crate::particles::Particles;
 use polydem_strategies::strategy::{Geometric, PerSpecies};
-use polydem_strategies::{BinningStrategy, CostModel, Counts, PsdSample};
+use polydem_strategies::{Binning, BinningStrategy, CostModel, Counts, PsdSample};
+use std::time::Instant;
 
 /// Binnings that vary the model's inputs without ever being slow: size levels of ratio 2
 /// and √2 and one type per species. Coarser levels are no trial: a single grid over a
@@ -21,6 +27,144 @@ pub fn trial_binnings(global: &PsdSample) -> Vec<Vec<f64>> {
         }
     }
     trials
+}
+
+/// The counts of a global build with `edges` that follow from the radii and the binning alone
+/// (particles binned, stencil visits, cells, grids; the tests and entries are the build's).
+pub fn global_counts(global: &PsdSample, edges: &[f64], domain: &Domain, skin: f64) -> BoxCounts {
+    let classes = global.classes(&Binning { edges: edges.to_vec() });
+    let mut c = BoxCounts { grids: classes.len() as u64, ..BoxCounts::default() };
+    for (m, class) in classes.iter().enumerate() {
+        let n = class.count as u64;
+        c.particles_binned += n;
+        c.stencil_visits += n * (classes.len() - m) as u64;
+        // the grid the global search builds for this class (or the single grid for one class)
+        let members = if classes.len() == 1 { global.count() as usize } else { n as usize };
+        c.grid_cells += CellGrid::new(domain, 2.0 * class.radius + skin, members).n_cells() as u64;
+    }
+    c
+}
+
+/// One timed list build of [`time_builds`]: the least seconds of its repeats.
+#[derive(Clone, Debug)]
+pub enum Timed {
+    /// A bottom-up search with these edges, and its counts.
+    Binned { edges: Vec<f64>, counts: Counts, seconds: f64 },
+    /// The hierarchical grid on its own levels, and their predicted work (distance tests).
+    Hierarchy { levels: Vec<f64>, work: f64, seconds: f64 },
+}
+
+impl Timed {
+    pub fn seconds(&self) -> f64 {
+        match self {
+            Timed::Binned { seconds, .. } | Timed::Hierarchy { seconds, .. } => *seconds,
+        }
+    }
+}
+
+/// Largest predicted cost of a binned search, in units of the cheapest binning's, that is still
+/// timed (a single grid over a wide size distribution can cost a hundred).
+const TIMED_UP_TO: f64 = 8.0;
+
+/// Times list builds of `p` (in the order given: sort it first, as a run does) with the
+/// hierarchy and with binnings of size levels a factor 2, √2 and 4 apart and one grid; the
+/// least of `repeats` builds of each after one untimed. A binning the default model
+/// predicts [`TIMED_UP_TO`] times slower than the cheapest is not timed.
+pub fn time_builds(p: &Particles, domain: &Domain, skin: f64, repeats: usize) -> Vec<Timed> {
+    let reach = 2.0 * p.max_radius() + skin;
+    let layout = BoxLayout::new(domain, f64::INFINITY, reach);
+    let global = super::sample_boxes(p, &layout, (p.min_radius(), p.max_radius()), 32, skin).global;
+    let mut list = NeighborList::default();
+    let mut least = |search: &mut dyn NeighborSearch| {
+        let mut best = (f64::INFINITY, Default::default());
+        for k in 0..=repeats.max(1) {
+            let t = Instant::now();
+            let stats = search.build(p, domain, skin, &mut list);
+            if k > 0 {
+                best = (best.0.min(t.elapsed().as_secs_f64()), stats);
+            }
+        }
+        best
+    };
+    let mut timed = Vec::new();
+    let polydisperse = p.max_radius() > p.min_radius() * (1.0 + 1e-9);
+    if polydisperse {
+        let mut h = MultiGrid::hgrid();
+        let (levels, work) = h.choose_levels(p, domain, skin);
+        let (levels, work) = (levels.to_vec(), work);
+        let (seconds, _) = least(&mut h);
+        timed.push(Timed::Hierarchy { levels, work, seconds });
+    }
+    let model = CostModel::default();
+    let mut binnings: Vec<Vec<f64>> = vec![Vec::new()];
+    for ratio in [2.0, std::f64::consts::SQRT_2, 4.0] {
+        let edges = Geometric { ratio, max_types: 8 }.choose(&global, &model).edges;
+        if !binnings.contains(&edges) {
+            binnings.push(edges);
+        }
+    }
+    let predicted: Vec<f64> =
+        binnings.iter().map(|e| model.predict(&Counts::estimate(&global, &Binning { edges: e.clone() }))).collect();
+    let cheapest = predicted.iter().copied().fold(f64::INFINITY, f64::min);
+    for (edges, &predicted) in binnings.iter().zip(&predicted) {
+        if predicted > TIMED_UP_TO * cheapest {
+            continue;
+        }
+        let (seconds, stats) = if edges.is_empty() {
+            least(&mut SingleGrid::new(CutoffRule::SizeAware))
+        } else {
+            least(&mut MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(edges.clone())))
+        };
+        let c = BoxCounts { candidate_tests: stats.candidate_tests, pairs: stats.pairs, ..global_counts(&global, edges, domain, skin) };
+        timed.push(Timed::Binned { edges: edges.clone(), counts: counts(&c), seconds });
+    }
+    timed
+}
+
+/// Fits the costs per counted operation to timed builds: the binned ones by the cost model's
+/// fit (relative residuals, non-negative), the hierarchy's one cost per unit of predicted
+/// work by least squares in relative residuals. None without a binned build.
+pub fn fit(timed: &[Timed], threads: usize, machine: String) -> Option<Calibration> {
+    let binned: Vec<(Counts, f64)> = timed
+        .iter()
+        .filter_map(|t| match t {
+            Timed::Binned { counts, seconds, .. } => Some((*counts, *seconds)),
+            Timed::Hierarchy { .. } => None,
+        })
+        .collect();
+    let hierarchy: Vec<(f64, f64)> = timed
+        .iter()
+        .filter_map(|t| match t {
+            Timed::Hierarchy { work, seconds, .. } if *work > 0.0 => Some((*work, *seconds)),
+            _ => None,
+        })
+        .collect();
+    let cost = CostModel::fit(&binned, &CostModel::default())?;
+    // min Σ (k w/t − 1)²: k = Σ (w/t) / Σ (w/t)²
+    let (a, b) = hierarchy.iter().fold((0.0, 0.0), |(a, b), (w, t)| (a + w / t, b + (w / t) * (w / t)));
+    let per_unit = if b > 0.0 { a / b } else { cost.per_test };
+    let mut errors: Vec<f64> = binned
+        .iter()
+        .map(|(c, t)| cost.predict(c) / t - 1.0)
+        .chain(hierarchy.iter().map(|(w, t)| per_unit * w / t - 1.0))
+        .map(f64::abs)
+        .collect();
+    errors.sort_by(f64::total_cmp);
+    Some(Calibration {
+        format: FORMAT,
+        backend: BACKEND.into(),
+        threads,
+        machine,
+        polydem: env!("CARGO_PKG_VERSION").into(),
+        binned: Calibration::per_operation(&cost),
+        hierarchy_per_unit: per_unit,
+        fit: FitQuality {
+            binned_builds: binned.len(),
+            hierarchy_builds: hierarchy.len(),
+            median_error: crate::stats::median(&errors).unwrap_or(0.0),
+            max_error: errors.last().copied().unwrap_or(0.0),
+        },
+    })
 }
 
 /// A box's measured counts as the cost model's inputs.

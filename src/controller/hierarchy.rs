@@ -89,6 +89,22 @@ impl SearchKind {
         }
     }
 
+    /// Decides the kind from predicted seconds of a global build of each (a loaded
+    /// calibration's): the other kind when it is faster by the hysteresis, the faster one at
+    /// the first call. `Try` when the kind changed.
+    pub fn predicted(&mut self, hierarchy_s: f64, binned_s: f64, hysteresis: f64) -> Switch {
+        let first = self.hierarchy_s.is_none() && self.binned_s.is_none();
+        (self.hierarchy_s, self.binned_s, self.binned_predicted) = (Some(hierarchy_s), Some(binned_s), true);
+        let (mine, other) = if self.hierarchy { (hierarchy_s, binned_s) } else { (binned_s, hierarchy_s) };
+        let margin = if first { 1.0 } else { 1.0 - hysteresis };
+        if other < margin * mine {
+            self.hierarchy = !self.hierarchy;
+            Switch::Try
+        } else {
+            Switch::Stay
+        }
+    }
+
     fn switch_for_trial(&mut self) -> Switch {
         self.hierarchy = !self.hierarchy;
         self.trial = true;
@@ -121,6 +137,21 @@ mod tests {
         let mut k = SearchKind::default();
         k.measured(10.0, 0.1, None);
         assert_eq!(k.measured(9.5, 0.1, None), Switch::Revert);
+        assert!(!k.hierarchy);
+    }
+
+    #[test]
+    fn predicted_costs_choose_the_faster_kind_with_hysteresis_after_the_first() {
+        let mut k = SearchKind::default();
+        // the first call takes the faster, however close
+        assert_eq!(k.predicted(0.99, 1.0, 0.1), Switch::Try);
+        assert!(k.hierarchy && !k.trial);
+        // then the binned search must win by the hysteresis
+        assert_eq!(k.predicted(1.0, 0.95, 0.1), Switch::Stay);
+        assert!(k.hierarchy);
+        assert_eq!(k.predicted(1.0, 0.85, 0.1), Switch::Try);
+        assert!(!k.hierarchy && k.binned_s == Some(0.85) && k.hierarchy_s == Some(1.0));
+        assert_eq!(k.predicted(1.0, 1.05, 0.1), Switch::Stay);
         assert!(!k.hierarchy);
     }
 

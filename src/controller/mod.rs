@@ -8,7 +8,8 @@
 //! A static binning (`neighbor.binning` with `multi-grid`) is the same machinery with one
 //! decision at the first build.
 
-mod calibrate;
+pub mod calibrate;
+pub mod calibration;
 mod hierarchy;
 pub mod litmus;
 mod sample;
@@ -16,12 +17,13 @@ mod snapshot;
 
 pub use crate::neighbor::{write_decisions, ControllerReport, Decision, Scope};
 pub use hierarchy::{SearchKind, Switch};
+pub use calibration::Calibration;
 pub use sample::{sample_boxes, BoxSamples};
 pub use snapshot::ControllerSnapshot;
 
 use crate::domain::Domain;
 use crate::neighbor::{
-    BoxCounts, BoxLayout, BoxedMultiGrid, BuildStats, CellGrid, CutoffRule, MultiGrid, NeighborList, NeighborSearch,
+    BoxCounts, BoxLayout, BoxedMultiGrid, BuildStats, CutoffRule, MultiGrid, NeighborList, NeighborSearch,
     SearchReport, SingleGrid, TypeMap,
 };
 use crate::particles::Particles;
@@ -57,6 +59,9 @@ pub struct ControllerConfig {
     pub calibrate: bool,
     /// Where per-box grids are used (`neighbor.controller.grids`).
     pub grids: GridChoice,
+    /// Costs loaded from a calibration file: then the model is not fitted to wall-clock
+    /// times, no trial is made, and every decision follows from counts (reproducible).
+    pub calibration: Option<Calibration>,
 }
 
 /// Where the controller uses per-box grids.
@@ -83,6 +88,7 @@ impl ControllerConfig {
             histogram_bins: 32,
             calibrate: true,
             grids: GridChoice::Auto,
+            calibration: None,
         }
     }
 
@@ -95,6 +101,11 @@ impl ControllerConfig {
 
     pub fn is_dynamic(&self) -> bool {
         self.every > 0
+    }
+
+    /// Decides from counts and the loaded costs alone (a calibration file is loaded).
+    fn predictive(&self) -> bool {
+        self.calibration.is_some()
     }
 }
 
@@ -126,17 +137,7 @@ impl Grids {
         if self.uniform.as_ref() != Some(&edges) {
             self.multi = MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(edges.clone()));
         }
-        let classes = self.global.classes(&Binning { edges: edges.clone() });
-        let mut c = BoxCounts { grids: classes.len() as u64, ..BoxCounts::default() };
-        for (m, class) in classes.iter().enumerate() {
-            let n = class.count as u64;
-            c.particles_binned += n;
-            c.stencil_visits += n * (classes.len() - m) as u64;
-            // the grid the global search builds for this class (or the single grid for one class)
-            let members = if classes.len() == 1 { self.global.count() as usize } else { n as usize };
-            c.grid_cells += CellGrid::new(domain, 2.0 * class.radius + skin, members).n_cells() as u64;
-        }
-        self.uniform_counts = c;
+        self.uniform_counts = calibrate::global_counts(&self.global, &edges, domain, skin);
         self.edges = vec![edges.clone(); self.edges.len()];
         self.global_edges = edges.clone();
         self.uniform = Some(edges);
@@ -161,14 +162,23 @@ pub struct Controlled {
 }
 
 impl Controlled {
-    pub fn new(config: ControllerConfig) -> Self {
+    pub fn new(mut config: ControllerConfig) -> Self {
         let strategy = (config.strategy.build)(&config.settings);
-        let report = ControllerReport { strategy: config.strategy.name.into(), ..Default::default() };
+        let report = ControllerReport {
+            strategy: config.strategy.name.into(),
+            calibrated_for: config.calibration.as_ref().map(|c| {
+                let threads = if c.threads == 1 { "1 thread".to_string() } else { format!("{} threads", c.threads) };
+                format!("{}, {threads}, {}", c.backend, c.machine)
+            }),
+            ..Default::default()
+        };
+        let cost = config.calibration.as_ref().map_or_else(CostModel::default, Calibration::cost_model);
+        config.calibrate &= config.calibration.is_none();
         Self {
             config,
             strategy,
             grids: None,
-            cost: CostModel::default(),
+            cost,
             observations: VecDeque::new(),
             builds: 0,
             step: 0,
@@ -243,6 +253,7 @@ impl Controlled {
         let g = self.grids.as_mut().expect("grids are set up before the first control");
         let s = sample_boxes(p, g.boxed.layout(), g.range, self.config.histogram_bins, skin);
         if let Some(fit) = CostModel::fit(self.observations.make_contiguous(), &self.cost) {
+            // (a loaded calibration keeps no observations: its costs stay as they are)
             self.cost = fit;
         }
         let (cost, h) = (self.cost, self.config.hysteresis);
@@ -385,10 +396,11 @@ impl NeighborSearch for Controlled {
         // a dynamic controller may search a polydisperse domain's global grids as the hierarchy
         let hierarchy_allowed = self.config.is_dynamic() && g.range.1 > g.range.0 * (1.0 + 1e-9);
         let auto = self.config.grids == GridChoice::Auto;
+        let predictive = self.config.predictive();
         // the predicted seconds of a global build with this binning (the cost model as fitted so far)
         let (global, cost) = (&g.global, self.cost);
         let predict = |edges: &[f64]| cost.predict(&Counts::estimate(global, &Binning { edges: edges.to_vec() }));
-        if hierarchy_allowed && auto && self.builds == 0 {
+        if hierarchy_allowed && auto && self.builds == 0 && !predictive {
             // the hierarchy's first build comes first, so that no trial it rules out is made
             self.kind.hierarchy = true;
         }
@@ -416,6 +428,9 @@ impl NeighborSearch for Controlled {
             let since = self.builds - self.report.trial_builds;
             if since == 0 || (self.config.every > 0 && since % self.config.every == 0) {
                 self.control(p, domain, skin);
+                if predictive && hierarchy_allowed && auto {
+                    self.choose_kind(p, domain, skin);
+                }
             }
             false
         };
@@ -429,7 +444,9 @@ impl NeighborSearch for Controlled {
             None => {
                 let stats = g.boxed.build(p, domain, skin, &g.edges, list);
                 self.report.boxed_builds += 1;
-                observe(&mut self.observations, g.boxed.box_counts());
+                if !predictive {
+                    observe(&mut self.observations, g.boxed.box_counts());
+                }
                 stats
             }
         };
@@ -438,7 +455,7 @@ impl NeighborSearch for Controlled {
             if hierarchy {
                 // the cost model counts a bottom-up search: the hierarchy's time is no observation of it
                 self.report.hierarchy_builds += 1;
-            } else {
+            } else if !predictive {
                 let c = BoxCounts {
                     candidate_tests: stats.candidate_tests,
                     pairs: stats.pairs,
@@ -451,37 +468,54 @@ impl NeighborSearch for Controlled {
                 // a trial binning measured far slower than the hierarchy: so would the others be
                 self.trials.clear();
             }
-            if hierarchy_allowed && !calibrating {
+            if hierarchy_allowed && !calibrating && !predictive {
                 let left = (self.kind.binned_s, self.kind.hierarchy_s);
                 let uniform = g.uniform.as_deref().unwrap_or(&[]);
                 let predicted = cost.predict(&Counts::estimate(&g.global, &Binning { edges: uniform.to_vec() }));
                 let switch = self.kind.measured(seconds, self.config.hysteresis, Some(predicted));
                 if switch != Switch::Stay {
-                    let to_hierarchy = self.kind.hierarchy;
                     let (binned, hier) = (left.0.unwrap_or(f64::NAN), left.1.unwrap_or(f64::NAN));
                     let (binned, hier) = if hierarchy { (binned, seconds) } else { (seconds, hier) };
-                    self.decisions.push(Decision {
-                        step: self.step,
-                        build: self.builds + 1,
-                        scope: if to_hierarchy { Scope::Hierarchy } else { Scope::Binned },
-                        particles: p.len() as u64,
-                        halo: 0,
-                        edges: if to_hierarchy {
-                            g.hgrid.choose_levels(p, domain, skin).to_vec()
-                        } else {
-                            g.global_edges.clone()
-                        },
-                        predicted_before_s: if to_hierarchy { binned } else { hier },
-                        predicted_after_s: if to_hierarchy { hier } else { binned },
-                        regrid: true,
-                        measured_s: Some(seconds),
-                    });
+                    self.kind_decision(p, domain, skin, (binned, hier), Some(seconds));
                 }
             }
         }
         self.report.build_s += seconds;
         self.builds += 1;
         stats
+    }
+}
+
+impl Controlled {
+    /// With a loaded calibration: searches the global grids as the hierarchy or binned,
+    /// whichever the costs predict faster (beyond the hysteresis of the kind in use).
+    fn choose_kind(&mut self, p: &Particles, domain: &Domain, skin: f64) {
+        let (Some(cal), Some(g)) = (&self.config.calibration, self.grids.as_mut()) else { return };
+        let Some(uniform) = &g.uniform else { return };
+        let binned = self.cost.predict(&Counts::estimate(&g.global, &Binning { edges: uniform.clone() }));
+        let hier = cal.hierarchy_per_unit * g.hgrid.choose_levels(p, domain, skin).1;
+        if self.kind.predicted(hier, binned, self.config.hysteresis) != Switch::Stay {
+            self.kind_decision(p, domain, skin, (binned, hier), None);
+        }
+    }
+
+    /// Logs a switch of the global search's kind (to the kind now in `self.kind`), with the
+    /// seconds of each kind, binned then hierarchical, measured or predicted.
+    fn kind_decision(&mut self, p: &Particles, domain: &Domain, skin: f64, (binned, hier): (f64, f64), measured: Option<f64>) {
+        let g = self.grids.as_mut().expect("set up");
+        let to_hierarchy = self.kind.hierarchy;
+        self.decisions.push(Decision {
+            step: self.step,
+            build: self.builds + measured.is_some() as u64,
+            scope: if to_hierarchy { Scope::Hierarchy } else { Scope::Binned },
+            particles: p.len() as u64,
+            halo: 0,
+            edges: if to_hierarchy { g.hgrid.choose_levels(p, domain, skin).0.to_vec() } else { g.global_edges.clone() },
+            predicted_before_s: if to_hierarchy { binned } else { hier },
+            predicted_after_s: if to_hierarchy { hier } else { binned },
+            regrid: true,
+            measured_s: measured,
+        });
     }
 }
 

@@ -77,7 +77,8 @@ impl Controlled {
         self.builds = s.builds;
         self.step = s.step;
         self.decisions = s.decisions;
-        self.report = s.report;
+        // the calibration loaded now, if any, is the one that decides from here on
+        self.report = ControllerReport { calibrated_for: self.report.calibrated_for.take(), ..s.report };
         self.trials = s.trials;
         self.kind = s.kind;
         Ok(())

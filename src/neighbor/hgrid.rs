@@ -46,15 +46,17 @@ pub struct LevelChoice {
 
 impl LevelChoice {
     /// Writes to `edges` the radius edges of the levels (ascending; empty for one level) with
-    /// the least predicted work for these particles, searched top-down with this skin.
-    pub fn levels(&mut self, p: &Particles, domain: &Domain, skin: f64, edges: &mut Vec<f64>) {
+    /// the least predicted work for these particles, searched top-down with this skin, and
+    /// returns that work in distance tests (NaN for particles of one size, which no level
+    /// choice applies to).
+    pub fn levels(&mut self, p: &Particles, domain: &Domain, skin: f64, edges: &mut Vec<f64>) -> f64 {
         edges.clear();
         if p.is_empty() {
-            return;
+            return 0.0;
         }
         let (r_min, r_max) = (p.min_radius(), p.max_radius());
         if r_max <= r_min * (1.0 + 1e-9) {
-            return;
+            return f64::NAN;
         }
         let key = Some((p.len(), r_min.to_bits(), r_max.to_bits()));
         if self.key != key {
@@ -73,6 +75,7 @@ impl LevelChoice {
                 edges.clone_from(&trial);
             }
         }
+        best
     }
 }
 

@@ -142,12 +142,14 @@ impl MultiGrid {
     }
 
     /// The levels a hierarchy ([`TypeMap::Levels`]) chooses for these particles now, as radius
-    /// edges (what its next build will use; any other map: its edges of the last build).
-    pub fn choose_levels(&mut self, p: &Particles, domain: &Domain, skin: f64) -> &[f64] {
-        if self.types == TypeMap::Levels {
-            self.levels.levels(p, domain, skin, &mut self.edges);
-        }
-        &self.edges
+    /// edges (what its next build will use; any other map: its edges of the last build), and
+    /// their predicted work in distance tests (NaN for any other map, or particles of one size).
+    pub fn choose_levels(&mut self, p: &Particles, domain: &Domain, skin: f64) -> (&[f64], f64) {
+        let work = match self.types {
+            TypeMap::Levels => self.levels.levels(p, domain, skin, &mut self.edges),
+            _ => f64::NAN,
+        };
+        (&self.edges, work)
     }
 
     /// Assigns types and bins every type on its own grid.

@@ -99,6 +99,9 @@ pub struct ControllerReport {
     /// Types of each box's binning at the end.
     pub final_types: Vec<usize>,
     pub cost_model: [f64; 6],
+    /// What the loaded calibration file was timed on (backend, threads, machine); `None`:
+    /// calibrated on this run's own builds.
+    pub calibrated_for: Option<String>,
 }
 
 /// What [`super::NeighborSearch::report`] hands out: the summary, the decisions so far, and the

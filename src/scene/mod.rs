@@ -70,6 +70,9 @@ pub struct Overrides {
     /// `--dt-tolerance`: the adaptive time step with this tolerance (the scene's other
     /// `run.dt` keys kept, a fixed `run.dt` dropped).
     pub dt_tolerance: Option<f64>,
+    /// `--calibration`: the controller's calibration file (overrides
+    /// neighbor.controller.calibration).
+    pub calibration: Option<PathBuf>,
 }
 
 /// What the run driver needs beyond the simulation itself.
@@ -223,7 +226,13 @@ impl Scene {
             None if ov.binning.is_some() => (named.as_str(), ov.binning.clone(), "--binning"),
             None => (named.as_str(), s.neighbor.binning.clone(), "neighbor.binning"),
         };
-        let search = neighbor_search(method, key, binning.as_deref(), bkey, &s.neighbor.controller)?;
+        let calibration = match (&ov.calibration, &s.neighbor.controller.calibration) {
+            (Some(path), _) => Some((path.clone(), "--calibration")),
+            (None, Some(file)) => Some((self.base_dir.join(file), "neighbor.controller.calibration")),
+            (None, None) => None,
+        };
+        let calibration = calibration.map(|(path, key)| search::load_calibration(&path, key)).transpose()?;
+        let search = neighbor_search(method, key, binning.as_deref(), bkey, &s.neighbor.controller, calibration)?;
         let r_min = particles.min_radius();
         let r_max = particles.max_radius();
         let skin = match s.neighbor.skin {

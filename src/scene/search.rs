@@ -2,10 +2,11 @@
 //! chosen by a strategy, or the dynamic controller, with its settings checked.
 
 use super::spec;
-use crate::controller::{Controlled, ControllerConfig};
+use crate::controller::{Calibration, Controlled, ControllerConfig};
 use crate::error::SceneError;
 use crate::neighbor::{self, NeighborSearch};
 use std::collections::BTreeSet;
+use std::path::Path;
 
 /// The neighbor search a scene asks for: a plain strategy, a multi-grid search with one
 /// binning chosen by a strategy, or the dynamic controller. `bkey` is where the binning was
@@ -16,6 +17,7 @@ pub(super) fn neighbor_search(
     binning: Option<&str>,
     bkey: &str,
     c: &spec::ControllerSpec,
+    calibration: Option<Calibration>,
 ) -> Result<Box<dyn NeighborSearch>, SceneError> {
     let ckey = |k: &str| format!("neighbor.controller.{k}");
     let unknown_method = |m: &str| {
@@ -45,6 +47,12 @@ pub(super) fn neighbor_search(
             ))
         }
         // without a binning its settings go unread, as the controller's keys do
+        (m, None) if calibration.is_some() && neighbor::by_name(m).is_some() => {
+            return Err(SceneError::new(
+                "neighbor.controller.calibration",
+                format!("a calibration is read by `multi-grid` with a binning and by `dynamic`, not by `{m}`: drop it or change the method"),
+            ))
+        }
         (m, None) => return neighbor::by_name(m).ok_or_else(|| unknown_method(m)),
         (m, Some(_)) => return Err(unknown_method(m)),
     };
@@ -91,7 +99,26 @@ pub(super) fn neighbor_search(
         config.calibrate = cal;
     }
     config.grids = c.grids.unwrap_or_default();
+    if calibration.is_some() && c.calibrate == Some(true) {
+        return Err(SceneError::new(
+            ckey("calibrate"),
+            "a loaded calibration replaces the run's own: drop `calibrate = true` or the calibration file",
+        ));
+    }
+    config.calibration = calibration;
     Ok(Box::new(Controlled::new(config)))
+}
+
+/// Reads and checks a calibration file (`key`: where it was named, for the error).
+pub(super) fn load_calibration(path: &Path, key: &str) -> Result<Calibration, SceneError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        SceneError::new(key, format!("cannot read the calibration file `{shown}`: {e} (write one with `polydem calibrate`)"))
+    })?;
+    let in_file = |k: &str, m: &str| SceneError::new(key, format!("calibration file `{shown}`, at `{k}`: {m}"));
+    let cal: Calibration = super::de::parse_toml(&text, "calibration").map_err(|e| in_file(&e.key, &e.message))?;
+    cal.check().map_err(|(k, m)| in_file(&k, &m))?;
+    Ok(cal)
 }
 
 /// A `[neighbor.controller]` value as a strategy setting: numbers and lists of numbers, and

@@ -421,6 +421,9 @@ pub struct ControllerSpec {
     /// Time a few binnings at the first build to calibrate the cost model (default: dynamic
     /// and `optimal`).
     pub calibrate: Option<bool>,
+    /// A calibration file (`polydem calibrate`; relative to the scene's folder): its costs
+    /// instead of the run's own timings, so that decisions follow from counts alone.
+    pub calibration: Option<String>,
     /// Write the controller's decisions to `decisions.csv` in the output folder (default true).
     pub log: Option<bool>,
     /// `auto` (default): per-box grids only where the cost model says they pay for their
@@ -436,7 +439,7 @@ pub struct ControllerSpec {
 /// The keys of [`ControllerSpec`]'s own fields, for the message refusing an unknown key
 /// (the flattened `strategy` leaves serde no list to give).
 pub const CONTROLLER_KEYS: &[&str] =
-    &["every", "hysteresis", "box_size", "histogram_bins", "calibrate", "log", "grids"];
+    &["every", "hysteresis", "box_size", "histogram_bins", "calibrate", "calibration", "log", "grids"];
 
 fn default_method() -> String {
     "single-grid".into()

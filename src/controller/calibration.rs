@@ -1,0 +1,132 @@
+//! A calibration file (`polydem calibrate` writes it, `--calibration FILE` or
+//! `neighbor.controller.calibration` loads it): the seconds each counted operation of a list
+//! build costs on one machine and backend. A controller that loads one decides from counts
+//! alone (no trial builds, no refit on wall-clock times, the hierarchy against the binned
+//! search on predictions), so the same particles and the same file give the same decisions
+//! in every run and at every thread count.
+
+use polydem_strategies::CostModel;
+use serde::{Deserialize, Serialize};
+
+/// The format this build reads and writes.
+pub const FORMAT: u32 = 1;
+
+/// The backend this build's list builds run on.
+pub const BACKEND: &str = "cpu";
+
+/// Seconds per counted operation of a binned (bottom-up) build: [`CostModel`]'s terms.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PerOperation {
+    /// A candidate distance test.
+    pub test: f64,
+    /// A list entry written.
+    pub entry: f64,
+    /// A particle binned (owned or halo).
+    pub particle: f64,
+    /// A (particle, grid) stencil walk.
+    pub stencil: f64,
+    /// A grid cell set up.
+    pub cell: f64,
+    /// A grid set up.
+    pub grid: f64,
+}
+
+/// How well the fitted costs predict the builds they were fitted to.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FitQuality {
+    /// Timed builds fitted (binned, then hierarchical).
+    pub binned_builds: usize,
+    pub hierarchy_builds: usize,
+    /// Median and largest |predicted / measured − 1| over them.
+    pub median_error: f64,
+    pub max_error: f64,
+}
+
+/// One machine's and backend's costs of a list build.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Calibration {
+    pub format: u32,
+    /// Where the builds were timed: `cpu` (the only backend of this build).
+    pub backend: String,
+    /// Worker threads of the timed builds.
+    pub threads: usize,
+    /// What machine it was (CPU model and host name, as far as they are known).
+    pub machine: String,
+    /// The polydem version that wrote it.
+    pub polydem: String,
+    /// Seconds per counted operation of a binned search.
+    pub binned: PerOperation,
+    /// Seconds per unit of the hierarchical grid's predicted work (`neighbor::hgrid`'s
+    /// counts, in distance tests).
+    pub hierarchy_per_unit: f64,
+    pub fit: FitQuality,
+}
+
+impl Calibration {
+    pub fn cost_model(&self) -> CostModel {
+        let b = &self.binned;
+        CostModel {
+            per_test: b.test,
+            per_entry: b.entry,
+            per_particle: b.particle,
+            per_stencil: b.stencil,
+            per_cell: b.cell,
+            per_grid: b.grid,
+        }
+    }
+
+    pub fn per_operation(m: &CostModel) -> PerOperation {
+        PerOperation {
+            test: m.per_test,
+            entry: m.per_entry,
+            particle: m.per_particle,
+            stencil: m.per_stencil,
+            cell: m.per_cell,
+            grid: m.per_grid,
+        }
+    }
+
+    /// The first thing that makes it unusable here, as (key, what is wrong).
+    pub fn check(&self) -> Result<(), (String, String)> {
+        if self.format != FORMAT {
+            return Err((
+                "format".into(),
+                format!("is {}, this polydem reads format {FORMAT}: run `polydem calibrate` again", self.format),
+            ));
+        }
+        if self.backend != BACKEND {
+            return Err((
+                "backend".into(),
+                format!(
+                    "is `{}`, but this run's list builds run on `{BACKEND}`: calibrate on the backend the run uses",
+                    self.backend
+                ),
+            ));
+        }
+        let b = &self.binned;
+        let costs = [
+            ("binned.test", b.test),
+            ("binned.entry", b.entry),
+            ("binned.particle", b.particle),
+            ("binned.stencil", b.stencil),
+            ("binned.cell", b.cell),
+            ("binned.grid", b.grid),
+        ];
+        for (key, v) in costs {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err((key.into(), format!("must be a finite number of seconds ≥ 0, got {v}")));
+            }
+        }
+        if costs.iter().all(|(_, v)| *v == 0.0) {
+            return Err(("binned".into(), "costs nothing at all: run `polydem calibrate` again".into()));
+        }
+        let h = self.hierarchy_per_unit;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(("hierarchy_per_unit".into(), format!("must be a positive number of seconds, got {h}")));
+        }
+        Ok(())
+    }
+}
