@@ -28,9 +28,13 @@ const SKIN_RADII: f64 = 0.25;
 enum Sizes {
     One,
     /// Two radii `ratio` apart, equal volumes of each.
-    Two { ratio: f64 },
+    Two {
+        ratio: f64,
+    },
     /// Number density ∝ r^−3 from R_MIN to `ratio` R_MIN.
-    PowerLaw { ratio: f64 },
+    PowerLaw {
+        ratio: f64,
+    },
 }
 
 /// The gases timed: (name, sizes, packing fraction).
@@ -50,7 +54,7 @@ const GASES: [(&str, Sizes, f64); 8] = [
 pub struct Row {
     pub gas: String,
     pub particles: usize,
-    /// `hierarchy` or `binned`.
+    /// `hierarchy`, `binned` (global grids) or `box` (one box of per-box grids).
     pub search: &'static str,
     /// Grids (types or levels).
     pub grids: usize,
@@ -85,7 +89,7 @@ pub fn calibrate(particles: usize, repeats: usize) -> Result<Outcome, SceneError
     let threads = rayon::current_num_threads();
     let calibration = fit(&all, threads, machine())
         .ok_or_else(|| SceneError::new("--particles", "gave no timed build the costs could be fitted to: try more"))?;
-    let cost = calibration.cost_model();
+    let (cost, boxed) = (calibration.cost_model(), calibration.boxed_model());
     let rows = timed
         .into_iter()
         .map(|(gas, n, t)| {
@@ -94,6 +98,7 @@ pub fn calibrate(particles: usize, repeats: usize) -> Result<Outcome, SceneError
                 Timed::Hierarchy { levels, work, .. } => {
                     ("hierarchy", levels.len() + 1, calibration.hierarchy_per_unit * work)
                 }
+                Timed::Boxed { edges, counts, .. } => ("box", edges.len() + 1, boxed.predict(counts)),
             };
             Row { gas: gas.into(), particles: n, search, grids, measured_s: t.seconds(), predicted_s }
         })
@@ -157,7 +162,12 @@ pub fn file_text(c: &Calibration) -> String {
 fn machine() -> String {
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("model name")).and_then(|l| l.split_once(':')).map(|(_, m)| m.trim().to_string()))
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, m)| m.trim().to_string())
+        })
         .unwrap_or_else(|| std::env::consts::ARCH.to_string());
     let host = std::fs::read_to_string("/proc/sys/kernel/hostname").map(|h| h.trim().to_string()).unwrap_or_default();
     if host.is_empty() {
@@ -182,7 +192,9 @@ mod tests {
             match sizes {
                 Sizes::One => assert_eq!(lo, hi),
                 Sizes::Two { ratio } => assert_eq!(hi / lo, ratio),
-                Sizes::PowerLaw { ratio } => assert!(lo >= R_MIN && hi <= ratio * R_MIN * (1.0 + 1e-12) && hi > 0.5 * ratio * R_MIN),
+                Sizes::PowerLaw { ratio } => {
+                    assert!(lo >= R_MIN && hi <= ratio * R_MIN * (1.0 + 1e-12) && hi > 0.5 * ratio * R_MIN)
+                }
             }
         }
     }

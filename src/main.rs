@@ -224,12 +224,10 @@ fn main() -> ExitCode {
                 Ok(s) => s,
                 Err(e) => return bad_input(&e),
             };
-            let report = match pool
-                .install(|| {
-                    let ov = Overrides { steps: Some(steps), binning, calibration, ..Default::default() };
-                    polydem::bench::bench(&scene, &names, &ov, repeat, from.as_deref())
-                })
-            {
+            let report = match pool.install(|| {
+                let ov = Overrides { steps: Some(steps), binning, calibration, ..Default::default() };
+                polydem::bench::bench(&scene, &names, &ov, repeat, from.as_deref())
+            }) {
                 Ok(r) => r,
                 Err(e) => return failed(&e),
             };
@@ -558,7 +556,13 @@ fn run_command(args: RunArgs) -> ExitCode {
 
 /// `polydem calibrate`: times the built-in gases, prints each build against the fit, writes
 /// the file.
-fn calibrate_command(out: &Path, particles: usize, repeat: usize, threads: Option<usize>, csv: Option<&Path>) -> ExitCode {
+fn calibrate_command(
+    out: &Path,
+    particles: usize,
+    repeat: usize,
+    threads: Option<usize>,
+    csv: Option<&Path>,
+) -> ExitCode {
     use polydem::atomic_file::{self, Durability};
     use std::io::Write;
     let pool = match worker_pool(threads) {
@@ -569,7 +573,10 @@ fn calibrate_command(out: &Path, particles: usize, repeat: usize, threads: Optio
         Ok(o) => o,
         Err(e) => return bad_input(&e),
     };
-    println!("{:<12} {:>9} {:<10} {:>5} {:>12} {:>12} {:>7}", "gas", "particles", "search", "grids", "measured ms", "predicted ms", "error");
+    println!(
+        "{:<12} {:>9} {:<10} {:>5} {:>12} {:>12} {:>7}",
+        "gas", "particles", "search", "grids", "measured ms", "predicted ms", "error"
+    );
     for r in &outcome.rows {
         println!(
             "{:<12} {:>9} {:<10} {:>5} {:>12.4} {:>12.4} {:>+6.1}%",
@@ -584,9 +591,10 @@ fn calibrate_command(out: &Path, particles: usize, repeat: usize, threads: Optio
     }
     let c = &outcome.calibration;
     println!(
-        "fit over {} binned and {} hierarchical builds: median error {:.1}%, largest {:.1}%",
+        "fit over {} binned and {} hierarchical builds and {} boxes of per-box builds: median error {:.1}%, largest {:.1}%",
         c.fit.binned_builds,
         c.fit.hierarchy_builds,
+        c.fit.boxes,
         c.fit.median_error * 100.0,
         c.fit.max_error * 100.0
     );
@@ -599,7 +607,11 @@ fn calibrate_command(out: &Path, particles: usize, repeat: usize, threads: Optio
         let written = atomic_file::write(path, Durability::Process, |f| {
             writeln!(f, "gas,particles,search,grids,measured_s,predicted_s")?;
             for r in &outcome.rows {
-                writeln!(f, "{},{},{},{},{:e},{:e}", r.gas, r.particles, r.search, r.grids, r.measured_s, r.predicted_s)?;
+                writeln!(
+                    f,
+                    "{},{},{},{},{:e},{:e}",
+                    r.gas, r.particles, r.search, r.grids, r.measured_s, r.predicted_s
+                )?;
             }
             Ok(())
         });

@@ -4,7 +4,8 @@
     target/venv/bin/python papers/dynamic-mgns/analyze.py --csv papers/dynamic-mgns/results.csv \
         --decisions rotating-drum=papers/dynamic-mgns/decisions/rotating-drum-decisions.csv ...
 
-Writes tables.md, time_per_step.png and decisions-LABEL.png beside the CSV.
+Writes tables.md (with the closed loop's per-box prediction errors from the decision logs), time_per_step.png and
+decisions-LABEL.png beside the CSV.
 """
 import argparse
 import collections
@@ -108,11 +109,12 @@ TYPE_COLOURS = ['#fde725', '#5ec962', '#21918c', '#3b528b']
 def decisions_figure(label, path, out, end_step):
     """The grids in use between decisions, box by box, and separately what the boxes proposed.
 
-    A decision writes one row per box, then one domain row. The domain row says what took
-    effect: `per-box` puts every box on the binning of its own row; `global` puts every box
-    on the domain row's binning and the box rows stay proposals (src/controller/mod.rs,
-    `Controlled::control`). A decision's grids hold until the next one, the last one's to
-    END_STEP; before the first decision the calibration builds use trial binnings (not logged).
+    A decision writes one row per box, then one domain row (src/controller/mod.rs,
+    `Controlled::control`): a box row's `types` are in force after it (the global binning's where
+    the domain row says `global`), its `proposed_types` what the strategy proposed for the box; a
+    `reverted` row (a box, or the domain back to global grids) between decisions changes what is
+    in force from its step on. The grids hold until the next row, the last one's to END_STEP;
+    before the first decision the calibration builds use trial binnings (not logged).
     """
     # the binned-or-hierarchical choice of the global search is not a binning: not drawn here
     rows = [r for r in load(path) if r['scope'] not in ('hierarchy', 'binned')]
@@ -122,18 +124,22 @@ def decisions_figure(label, path, out, end_step):
     proposed = numpy.zeros((n_box, len(steps)))
     in_use = numpy.zeros((n_box, len(steps)))
     per_box = numpy.zeros((1, len(steps)))
+    state, prop, grids = numpy.zeros(n_box), numpy.zeros(n_box), 0.0
+    by_step = {}
     for r in rows:
-        k = col[int(r['step'])]
-        if r['scope'] == 'box':
-            proposed[int(r['box']), k] = int(r['types'])
-        else:
-            per_box[0, k] = r['scope'] == 'per-box'
-    for r in rows:
-        k = col[int(r['step'])]
-        if r['scope'] == 'global':
-            in_use[:, k] = int(r['types'])
-        elif r['scope'] == 'per-box':
-            in_use[:, k] = proposed[:, k]
+        by_step.setdefault(int(r['step']), []).append(r)
+    for s in steps:
+        for r in by_step[s]:
+            if r['scope'] == 'box':
+                state[int(r['box'])] = int(r['types'])
+                if r['why'] != 'reverted':
+                    prop[int(r['box'])] = int(r['proposed_types'])
+            elif r['scope'] == 'global':
+                grids = 0.0
+                state[:] = int(r['types'])
+            else:
+                grids = 1.0
+        in_use[:, col[s]], proposed[:, col[s]], per_box[0, col[s]] = state, prop, grids
     edges = steps + [max(end_step, steps[-1] + 1)]
     differs = (proposed != in_use).any()
     panels = [('grids in use' if differs else 'grids in use (every box on the binning it proposed)', in_use)]
@@ -165,10 +171,45 @@ def decisions_figure(label, path, out, end_step):
     handles += [matplotlib.patches.Patch(color='#bbbbbb', label='global grids'),
                 matplotlib.patches.Patch(color='#e6550d', label='per-box grids'),
                 matplotlib.patches.Patch(fc='0.85', hatch='//', ec='0.6', label='calibration builds (trial binnings)')]
-    fig.suptitle(f'{label}: types per box between decisions ({len(steps)} decisions)', fontsize=10)
+    fig.suptitle(f'{label}: types per box between decisions ({len(steps)} decision steps)', fontsize=10)
     fig.legend(handles=handles, loc='lower center', ncol=4, fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0.08 if len(panels) > 1 else 0.12, 1, 1))
     fig.savefig(out, dpi=130)
+
+
+def loop_rows(path):
+    """(step, box, predicted, measured wall, counted) of every box decision after the box's first
+    correction (its first measured build): the prediction of the binning in force after the decision (of the
+    proposal where it regridded), against the build the closed loop compared (the second after it)."""
+    seen, out = set(), []
+    for r in load(path):
+        if r['scope'] != 'box' or not r['counted_after_s'] or r['why'] == 'reverted':
+            continue
+        b = int(r['box'])
+        if b not in seen:
+            seen.add(b)  # predicted before any measurement of the box: its correction is still 1
+            continue
+        predicted = float(r['predicted_after_s'] if r['why'] == 'regrid' else r['predicted_before_s'])
+        out.append((int(r['step']), b, predicted, float(r['measured_after_s']), float(r['counted_after_s'])))
+    return out
+
+
+def loop_table(logs):
+    """Markdown: per decision log, how far the per-box predictions after the first correction were from the
+    measured builds (issue 18's target: within 30%), wall clock and counted work."""
+    lines = ['| decision log | box decisions | predicted / wall-clock − 1: median, 95th pct, max | within 30% | '
+             'predicted / counted − 1: median, max | reverts |', '|---|---|---|---|---|---|']
+    for label, path in logs:
+        rows = loop_rows(path)
+        if not rows:
+            continue
+        wall = numpy.abs([p / m - 1 for _, _, p, m, _ in rows])
+        counted = numpy.abs([p / c - 1 for _, _, p, _, c in rows])
+        reverts = sum(r['why'] == 'reverted' for r in load(path))
+        lines.append(f'| {label} | {len(rows)} | {numpy.median(wall):.3f}, {numpy.percentile(wall, 95):.3f}, '
+                     f'{wall.max():.3f} | {numpy.mean(wall <= 0.3) * 100:.1f}% | {numpy.median(counted):.3f}, '
+                     f'{counted.max():.3f} | {reverts} |')
+    return '\n'.join(lines) + '\n'
 
 
 def main():
@@ -182,9 +223,13 @@ def main():
     here = os.path.dirname(a.csv)
     tables(rows, os.path.join(here, 'tables.md'))
     time_figure(rows, os.path.join(here, 'time_per_step.png'))
-    for item in a.decisions:
-        label, path = item.split('=', 1)
+    logs = [item.split('=', 1) for item in a.decisions]
+    for label, path in logs:
         decisions_figure(label, path, os.path.join(here, f'decisions-{label}.png'), a.decision_steps)
+    # the closed loop's per-box predictions (per-box grids: the logs that have per-box builds)
+    with open(os.path.join(here, 'tables.md'), 'a') as f:
+        f.write('\n## The closed loop: per-box predictions against measured builds, after the first correction\n\n')
+        f.write(loop_table(logs))
 
 
 if __name__ == '__main__':

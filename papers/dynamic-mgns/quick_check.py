@@ -4,7 +4,8 @@
     python3 papers/dynamic-mgns/quick_check.py out/dynamic-mgns/quick
 
 Bit for bit: every strategy's state_hash, list pairs and rebuilds (deterministic), the per-box run's final
-state_hash (the README's c4b016cf225be975, both drum runs) and its number of decisions. Within the VMs' ±30% drift:
+state_hash (the README's c4b016cf225be975, both drum runs) and its decision log on the committed calibration, every
+column but the wall-clock measured_before_s and measured_after_s. Within the VMs' ±30% drift:
 dynamic / best static and dynamic / best of single grid and per-species MG (ratios of timings taken together).
 And analyze.py's tables.md from the committed results.csv, bit for bit.
 """
@@ -40,13 +41,12 @@ def main():
     run = os.path.join(out, 'runs', 'rotating-drum-per-box')
     c.equal('rotating-drum per-box 40 000 steps state_hash', read_json(os.path.join(run, 'summary.json'))['state_hash'],
             'c4b016cf225be975')
-    got_d = read_csv(os.path.join(run, 'decisions.csv'))
-    want_d = read_csv(os.path.join(HERE, 'decisions', 'rotating-drum-perbox.csv'))
-    got_s, want_s = (sorted({int(r['step']) for r in d}) for d in (got_d, want_d))
-    c.equal('rotating-drum per-box: decisions', len(got_s), len(want_s))
-    c.equal('rotating-drum per-box: the steps of every decision the same', got_s == want_s, True)
-    c.equal('rotating-drum per-box: domain scope at every decision', {r['scope'] for r in got_d if r['scope'] != 'box'},
-            {'per-box'})
+    wall = ('measured_before_s', 'measured_after_s')
+    got_d, want_d = ([{k: v for k, v in r.items() if k not in wall} for r in read_csv(path)]
+                     for path in (os.path.join(run, 'decisions.csv'),
+                                  os.path.join(HERE, 'decisions', 'rotating-drum-perbox.csv')))
+    c.equal('rotating-drum per-box: decisions', len(got_d), len(want_d))
+    c.equal('rotating-drum per-box: every decision the same but its wall-clock times', got_d == want_d, True)
     with open(os.path.join(out, 'committed', 'tables.md')) as g, open(os.path.join(HERE, 'tables.md')) as w:
         c.equal('tables.md from the committed results.csv', g.read() == w.read(), True)
     c.finish()

@@ -1,10 +1,12 @@
 #!/bin/bash
-# papers/dynamic-mgns from a clean clone: the warmed scenes, the static-vs-dynamic study (study.py -> results.csv),
-# the decisions over time (40 000 steps of the drum and the column, the controller's choice and per-box grids
-# forced), the per-box bench of the Targets section, the tables and figures (analyze.py), and the PSD suite (psd/run.sh).
+# papers/dynamic-mgns from a clean clone: the calibration (calibration.toml), the warmed scenes, the static-vs-dynamic
+# study (study.py -> results.csv), the decisions over time (40 000 steps of the drum and the column on that
+# calibration, the controller's choice and per-box grids forced), the per-box bench of the Targets section, the tables and figures (analyze.py), and the PSD suite (psd/run.sh).
 #
-#   papers/dynamic-mgns/reproduce.sh           # full: rewrites results.csv, decisions/, perbox-*.json, tables.md, *.png
-#   papers/dynamic-mgns/reproduce.sh --quick   # the rotating drum's study and per-box run, the committed tables, compared
+#   papers/dynamic-mgns/reproduce.sh           # full: rewrites calibration.toml, results.csv, decisions/, perbox-*.json,
+#                                              # tables.md, *.png
+#   papers/dynamic-mgns/reproduce.sh --quick   # the rotating drum's study and per-box run (on the committed
+#                                              # calibration), the committed tables, compared
 #
 # Scenes and runs go to out/dynamic-mgns (out/mixing-layer for the mixing layers, as papers/mgns-cpu). The variants
 # of a warmed scene (VTK off; per-box grids forced) are written by experiments/scene_set.py, not by hand.
@@ -20,9 +22,10 @@ warm() {  # experiment: its scene warmed 5000 steps, then the variants the decis
   python3 experiments/scene_set.py $W/$1/$1-warm.toml $W/$1/$1-warm-per-box.toml output.vtk=false \
       neighbor.controller.grids='"per-box"' > /dev/null
 }
-decisions() {  # experiment label variant: 40 000 steps with the dynamic controller, its decisions.csv kept
+decisions() {  # experiment label variant: 40 000 steps with the dynamic controller on the committed calibration
+  # (calibration.toml: the decisions follow from it and the counts, the same on any machine), decisions.csv kept
   $POLYDEM run $W/$1/$1-warm-$3.toml --neighbor dynamic --steps 40000 --threads 1 --overwrite \
-      --out $OUT/runs/$2 > $OUT/runs/$2.log
+      --calibration $P/calibration.toml --out $OUT/runs/$2 > $OUT/runs/$2.log
 }
 analyze() {  # results.csv: analyze.py writes tables.md and the figures beside it, from the decision logs in decisions/
   $PY $P/analyze.py --csv $1 \
@@ -52,6 +55,8 @@ if [ $QUICK = 1 ]; then
   exit 0
 fi
 
+# this machine's costs per counted operation, which the decision runs below load
+$POLYDEM calibrate --threads 1 --out $P/calibration.toml --csv $P/calibration-builds.csv > $OUT/calibrate.log
 for e in segregated-column lognormal rotating-drum; do warm $e; done
 ML=out/mixing-layer
 for c in "8 20000" "4 100000" "1.5 20000"; do

@@ -6,7 +6,7 @@
 use super::Checkpoint;
 use crate::codec::{codec_struct, Codec, Encode, Reader, Writer};
 use crate::contact::{ContactStats, HistoryKey, PairHistory, WallHistoryKey};
-use crate::controller::{ControllerReport, ControllerSnapshot, Decision, Scope, SearchKind};
+use crate::controller::{ControllerReport, ControllerSnapshot, Decision, Loop, Pending, Scope, SearchKind, Why};
 use crate::gas::couple::CouplingState;
 use crate::gas::GasState;
 use crate::guard::EnergyHistory;
@@ -48,7 +48,23 @@ codec_struct!(ContactStats { contacts, wall_contacts, max_overlap_ratio, max_ove
 codec_struct!(EnergyHistory { initial, lowest, last });
 codec_struct!(BuildStats { candidate_tests, pairs });
 
-codec_struct!(ControllerSnapshot { grids, cost, observations, builds, step, decisions, report, trials, kind });
+codec_struct!(ControllerSnapshot {
+    grids,
+    cost,
+    observations,
+    builds,
+    step,
+    decisions,
+    report,
+    trials,
+    kind,
+    loops,
+    scope_loop,
+    global_loop,
+    last_global,
+});
+codec_struct!(Loop { correction, misses, hold, reverts, last, pending });
+codec_struct!(Pending { decision, predicted, revert_to, skip });
 codec_struct!(SearchKind { hierarchy, binned_s, hierarchy_s, trial, since, binned_predicted });
 codec_struct!(CostModel { per_test, per_entry, per_particle, per_stencil, per_cell, per_grid });
 codec_struct!(Counts { candidate_tests, list_entries, particles_binned, stencil_visits, grid_cells, grids });
@@ -58,11 +74,16 @@ codec_struct!(Decision {
     scope,
     particles,
     halo,
+    proposed,
     edges,
+    regrid,
+    why,
     predicted_before_s,
     predicted_after_s,
-    regrid,
-    measured_s,
+    measured_before_s,
+    measured_after_s,
+    counted_before_s,
+    counted_after_s,
 });
 codec_struct!(ControllerReport {
     strategy,
@@ -91,6 +112,22 @@ impl Encode for Scope {
             Scope::Binned => (4, 0),
         };
         w.put(&tag).put(&b);
+    }
+}
+
+impl Encode for Why {
+    fn put(&self, w: &mut Writer) {
+        let all = [Why::Regrid, Why::Kept, Why::Held, Why::Reverted, Why::GlobalGrids, Why::Trial];
+        let tag = all.iter().position(|x| x == self).expect("every reason is listed") as u8;
+        w.put(&tag);
+    }
+}
+
+impl Codec for Why {
+    fn get(r: &mut Reader) -> Result<Self, String> {
+        let all = [Why::Regrid, Why::Kept, Why::Held, Why::Reverted, Why::GlobalGrids, Why::Trial];
+        let tag: u8 = r.get()?;
+        all.get(tag as usize).copied().ok_or_else(|| format!("malformed: decision reason {tag}"))
     }
 }
 

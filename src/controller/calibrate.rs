@@ -5,7 +5,10 @@
 
 use super::calibration::{Calibration, FitQuality, BACKEND, FORMAT};
 use crate::domain::Domain;
-use crate::neighbor::{BoxCounts, BoxLayout, CellGrid, CutoffRule, MultiGrid, NeighborList, NeighborSearch, SingleGrid, TypeMap};
+use crate::neighbor::{
+    BoxCounts, BoxLayout, BoxedMultiGrid, CellGrid, CutoffRule, MultiGrid, NeighborList, NeighborSearch, SingleGrid,
+    TypeMap,
+};
 use crate::particles::Particles;
 use polydem_strategies::strategy::{Geometric, PerSpecies};
 use polydem_strategies::{Binning, BinningStrategy, CostModel, Counts, PsdSample};
@@ -52,12 +55,14 @@ pub enum Timed {
     Binned { edges: Vec<f64>, counts: Counts, seconds: f64 },
     /// The hierarchical grid on its own levels, and their predicted work (distance tests).
     Hierarchy { levels: Vec<f64>, work: f64, seconds: f64 },
+    /// One box of a per-box build, every box with these edges, and the box's counts.
+    Boxed { edges: Vec<f64>, counts: Counts, seconds: f64 },
 }
 
 impl Timed {
     pub fn seconds(&self) -> f64 {
         match self {
-            Timed::Binned { seconds, .. } | Timed::Hierarchy { seconds, .. } => *seconds,
+            Timed::Binned { seconds, .. } | Timed::Hierarchy { seconds, .. } | Timed::Boxed { seconds, .. } => *seconds,
         }
     }
 }
@@ -67,14 +72,17 @@ impl Timed {
 const TIMED_UP_TO: f64 = 8.0;
 
 /// Times list builds of `p` (in the order given: sort it first, as a run does) with the
-/// hierarchy and with binnings of size levels a factor 2, √2 and 4 apart and one grid; the
-/// least of `repeats` builds of each after one untimed. A binning the default model
-/// predicts [`TIMED_UP_TO`] times slower than the cheapest is not timed.
+/// hierarchy, and with binnings of size levels a factor 2, √2 and 4 apart and one grid on
+/// global grids and on per-box grids of 2 and 3 boxes an axis (as far as the reach allows);
+/// the least of `repeats` builds of each after one untimed (per box: the boxes of the least
+/// build). A binning the default model predicts [`TIMED_UP_TO`] times slower than the
+/// cheapest is not timed.
 pub fn time_builds(p: &Particles, domain: &Domain, skin: f64, repeats: usize) -> Vec<Timed> {
     let reach = 2.0 * p.max_radius() + skin;
     let layout = BoxLayout::new(domain, f64::INFINITY, reach);
     let global = super::sample_boxes(p, &layout, (p.min_radius(), p.max_radius()), 32, skin).global;
     let mut list = NeighborList::default();
+    let mut boxed_list = NeighborList::default();
     let mut least = |search: &mut dyn NeighborSearch| {
         let mut best = (f64::INFINITY, Default::default());
         for k in 0..=repeats.max(1) {
@@ -115,8 +123,36 @@ pub fn time_builds(p: &Particles, domain: &Domain, skin: f64, repeats: usize) ->
         } else {
             least(&mut MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(edges.clone())))
         };
-        let c = BoxCounts { candidate_tests: stats.candidate_tests, pairs: stats.pairs, ..global_counts(&global, edges, domain, skin) };
+        let c = BoxCounts {
+            candidate_tests: stats.candidate_tests,
+            pairs: stats.pairs,
+            ..global_counts(&global, edges, domain, skin)
+        };
         timed.push(Timed::Binned { edges: edges.clone(), counts: counts(&c), seconds });
+        let mut layouts: Vec<BoxLayout> = Vec::new();
+        for per_axis in [2.0, 3.0] {
+            let layout = BoxLayout::new(domain, domain.length().max_element() / per_axis, reach);
+            if layout.n_boxes() > 1 && layouts.iter().all(|l| l.dims != layout.dims) {
+                layouts.push(layout);
+            }
+        }
+        for layout in layouts {
+            let n = layout.n_boxes();
+            let mut boxed = BoxedMultiGrid::new(layout);
+            let binnings = vec![edges.clone(); n];
+            let mut best: (f64, Vec<BoxCounts>) = (f64::INFINITY, Vec::new());
+            for k in 0..=repeats.max(1) {
+                let t = Instant::now();
+                boxed.build(p, domain, skin, &binnings, &mut boxed_list);
+                let s = t.elapsed().as_secs_f64();
+                if k > 0 && s < best.0 {
+                    best = (s, boxed.box_counts().copied().collect());
+                }
+            }
+            for c in best.1.iter().filter(|c| c.particles_binned > 0 && c.seconds > 0.0) {
+                timed.push(Timed::Boxed { edges: edges.clone(), counts: counts(c), seconds: c.seconds });
+            }
+        }
     }
     timed
 }
@@ -129,7 +165,14 @@ pub fn fit(timed: &[Timed], threads: usize, machine: String) -> Option<Calibrati
         .iter()
         .filter_map(|t| match t {
             Timed::Binned { counts, seconds, .. } => Some((*counts, *seconds)),
-            Timed::Hierarchy { .. } => None,
+            _ => None,
+        })
+        .collect();
+    let boxes: Vec<(Counts, f64)> = timed
+        .iter()
+        .filter_map(|t| match t {
+            Timed::Boxed { counts, seconds, .. } => Some((*counts, *seconds)),
+            _ => None,
         })
         .collect();
     let hierarchy: Vec<(f64, f64)> = timed
@@ -140,6 +183,8 @@ pub fn fit(timed: &[Timed], threads: usize, machine: String) -> Option<Calibrati
         })
         .collect();
     let cost = CostModel::fit(&binned, &CostModel::default())?;
+    // without a box timed (no domain wide enough for two), the global costs stand in
+    let boxed = CostModel::fit(&boxes, &cost).unwrap_or(cost);
     // min Σ (k w/t − 1)²: k = Σ (w/t) / Σ (w/t)²
     let (a, b) = hierarchy.iter().fold((0.0, 0.0), |(a, b), (w, t)| (a + w / t, b + (w / t) * (w / t)));
     let per_unit = if b > 0.0 { a / b } else { cost.per_test };
@@ -147,6 +192,7 @@ pub fn fit(timed: &[Timed], threads: usize, machine: String) -> Option<Calibrati
         .iter()
         .map(|(c, t)| cost.predict(c) / t - 1.0)
         .chain(hierarchy.iter().map(|(w, t)| per_unit * w / t - 1.0))
+        .chain(boxes.iter().map(|(c, t)| boxed.predict(c) / t - 1.0))
         .map(f64::abs)
         .collect();
     errors.sort_by(f64::total_cmp);
@@ -157,10 +203,12 @@ pub fn fit(timed: &[Timed], threads: usize, machine: String) -> Option<Calibrati
         machine,
         polydem: env!("CARGO_PKG_VERSION").into(),
         binned: Calibration::per_operation(&cost),
+        boxed: Calibration::per_operation(&boxed),
         hierarchy_per_unit: per_unit,
         fit: FitQuality {
             binned_builds: binned.len(),
             hierarchy_builds: hierarchy.len(),
+            boxes: boxes.len(),
             median_error: crate::stats::median(&errors).unwrap_or(0.0),
             max_error: errors.last().copied().unwrap_or(0.0),
         },

@@ -36,9 +36,10 @@ pub struct PerOperation {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FitQuality {
-    /// Timed builds fitted (binned, then hierarchical).
+    /// Timed builds fitted: binned on global grids, hierarchical, and boxes of per-box grids.
     pub binned_builds: usize,
     pub hierarchy_builds: usize,
+    pub boxes: usize,
     /// Median and largest |predicted / measured − 1| over them.
     pub median_error: f64,
     pub max_error: f64,
@@ -57,8 +58,11 @@ pub struct Calibration {
     pub machine: String,
     /// The polydem version that wrote it.
     pub polydem: String,
-    /// Seconds per counted operation of a binned search.
+    /// Seconds per counted operation of a binned search on global grids.
     pub binned: PerOperation,
+    /// ... and of one box's search on per-box grids (its halo gathered, its grids over the box
+    /// and the halo: each counted particle costs more).
+    pub boxed: PerOperation,
     /// Seconds per unit of the hierarchical grid's predicted work (`neighbor::hgrid`'s
     /// counts, in distance tests).
     pub hierarchy_per_unit: f64,
@@ -66,8 +70,17 @@ pub struct Calibration {
 }
 
 impl Calibration {
+    /// The cost model of global grids.
     pub fn cost_model(&self) -> CostModel {
-        let b = &self.binned;
+        Self::model(&self.binned)
+    }
+
+    /// The cost model of one box of per-box grids.
+    pub fn boxed_model(&self) -> CostModel {
+        Self::model(&self.boxed)
+    }
+
+    fn model(b: &PerOperation) -> CostModel {
         CostModel {
             per_test: b.test,
             per_entry: b.entry,
@@ -106,22 +119,23 @@ impl Calibration {
                 ),
             ));
         }
-        let b = &self.binned;
-        let costs = [
-            ("binned.test", b.test),
-            ("binned.entry", b.entry),
-            ("binned.particle", b.particle),
-            ("binned.stencil", b.stencil),
-            ("binned.cell", b.cell),
-            ("binned.grid", b.grid),
-        ];
-        for (key, v) in costs {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err((key.into(), format!("must be a finite number of seconds ≥ 0, got {v}")));
+        for (table, b) in [("binned", &self.binned), ("boxed", &self.boxed)] {
+            let costs = [
+                ("test", b.test),
+                ("entry", b.entry),
+                ("particle", b.particle),
+                ("stencil", b.stencil),
+                ("cell", b.cell),
+                ("grid", b.grid),
+            ];
+            for (key, v) in costs {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err((format!("{table}.{key}"), format!("must be a finite number of seconds ≥ 0, got {v}")));
+                }
             }
-        }
-        if costs.iter().all(|(_, v)| *v == 0.0) {
-            return Err(("binned".into(), "costs nothing at all: run `polydem calibrate` again".into()));
+            if costs.iter().all(|(_, v)| *v == 0.0) {
+                return Err((table.into(), "costs nothing at all: run `polydem calibrate` again".into()));
+            }
         }
         let h = self.hierarchy_per_unit;
         if !(h.is_finite() && h > 0.0) {

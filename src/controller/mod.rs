@@ -10,14 +10,16 @@
 
 pub mod calibrate;
 pub mod calibration;
+mod closed_loop;
 mod hierarchy;
 pub mod litmus;
 mod sample;
 mod snapshot;
 
-pub use crate::neighbor::{write_decisions, ControllerReport, Decision, Scope};
-pub use hierarchy::{SearchKind, Switch};
+pub use crate::neighbor::{write_decisions, ControllerReport, Decision, Scope, Why};
 pub use calibration::Calibration;
+pub use closed_loop::{Loop, Pending};
+pub use hierarchy::{SearchKind, Switch};
 pub use sample::{sample_boxes, BoxSamples};
 pub use snapshot::ControllerSnapshot;
 
@@ -159,6 +161,13 @@ pub struct Controlled {
     trials: Vec<Vec<f64>>,
     /// Whether the global grids are searched binned or as the hierarchical grid.
     kind: SearchKind,
+    /// The closed loops of every box's binning, of the choice of per-box grids and of the
+    /// global binning.
+    loops: Vec<Loop>,
+    scope_loop: Loop,
+    global_loop: Loop,
+    /// Wall-clock and counted seconds of the last global build (binned or hierarchical).
+    last_global: Option<(f64, f64)>,
 }
 
 impl Controlled {
@@ -186,6 +195,10 @@ impl Controlled {
             report,
             trials: Vec::new(),
             kind: SearchKind::default(),
+            loops: Vec::new(),
+            scope_loop: Loop::default(),
+            global_loop: Loop::default(),
+            last_global: None,
         }
     }
 
@@ -218,6 +231,7 @@ impl Controlled {
         let edge = self.config.box_size.unwrap_or(DEFAULT_BOX_CUTOFFS * reach);
         let layout = BoxLayout::new(domain, edge, reach);
         let n = layout.n_boxes();
+        self.loops = vec![Loop::default(); n];
         let range = (p.min_radius(), p.max_radius());
         let global = sample_boxes(p, &layout, range, self.config.histogram_bins, skin).global;
         let mut g = Grids {
@@ -236,7 +250,8 @@ impl Controlled {
         g
     }
 
-    /// Samples every box, chooses binnings and decides between per-box and global grids.
+    /// Samples every box, chooses binnings and decides between per-box and global grids, each
+    /// box and the choice of grids in its closed loop (`closed_loop`).
     fn control(&mut self, p: &Particles, domain: &Domain, skin: f64) {
         // binned searches measured (or predicted) 3x slower than the hierarchy in use: no binning,
         // global or per box, searched bottom-up as well, is worth choosing (sampling and an
@@ -250,6 +265,7 @@ impl Controlled {
         }
         let t = Instant::now();
         let first = self.report.controls == 0;
+        let (compared, box_cost) = (self.compared(), self.box_cost());
         let g = self.grids.as_mut().expect("grids are set up before the first control");
         let s = sample_boxes(p, g.boxed.layout(), g.range, self.config.histogram_bins, skin);
         if let Some(fit) = CostModel::fit(self.observations.make_contiguous(), &self.cost) {
@@ -257,10 +273,15 @@ impl Controlled {
             self.cost = fit;
         }
         let (cost, h) = (self.cost, self.config.hysteresis);
+        // one box's build on per-box grids (its halo binned too), or its share of a global one
         let predict = |sample: &PsdSample, edges: &[f64], halo: u64| {
             let mut c = Counts::estimate(sample, &Binning { edges: edges.to_vec() });
             c.particles_binned += halo as f64;
-            cost.predict(&c)
+            if halo > 0 {
+                box_cost.predict(&c)
+            } else {
+                cost.predict(&c)
+            }
         };
         // the strategy's binning capped at max_types types, whatever it returns: the lowest
         // edges stay, so the largest types (usually the fewest particles) merge, and every
@@ -272,65 +293,154 @@ impl Controlled {
             edges
         };
         // the binning of the domain as one box, kept unless a new one gains more than h
-        let current_uniform = g.uniform.clone().unwrap_or_else(|| g.edges[0].clone());
-        let mut uniform = choose(&s.global);
-        let uniform_cost = |e: &[f64]| s.samples.iter().map(|b| predict(b, e, 0)).sum::<f64>();
-        if !first && uniform_cost(&uniform) >= (1.0 - h) * uniform_cost(&current_uniform) {
-            uniform = current_uniform;
-        }
-        let measured: Vec<BoxCounts> = g.boxed.box_counts().copied().collect();
+        let was_per_box = g.uniform.is_none();
+        let current_uniform = g.global_edges.clone();
+        let proposed_uniform = choose(&s.global);
+        let uniform_raw = |e: &[f64]| s.samples.iter().map(|b| predict(b, e, 0)).sum::<f64>();
+        // the last binned global build measured against the model's prediction of it now
+        let measured_uniform = self.global_loop.last.filter(|_| !was_per_box).map(compared);
+        let correction = self.global_loop.correct(measured_uniform, uniform_raw(&current_uniform));
+        let uniform_held = self.global_loop.held();
+        let uniform =
+            if first || (!uniform_held && uniform_raw(&proposed_uniform) < (1.0 - h) * uniform_raw(&current_uniform)) {
+                proposed_uniform.clone()
+            } else {
+                current_uniform.clone()
+            };
+        let mut rows = Vec::with_capacity(s.samples.len());
         let mut proposed = Vec::with_capacity(s.samples.len());
-        let mut regrids = 0;
+        let mut predictions = Vec::with_capacity(s.samples.len());
         let mut boxed_total = 0.0;
         for (b, sample) in s.samples.iter().enumerate() {
-            let current = if g.uniform.is_some() { &uniform } else { &g.edges[b] };
+            let l = &mut self.loops[b];
+            let current = if was_per_box { &g.edges[b] } else { &uniform };
             let chosen = choose(sample);
-            let (before, after) = (predict(sample, current, s.halo[b]), predict(sample, &chosen, s.halo[b]));
-            let regrid = first || after < (1.0 - h) * before;
-            let edges = if regrid { chosen } else { current.clone() };
-            regrids += (regrid && edges != g.edges[b]) as u64;
+            let (raw_before, raw_after) = (predict(sample, current, s.halo[b]), predict(sample, &chosen, s.halo[b]));
+            // the box's last measured build against the model's prediction of it now
+            let correction = l.correct(l.last.filter(|_| was_per_box).map(compared), raw_before);
+            let (before, after) = (raw_before * correction, raw_after * correction);
+            let held = l.held();
+            let regrid = !held && (first || after < (1.0 - h) * before);
+            let edges = if regrid { chosen.clone() } else { current.clone() };
             boxed_total += if regrid { after } else { before };
-            self.decisions.push(Decision {
+            predictions.push(if regrid { after } else { before });
+            rows.push(Decision {
                 step: self.step,
                 build: self.builds,
                 scope: Scope::Box(b),
                 particles: sample.count() as u64,
                 halo: s.halo[b],
+                regrid: was_per_box && edges != g.edges[b],
+                why: if held {
+                    Why::Held
+                } else if edges != *current {
+                    Why::Regrid
+                } else {
+                    Why::Kept
+                },
+                proposed: chosen,
                 edges: edges.clone(),
                 predicted_before_s: before,
-                predicted_after_s: if regrid { after } else { before },
-                regrid,
-                measured_s: measured.get(b).map(|m| m.seconds).filter(|&t| t > 0.0),
+                predicted_after_s: after,
+                measured_before_s: l.last.filter(|_| was_per_box).map(|m| m.0),
+                measured_after_s: None,
+                counted_before_s: l.last.filter(|_| was_per_box).map(|m| m.1),
+                counted_after_s: None,
             });
             proposed.push(edges);
         }
         // per-box grids only where they pay for their halos: otherwise one global binning
-        let uniform_total = uniform_cost(&uniform);
+        let uniform_total = uniform_raw(&uniform) * correction;
         let all_equal = proposed.windows(2).all(|w| w[0] == w[1]);
-        let use_boxes = self.config.grids == GridChoice::PerBox
-            || (proposed.len() > 1 && !all_equal && boxed_total < (1.0 - h) * uniform_total);
+        let per_box_held = self.scope_loop.held();
+        // the boxes' corrections are in their own loops; the per-box search's own (the halos
+        // gathered, the list assembled) in the scope's: its last build against the boxes' sum
+        let boxes_measured = self.loops.iter().map(|l| l.last.map(compared)).sum::<Option<f64>>();
+        let scope_correction = match (was_per_box, self.scope_loop.last, boxes_measured) {
+            (true, Some(total), Some(sum)) => self.scope_loop.correct(Some(compared(total)), sum),
+            _ => self.scope_loop.correction,
+        };
+        let boxed_predicted = boxed_total * scope_correction;
+        let pays = proposed.len() > 1 && !all_equal && boxed_predicted < (1.0 - h) * uniform_total;
+        let forced = self.config.grids == GridChoice::PerBox;
+        let use_boxes = forced || (pays && (was_per_box || !per_box_held));
+        let mut regrids = 0;
+        let row0 = self.decisions.len();
+        for (b, (mut row, predicted)) in rows.into_iter().zip(predictions).enumerate() {
+            if use_boxes {
+                row.regrid = row.edges != g.edges[b];
+                regrids += row.regrid as u64;
+                // a regrid from a measured binning may go back to it
+                let revert_to = (row.regrid && was_per_box)
+                    .then(|| self.loops[b].last.map(|m| (g.edges[b].clone(), compared(m))))
+                    .flatten();
+                self.loops[b].pending = Some(Pending::new(row0 + b, predicted, revert_to));
+            } else {
+                row.edges.clone_from(&uniform);
+                row.regrid = false;
+                if row.why != Why::Held {
+                    row.why = Why::GlobalGrids;
+                }
+            }
+            self.decisions.push(row);
+        }
+        let last = self.last_global;
+        let scope_row = self.decisions.len();
+        let switched = use_boxes != was_per_box;
+        let uniform_changed = !use_boxes && uniform != current_uniform;
         self.decisions.push(Decision {
             step: self.step,
             build: self.builds,
             scope: if use_boxes { Scope::PerBox } else { Scope::Global },
             particles: p.len() as u64,
             halo: s.halo.iter().sum(),
+            proposed: proposed_uniform,
             edges: if use_boxes { Vec::new() } else { uniform.clone() },
+            regrid: switched || uniform_changed,
+            why: if switched || uniform_changed || first {
+                Why::Regrid
+            } else if (pays && per_box_held) || uniform_held {
+                Why::Held
+            } else {
+                Why::Kept
+            },
             predicted_before_s: uniform_total,
-            predicted_after_s: boxed_total,
-            regrid: use_boxes != g.uniform.is_none(),
-            measured_s: None,
+            predicted_after_s: boxed_predicted,
+            measured_before_s: last.map(|m| m.0),
+            measured_after_s: None,
+            counted_before_s: last.map(|m| m.1),
+            counted_after_s: None,
         });
         if use_boxes {
+            // per-box grids chosen over a measured global search may go back to it
+            let revert_to = (switched && !forced).then(|| last.map(|m| (uniform.clone(), compared(m)))).flatten();
+            self.scope_loop.pending = Some(Pending::new(scope_row, boxed_predicted, revert_to));
             g.edges = proposed;
             g.uniform = None;
             g.global_edges = uniform;
         } else {
+            // a new global binning over a measured one may go back to it
+            let revert_to = uniform_changed
+                .then(|| self.global_loop.last.map(|m| (current_uniform.clone(), compared(m))))
+                .flatten();
+            self.global_loop.pending = Some(Pending::new(scope_row, uniform_total, revert_to));
             g.set_uniform(uniform, domain, skin);
         }
         self.report.regrids += regrids;
         self.report.controls += 1;
         self.report.overhead_s += t.elapsed().as_secs_f64();
+    }
+
+    /// The cost model of one box of per-box grids: the calibration's, or the one fitted to
+    /// every build.
+    fn box_cost(&self) -> CostModel {
+        self.config.calibration.as_ref().map_or(self.cost, Calibration::boxed_model)
+    }
+
+    /// Of a build's (wall-clock, counted) seconds, the one the loops compare.
+    fn compared(&self) -> impl Fn((f64, f64)) -> f64 + Copy {
+        let predictive = self.config.predictive();
+        move |(wall, counted)| if predictive { counted } else { wall }
     }
 }
 
@@ -451,18 +561,29 @@ impl NeighborSearch for Controlled {
             }
         };
         let seconds = t.elapsed().as_secs_f64();
-        if g.uniform.is_some() {
-            if hierarchy {
+        if g.uniform.is_none() {
+            self.close_boxed(seconds, domain, skin);
+        } else {
+            let counted = if hierarchy {
                 // the cost model counts a bottom-up search: the hierarchy's time is no observation of it
                 self.report.hierarchy_builds += 1;
-            } else if !predictive {
+                let per_unit = self.config.calibration.as_ref().map_or(cost.per_test, |c| c.hierarchy_per_unit);
+                per_unit * g.hgrid.level_work()
+            } else {
                 let c = BoxCounts {
                     candidate_tests: stats.candidate_tests,
                     pairs: stats.pairs,
                     seconds,
                     ..g.uniform_counts
                 };
-                observe(&mut self.observations, std::iter::once(&c));
+                if !predictive {
+                    observe(&mut self.observations, std::iter::once(&c));
+                }
+                cost.predict(&calibrate::counts(&c))
+            };
+            self.last_global = Some((seconds, counted));
+            if !calibrating {
+                self.close_global(seconds, counted, hierarchy, domain, skin);
             }
             if calibrating && self.kind.hierarchy_s.is_some_and(|h| seconds > hierarchy::RULED_OUT * h) {
                 // a trial binning measured far slower than the hierarchy: so would the others be
@@ -470,13 +591,15 @@ impl NeighborSearch for Controlled {
             }
             if hierarchy_allowed && !calibrating && !predictive {
                 let left = (self.kind.binned_s, self.kind.hierarchy_s);
+                let g = self.grids.as_mut().expect("set up");
                 let uniform = g.uniform.as_deref().unwrap_or(&[]);
                 let predicted = cost.predict(&Counts::estimate(&g.global, &Binning { edges: uniform.to_vec() }));
                 let switch = self.kind.measured(seconds, self.config.hysteresis, Some(predicted));
                 if switch != Switch::Stay {
                     let (binned, hier) = (left.0.unwrap_or(f64::NAN), left.1.unwrap_or(f64::NAN));
                     let (binned, hier) = if hierarchy { (binned, seconds) } else { (seconds, hier) };
-                    self.kind_decision(p, domain, skin, (binned, hier), Some(seconds));
+                    let why = if switch == Switch::Try { Why::Trial } else { Why::Reverted };
+                    self.kind_decision(p, domain, skin, (binned, hier), Some(seconds), why);
                 }
             }
         }
@@ -495,27 +618,126 @@ impl Controlled {
         let binned = self.cost.predict(&Counts::estimate(&g.global, &Binning { edges: uniform.clone() }));
         let hier = cal.hierarchy_per_unit * g.hgrid.choose_levels(p, domain, skin).1;
         if self.kind.predicted(hier, binned, self.config.hysteresis) != Switch::Stay {
-            self.kind_decision(p, domain, skin, (binned, hier), None);
+            self.kind_decision(p, domain, skin, (binned, hier), None, Why::Regrid);
         }
     }
 
     /// Logs a switch of the global search's kind (to the kind now in `self.kind`), with the
     /// seconds of each kind, binned then hierarchical, measured or predicted.
-    fn kind_decision(&mut self, p: &Particles, domain: &Domain, skin: f64, (binned, hier): (f64, f64), measured: Option<f64>) {
+    fn kind_decision(
+        &mut self,
+        p: &Particles,
+        domain: &Domain,
+        skin: f64,
+        (binned, hier): (f64, f64),
+        measured: Option<f64>,
+        why: Why,
+    ) {
         let g = self.grids.as_mut().expect("set up");
         let to_hierarchy = self.kind.hierarchy;
+        let edges =
+            if to_hierarchy { g.hgrid.choose_levels(p, domain, skin).0.to_vec() } else { g.global_edges.clone() };
         self.decisions.push(Decision {
             step: self.step,
             build: self.builds + measured.is_some() as u64,
             scope: if to_hierarchy { Scope::Hierarchy } else { Scope::Binned },
             particles: p.len() as u64,
             halo: 0,
-            edges: if to_hierarchy { g.hgrid.choose_levels(p, domain, skin).0.to_vec() } else { g.global_edges.clone() },
+            proposed: edges.clone(),
+            edges,
+            regrid: true,
+            why,
             predicted_before_s: if to_hierarchy { binned } else { hier },
             predicted_after_s: if to_hierarchy { hier } else { binned },
-            regrid: true,
-            measured_s: measured,
+            measured_before_s: measured,
+            measured_after_s: None,
+            counted_before_s: None,
+            counted_after_s: None,
         });
+    }
+
+    /// After a per-box build: every box's loop (a box whose regrid measured worse goes back),
+    /// then the loop of the choice of per-box grids (back to the global grids when they
+    /// measured faster).
+    fn close_boxed(&mut self, seconds: f64, domain: &Domain, skin: f64) {
+        let (compared, cost, h) = (self.compared(), self.box_cost(), self.config.hysteresis);
+        let g = self.grids.as_mut().expect("set up");
+        let mut counted_total = 0.0;
+        let mut reverts = Vec::new();
+        for (b, m) in g.boxed.box_counts().enumerate() {
+            let counted = cost.predict(&calibrate::counts(m));
+            counted_total += counted;
+            let l = &mut self.loops[b];
+            if let Some(pending) = &l.pending {
+                let d = &mut self.decisions[pending.decision];
+                (d.measured_after_s, d.counted_after_s) = (Some(m.seconds), Some(counted));
+            }
+            if let Some(edges) = l.measured(m.seconds, counted, compared((m.seconds, counted)), h) {
+                reverts.push((b, edges, (m.seconds, counted), m.particles_binned));
+            }
+        }
+        let at = (self.step, self.builds);
+        for (b, (edges, before), measured, binned) in reverts {
+            // the binning gone back to should cost what it measured
+            self.loops[b].pending = Some(Pending::new(self.decisions.len(), before, None));
+            self.decisions.push(revert(at, Scope::Box(b), binned, edges.clone(), measured));
+            g.edges[b] = edges;
+        }
+        if let Some(pending) = &self.scope_loop.pending {
+            let d = &mut self.decisions[pending.decision];
+            (d.measured_after_s, d.counted_after_s) = (Some(seconds), Some(counted_total));
+        }
+        let total = (seconds, counted_total);
+        if let Some((edges, before)) = self.scope_loop.measured(seconds, counted_total, compared(total), h) {
+            let particles = g.global.count() as u64;
+            self.global_loop.pending = Some(Pending::new(self.decisions.len(), before, None));
+            self.decisions.push(revert(at, Scope::Global, particles, edges.clone(), total));
+            g.set_uniform(edges, domain, skin);
+        }
+    }
+
+    /// After a global build (`hierarchy`: searched as the hierarchy, which the global
+    /// binning's loop does not measure): the global binning's loop (a new binning that
+    /// measured worse goes back).
+    fn close_global(&mut self, seconds: f64, counted: f64, hierarchy: bool, domain: &Domain, skin: f64) {
+        let (compared, h) = (self.compared(), self.config.hysteresis);
+        if let Some(pending) = &self.global_loop.pending {
+            let d = &mut self.decisions[pending.decision];
+            (d.measured_after_s, d.counted_after_s) = (Some(seconds), Some(counted));
+        }
+        if hierarchy {
+            self.global_loop.pending = None;
+            return;
+        }
+        if let Some((edges, before)) = self.global_loop.measured(seconds, counted, compared((seconds, counted)), h) {
+            let g = self.grids.as_mut().expect("set up");
+            let particles = g.global.count() as u64;
+            g.set_uniform(edges.clone(), domain, skin);
+            self.global_loop.pending = Some(Pending::new(self.decisions.len(), before, None));
+            self.decisions.push(revert((self.step, self.builds), Scope::Global, particles, edges, (seconds, counted)));
+        }
+    }
+}
+
+/// The log row of going back to `edges` after the build `at` (step, builds before it)
+/// measured (wall-clock, counted) seconds with the binning left.
+fn revert(at: (u64, u64), scope: Scope, particles: u64, edges: Vec<f64>, (wall, counted): (f64, f64)) -> Decision {
+    Decision {
+        step: at.0,
+        build: at.1 + 1,
+        scope,
+        particles,
+        halo: 0,
+        proposed: edges.clone(),
+        edges,
+        regrid: true,
+        why: Why::Reverted,
+        predicted_before_s: f64::NAN,
+        predicted_after_s: f64::NAN,
+        measured_before_s: Some(wall),
+        measured_after_s: None,
+        counted_before_s: Some(counted),
+        counted_after_s: None,
     }
 }
 

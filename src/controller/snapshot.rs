@@ -2,7 +2,7 @@
 //! observations, build counts, pending trial builds and the decision log, so that a restarted
 //! run goes on deciding where it stopped. None of it changes results, only speed.
 
-use super::{Controlled, ControllerReport, Decision, SearchKind};
+use super::{Controlled, ControllerReport, Decision, Loop, SearchKind};
 use crate::domain::Domain;
 use crate::particles::Particles;
 use polydem_strategies::{CostModel, Counts};
@@ -25,6 +25,11 @@ pub struct ControllerSnapshot {
     pub trials: Vec<Vec<f64>>,
     /// Binned or hierarchical global search, and what each measured.
     pub kind: SearchKind,
+    /// The closed loops: per box, of the choice of per-box grids, of the global binning.
+    pub loops: Vec<Loop>,
+    pub scope_loop: Loop,
+    pub global_loop: Loop,
+    pub last_global: Option<(f64, f64)>,
 }
 
 impl Controlled {
@@ -39,6 +44,10 @@ impl Controlled {
             report: self.report.clone(),
             trials: self.trials.clone(),
             kind: self.kind,
+            loops: self.loops.clone(),
+            scope_loop: self.scope_loop.clone(),
+            global_loop: self.global_loop.clone(),
+            last_global: self.last_global,
         }
     }
 
@@ -81,6 +90,17 @@ impl Controlled {
         self.report = ControllerReport { calibrated_for: self.report.calibrated_for.take(), ..s.report };
         self.trials = s.trials;
         self.kind = s.kind;
+        if self.grids.is_some() && s.loops.len() != self.loops.len() {
+            return Err("malformed: its neighbor controller's loops do not match its boxes".into());
+        }
+        let pending_ok = |l: &Loop| l.pending.as_ref().is_none_or(|p| p.decision < self.decisions.len());
+        if !(s.loops.iter().all(pending_ok) && pending_ok(&s.scope_loop) && pending_ok(&s.global_loop)) {
+            return Err("malformed: its neighbor controller's loops wait on decisions it does not have".into());
+        }
+        self.loops = s.loops;
+        self.scope_loop = s.scope_loop;
+        self.global_loop = s.global_loop;
+        self.last_global = s.last_global;
         Ok(())
     }
 }

@@ -24,7 +24,7 @@ pub use hgrid::LevelChoice;
 pub use list::{NeighborList, MAX_PARTICLES};
 pub use multi_grid::{Cross, MultiGrid, TypeMap};
 pub use rebuild::{RebuildPolicy, RebuildRule, RebuildTracker};
-pub use report::{write_decisions, ControllerReport, Decision, Scope, SearchReport};
+pub use report::{write_decisions, ControllerReport, Decision, Scope, SearchReport, Why};
 pub use single_grid::SingleGrid;
 pub use verify::{first_missed_pair, MissedPair};
 

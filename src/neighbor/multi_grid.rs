@@ -72,6 +72,8 @@ pub struct MultiGrid {
     /// The radius edges of the last build (the map's own, or the levels chosen for it).
     edges: Vec<f64>,
     levels: super::hgrid::LevelChoice,
+    /// The predicted work of the levels last chosen, in distance tests (NaN without levels).
+    work: f64,
     /// The search of a hierarchy of one level: the single grid, without the per-type copies.
     single: super::SingleGrid,
     grids: Vec<TypeGrid>,
@@ -119,6 +121,7 @@ impl MultiGrid {
             cross,
             edges: Vec::new(),
             levels: Default::default(),
+            work: f64::NAN,
             single: super::SingleGrid::new(CutoffRule::SizeAware),
             grids: Vec::new(),
             order: Vec::new(),
@@ -145,11 +148,16 @@ impl MultiGrid {
     /// edges (what its next build will use; any other map: its edges of the last build), and
     /// their predicted work in distance tests (NaN for any other map, or particles of one size).
     pub fn choose_levels(&mut self, p: &Particles, domain: &Domain, skin: f64) -> (&[f64], f64) {
-        let work = match self.types {
-            TypeMap::Levels => self.levels.levels(p, domain, skin, &mut self.edges),
-            _ => f64::NAN,
-        };
-        (&self.edges, work)
+        if self.types == TypeMap::Levels {
+            self.work = self.levels.levels(p, domain, skin, &mut self.edges);
+        }
+        (&self.edges, self.work)
+    }
+
+    /// The predicted work of the levels of the last build or choice, in distance tests (NaN for
+    /// any other map, or particles of one size).
+    pub fn level_work(&self) -> f64 {
+        self.work
     }
 
     /// Assigns types and bins every type on its own grid.
@@ -264,7 +272,7 @@ impl NeighborSearch for MultiGrid {
     fn build(&mut self, p: &Particles, domain: &Domain, skin: f64, list: &mut NeighborList) -> BuildStats {
         let n = p.len();
         if self.types == TypeMap::Levels {
-            self.levels.levels(p, domain, skin, &mut self.edges);
+            self.work = self.levels.levels(p, domain, skin, &mut self.edges);
             if self.edges.is_empty() {
                 return self.single.build(p, domain, skin, list);
             }

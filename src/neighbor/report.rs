@@ -22,6 +22,37 @@ pub enum Scope {
     Binned,
 }
 
+/// Why a decision left the grids as they are after it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Why {
+    /// The proposal took effect (for a box: on per-box grids).
+    Regrid,
+    /// The proposal is what was in force, or gains less than the hysteresis.
+    Kept,
+    /// The box (or the per-box grids) sits this decision out: its last regrid measured worse
+    /// than what it replaced, or its predictions kept missing (backing off).
+    Held,
+    /// The last regrid measured worse than what it replaced: back to that.
+    Reverted,
+    /// A box's proposal, not in force: the domain is searched on global grids.
+    GlobalGrids,
+    /// The first build of a kind of search not measured before (the hierarchy, or binned).
+    Trial,
+}
+
+impl Why {
+    pub fn name(self) -> &'static str {
+        match self {
+            Why::Regrid => "regrid",
+            Why::Kept => "kept",
+            Why::Held => "held",
+            Why::Reverted => "reverted",
+            Why::GlobalGrids => "global-grids",
+            Why::Trial => "trial",
+        }
+    }
+}
+
 /// One decision.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Decision {
@@ -31,24 +62,41 @@ pub struct Decision {
     pub scope: Scope,
     pub particles: u64,
     pub halo: u64,
-    /// The binning in force after the decision (empty for one type; for `PerBox`, none).
+    /// What was proposed: a box's binning by the strategy, the domain's one global binning,
+    /// the hierarchy's levels (empty for one type).
+    pub proposed: Vec<f64>,
+    /// The binning in force after the decision (a box under global grids: theirs; for
+    /// `PerBox`, none).
     pub edges: Vec<f64>,
-    /// Box decisions: the predicted build seconds of the current binning and of the one in
-    /// force after it. Global and per-box decisions: one global binning, then per-box grids.
+    /// Whether the decision changed the grids, and why it did or did not.
+    pub regrid: bool,
+    pub why: Why,
+    /// Box decisions: the predicted build seconds of the binning in force before and of the
+    /// proposal (the model's, times the box's correction from its measured builds). Global and
+    /// per-box decisions: of one global binning, then of per-box grids. Hierarchy and binned:
+    /// of the kind left, then of the kind chosen.
     pub predicted_before_s: f64,
     pub predicted_after_s: f64,
-    /// Whether the decision changed the grids.
-    pub regrid: bool,
-    /// The box's measured seconds at the last per-box build, when there was one.
-    pub measured_s: Option<f64>,
+    /// Measured wall-clock seconds of the last build before the decision and of the first
+    /// after it (of the box, or of the whole build), when it had them.
+    pub measured_before_s: Option<f64>,
+    pub measured_after_s: Option<f64>,
+    /// The same builds' counted work in seconds: their counts (tests, entries, particles,
+    /// stencil walks, cells, grids) times the calibrated costs. With a calibration file these
+    /// are what the loop compares, and are the same in every run.
+    pub counted_before_s: Option<f64>,
+    pub counted_after_s: Option<f64>,
 }
 
-pub const HEADER: &str =
-    "step,build,scope,box,particles,halo,types,edges,predicted_before_s,predicted_after_s,regrid,measured_s";
+pub const HEADER: &str = "step,build,scope,box,particles,halo,proposed_types,proposed_edges,types,edges,regrid,why,\
+                          predicted_before_s,predicted_after_s,measured_before_s,measured_after_s,counted_before_s,\
+                          counted_after_s";
 
 /// Writes the decisions as CSV (edges separated by `;`).
 pub fn write_decisions(out: &mut impl Write, decisions: &[Decision]) -> std::io::Result<()> {
     writeln!(out, "{HEADER}")?;
+    let edges = |e: &[f64]| e.iter().map(|e| format!("{e:e}")).collect::<Vec<_>>().join(";");
+    let seconds = |t: Option<f64>| t.map(|t| format!("{t:e}")).unwrap_or_default();
     for d in decisions {
         let (scope, b) = match d.scope {
             Scope::Box(b) => ("box", b.to_string()),
@@ -57,20 +105,26 @@ pub fn write_decisions(out: &mut impl Write, decisions: &[Decision]) -> std::io:
             Scope::Hierarchy => ("hierarchy", String::new()),
             Scope::Binned => ("binned", String::new()),
         };
-        let edges: Vec<String> = d.edges.iter().map(|e| format!("{e:e}")).collect();
-        let types = if d.scope == Scope::PerBox { String::new() } else { (d.edges.len() + 1).to_string() };
+        let per_box = d.scope == Scope::PerBox;
+        let types = if per_box { String::new() } else { (d.edges.len() + 1).to_string() };
         writeln!(
             out,
-            "{},{},{scope},{b},{},{},{types},{},{:e},{:e},{},{}",
+            "{},{},{scope},{b},{},{},{},{},{types},{},{},{},{:e},{:e},{},{},{},{}",
             d.step,
             d.build,
             d.particles,
             d.halo,
-            edges.join(";"),
+            d.proposed.len() + 1,
+            edges(&d.proposed),
+            edges(&d.edges),
+            d.regrid,
+            d.why.name(),
             d.predicted_before_s,
             d.predicted_after_s,
-            d.regrid,
-            d.measured_s.map(|t| format!("{t:e}")).unwrap_or_default()
+            seconds(d.measured_before_s),
+            seconds(d.measured_after_s),
+            seconds(d.counted_before_s),
+            seconds(d.counted_after_s),
         )?;
     }
     Ok(())

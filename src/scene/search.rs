@@ -113,7 +113,10 @@ pub(super) fn neighbor_search(
 pub(super) fn load_calibration(path: &Path, key: &str) -> Result<Calibration, SceneError> {
     let shown = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| {
-        SceneError::new(key, format!("cannot read the calibration file `{shown}`: {e} (write one with `polydem calibrate`)"))
+        SceneError::new(
+            key,
+            format!("cannot read the calibration file `{shown}`: {e} (write one with `polydem calibrate`)"),
+        )
     })?;
     let in_file = |k: &str, m: &str| SceneError::new(key, format!("calibration file `{shown}`, at `{k}`: {m}"));
     let cal: Calibration = super::de::parse_toml(&text, "calibration").map_err(|e| in_file(&e.key, &e.message))?;
