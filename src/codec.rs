@@ -247,6 +247,18 @@ impl<A: Codec, B: Codec> Codec for (A, B) {
     }
 }
 
+impl<A: Encode, B: Encode, C: Encode> Encode for (A, B, C) {
+    fn put(&self, w: &mut Writer) {
+        w.put(&self.0).put(&self.1).put(&self.2);
+    }
+}
+
+impl<A: Codec, B: Codec, C: Codec> Codec for (A, B, C) {
+    fn get(r: &mut Reader) -> Result<Self, String> {
+        Ok((r.get()?, r.get()?, r.get()?))
+    }
+}
+
 impl<T: Encode, const N: usize> Encode for [T; N] {
     fn put(&self, w: &mut Writer) {
         for v in self {

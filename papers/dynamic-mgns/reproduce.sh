@@ -22,17 +22,22 @@ warm() {  # experiment: its scene warmed 5000 steps, then the variants the decis
   python3 experiments/scene_set.py $W/$1/$1-warm.toml $W/$1/$1-warm-per-box.toml output.vtk=false \
       neighbor.controller.grids='"per-box"' > /dev/null
 }
-decisions() {  # experiment label variant: 40 000 steps with the dynamic controller on the committed calibration
-  # (calibration.toml: the decisions follow from it and the counts, the same on any machine), decisions.csv kept
+decisions() {  # experiment label variant [wall]: 40 000 steps with the dynamic controller on the committed
+  # calibration (calibration.toml: the decisions follow from it and the counts, the same on any machine), or with
+  # `wall` on its own wall-clock timings; decisions.csv kept
+  local cal="--calibration $P/calibration.toml"
+  [ "${4:-}" = wall ] && cal=""
   $POLYDEM run $W/$1/$1-warm-$3.toml --neighbor dynamic --steps 40000 --threads 1 --overwrite \
-      --calibration $P/calibration.toml --out $OUT/runs/$2 > $OUT/runs/$2.log
+      $cal --out $OUT/runs/$2 > $OUT/runs/$2.log
 }
 analyze() {  # results.csv: analyze.py writes tables.md and the figures beside it, from the decision logs in decisions/
   $PY $P/analyze.py --csv $1 \
     --decisions rotating-drum=$P/decisions/rotating-drum-decisions.csv \
     --decisions rotating-drum-per-box=$P/decisions/rotating-drum-perbox.csv \
     --decisions segregated-column=$P/decisions/segregated-column-decisions.csv \
-    --decisions segregated-column-per-box=$P/decisions/segregated-column-perbox.csv
+    --decisions segregated-column-per-box=$P/decisions/segregated-column-perbox.csv \
+    --decisions rotating-drum-per-box-wall=$P/decisions/rotating-drum-perbox-wall.csv \
+    --decisions segregated-column-per-box-wall=$P/decisions/segregated-column-perbox-wall.csv
 }
 
 mkdir -p $OUT/runs
@@ -79,6 +84,11 @@ for e in rotating-drum segregated-column; do
   cp $OUT/runs/$e/decisions.csv $P/decisions/$e-decisions.csv
   cp $OUT/runs/$e-per-box/decisions.csv $P/decisions/$e-perbox.csv
 done
+# per-box grids forced on the run's own timings: the closed loop on wall-clock measurements
+decisions rotating-drum rotating-drum-per-box-wall per-box wall & \
+  decisions segregated-column segregated-column-per-box-wall per-box wall
+wait
+for e in rotating-drum segregated-column; do cp $OUT/runs/$e-per-box-wall/decisions.csv $P/decisions/$e-perbox-wall.csv; done
 # the Targets section's forced per-box grids against the global per-species grids: 600 steps x 6 interleaved
 for e in rotating-drum segregated-column; do
   $POLYDEM bench $W/$e/$e-warm-per-box.toml --neighbor multi-grid,dynamic --steps 600 --repeat 6 --threads 1 \

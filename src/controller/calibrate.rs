@@ -130,7 +130,7 @@ pub fn time_builds(p: &Particles, domain: &Domain, skin: f64, repeats: usize) ->
         };
         timed.push(Timed::Binned { edges: edges.clone(), counts: counts(&c), seconds });
         let mut layouts: Vec<BoxLayout> = Vec::new();
-        for per_axis in [2.0, 3.0] {
+        for per_axis in [2.0, 3.0, 4.0] {
             let layout = BoxLayout::new(domain, domain.length().max_element() / per_axis, reach);
             if layout.n_boxes() > 1 && layouts.iter().all(|l| l.dims != layout.dims) {
                 layouts.push(layout);
@@ -221,16 +221,13 @@ pub fn counts(c: &BoxCounts) -> Counts {
         candidate_tests: c.candidate_tests as f64,
         list_entries: c.pairs as f64,
         particles_binned: c.particles_binned as f64,
+        halo_binned: c.halo_binned as f64,
         stencil_visits: c.stencil_visits as f64,
         grid_cells: c.grid_cells as f64,
         grids: c.grids as f64,
     }
 }
 
-/// The model's coefficients in the order of [`Counts`]' fields (for reports).
-pub fn coefficients(m: &CostModel) -> [f64; 6] {
-    [m.per_test, m.per_entry, m.per_particle, m.per_stencil, m.per_cell, m.per_grid]
-}
 
 #[cfg(test)]
 mod tests {

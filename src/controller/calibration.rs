@@ -24,6 +24,8 @@ pub struct PerOperation {
     pub entry: f64,
     /// A particle binned (owned or halo).
     pub particle: f64,
+    /// A halo particle, beyond its binning (its copy into the box).
+    pub halo: f64,
     /// A (particle, grid) stencil walk.
     pub stencil: f64,
     /// A grid cell set up.
@@ -85,6 +87,7 @@ impl Calibration {
             per_test: b.test,
             per_entry: b.entry,
             per_particle: b.particle,
+            per_halo: b.halo,
             per_stencil: b.stencil,
             per_cell: b.cell,
             per_grid: b.grid,
@@ -96,6 +99,7 @@ impl Calibration {
             test: m.per_test,
             entry: m.per_entry,
             particle: m.per_particle,
+            halo: m.per_halo,
             stencil: m.per_stencil,
             cell: m.per_cell,
             grid: m.per_grid,

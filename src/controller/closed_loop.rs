@@ -1,12 +1,15 @@
-//! The closed loop around a decision, like AMR regridding with an error estimator: the second
-//! build after a decision (the first fills the new grids' buffers) measures what it predicted, the measured over predicted ratio
-//! corrects later predictions (per box, and for the global grids), a regrid that measured
-//! worse than what it replaced is reverted, and a box whose predictions keep missing, or that
-//! reverted, sits out a number of decisions that doubles each time.
+//! The closed loop around a decision, like AMR regridding with an error estimator: at each
+//! decision, the recent measured builds against the model's prediction of them (for the
+//! binning in force, from the sample now) correct the predictions of every binning considered
+//! (per box, for the choice of per-box grids, for the global binning); after a decision the
+//! loop skips one build (it sizes the new grids' buffers) and takes the least of the next
+//! [`MEASURED`] as what the decision got; a regrid that got worse than what it replaced (by
+//! the hysteresis) is reverted, and a box whose predictions keep missing, or that reverted,
+//! sits out a number of decisions that doubles each time.
 //!
-//! What is measured is the build's wall-clock time, or, with a calibration file, its counted
-//! work in calibrated seconds (then every step of the loop is a function of counts, and the
-//! same in every run).
+//! What is compared is the builds' wall-clock time (their least, which this VM's slow spells
+//! move least), or, with a calibration file, their counted work in calibrated seconds (then
+//! every step of the loop is a function of counts, and the same in every run).
 
 /// A prediction off by more than this fraction of the measurement is a miss.
 pub const MISS: f64 = 0.3;
@@ -14,8 +17,16 @@ pub const MISS: f64 = 0.3;
 const MISSES_TO_BACK_OFF: u32 = 2;
 /// The longest back-off, in decisions: 2^6.
 const LONGEST_HOLD: u32 = 6;
+/// Builds after a decision that the loop does not measure: the first, which sizes the new
+/// grids' buffers (allocation and cold caches made it up to twice the next build's time).
+pub const SKIP: u32 = 1;
+/// Builds whose least is a measurement, before a decision and after it.
+pub const MEASURED: usize = 3;
 
-/// A decision waiting for its first measured build.
+/// A build's (wall-clock seconds, counted seconds, the one of them the loop compares).
+pub type Measured = (f64, f64, f64);
+
+/// A decision waiting for its measured builds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pending {
     /// Its row in the decision log.
@@ -25,18 +36,27 @@ pub struct Pending {
     /// For a regrid: the binning it replaced and that binning's measured cost (what the
     /// loop compares), to go back to if the new one measures worse.
     pub revert_to: Option<(Vec<f64>, f64)>,
-    /// Builds still to pass before the one measured.
+    /// Builds still to pass before the measured ones.
     pub skip: u32,
+    /// The measured builds so far.
+    pub seen: Vec<Measured>,
 }
-
-/// Builds after a decision that the loop does not measure: the first, which sizes the new
-/// grids' buffers (allocation and cold caches made it up to twice the next build's time).
-pub const SKIP: u32 = 1;
 
 impl Pending {
     pub fn new(decision: usize, predicted: f64, revert_to: Option<(Vec<f64>, f64)>) -> Self {
-        Self { decision, predicted, revert_to, skip: SKIP }
+        Self { decision, predicted, revert_to, skip: SKIP, seen: Vec::new() }
     }
+}
+
+/// What the loop made of a decision once its builds were measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checked {
+    /// The decision's row in the log.
+    pub decision: usize,
+    /// The least of its measured builds.
+    pub got: Measured,
+    /// The binning to go back to, and what it had measured.
+    pub revert: Option<(Vec<f64>, f64)>,
 }
 
 /// The loop of one decision maker (a box, the choice of per-box grids, the global binning).
@@ -49,15 +69,20 @@ pub struct Loop {
     /// Decisions still to sit out.
     pub hold: u64,
     pub reverts: u32,
-    /// Wall-clock and counted seconds of the last measured build.
-    pub last: Option<(f64, f64)>,
+    /// The last [`MEASURED`] builds, oldest first.
+    pub recent: Vec<Measured>,
     pub pending: Option<Pending>,
 }
 
 impl Default for Loop {
     fn default() -> Self {
-        Self { correction: 1.0, misses: 0, hold: 0, reverts: 0, last: None, pending: None }
+        Self { correction: 1.0, misses: 0, hold: 0, reverts: 0, recent: Vec::new(), pending: None }
     }
+}
+
+/// The build of least compared cost.
+pub fn least(builds: &[Measured]) -> Option<Measured> {
+    builds.iter().copied().min_by(|a, b| a.2.total_cmp(&b.2))
 }
 
 impl Loop {
@@ -68,43 +93,62 @@ impl Loop {
         held
     }
 
-    /// At a decision: the correction from the last measured build (`compared`: what the loop
-    /// reads of it) and the model's prediction of that build now (`raw`); unchanged without
-    /// either.
-    pub fn correct(&mut self, compared: Option<f64>, raw: f64) -> f64 {
-        if let Some(m) = compared.filter(|&m| m > 0.0 && m.is_finite() && raw > 0.0) {
+    /// The least of the recent builds.
+    pub fn last(&self) -> Option<Measured> {
+        least(&self.recent)
+    }
+
+    /// At a decision: the correction from the recent builds and the model's prediction of
+    /// them now (`raw`), when `measured` (they were of the binning in force); else unchanged.
+    pub fn correct(&mut self, measured: bool, raw: f64) -> f64 {
+        if let Some(m) = self.last().map(|m| m.2).filter(|&m| measured && m > 0.0 && m.is_finite() && raw > 0.0) {
             self.correction = m / raw;
         }
         self.correction
     }
 
-    /// A measured build (`wall`, `counted` seconds; `compared`: the one the loop reads). With a
-    /// decision pending and its builds to skip passed: counts a miss of its prediction, and
-    /// returns the binning to revert to, with its measured cost, when a regrid measured worse
-    /// than what it replaced by more than `hysteresis`.
-    pub fn measured(&mut self, wall: f64, counted: f64, compared: f64, hysteresis: f64) -> Option<(Vec<f64>, f64)> {
-        self.last = Some((wall, counted));
-        if let Some(p) = self.pending.as_mut().filter(|p| p.skip > 0) {
+    /// Forgets the recent builds (the search they measured is gone).
+    pub fn forget(&mut self) {
+        self.recent.clear();
+    }
+
+    /// A measured build. Once a pending decision's builds are measured: counts a miss of its
+    /// prediction, and says whether to revert (a regrid that measured worse than what it
+    /// replaced by more than `hysteresis`).
+    pub fn measured(&mut self, build: Measured, hysteresis: f64) -> Option<Checked> {
+        if self.recent.len() == MEASURED {
+            self.recent.remove(0);
+        }
+        self.recent.push(build);
+        let p = self.pending.as_mut()?;
+        if p.skip > 0 {
             p.skip -= 1;
             return None;
         }
-        let p = self.pending.take()?;
-        if !(compared > 0.0 && compared.is_finite()) {
+        p.seen.push(build);
+        if p.seen.len() < MEASURED {
             return None;
         }
-        let missed = (p.predicted / compared - 1.0).abs() > MISS;
+        let p = self.pending.take()?;
+        let got = least(&p.seen)?;
+        let mut checked = Checked { decision: p.decision, got, revert: None };
+        if !(got.2 > 0.0 && got.2.is_finite()) {
+            return Some(checked);
+        }
+        let missed = (p.predicted / got.2 - 1.0).abs() > MISS;
         self.misses = if missed { self.misses + 1 } else { 0 };
         if let Some((edges, before)) = p.revert_to {
-            if compared > (1.0 + hysteresis) * before {
+            if got.2 > (1.0 + hysteresis) * before {
                 self.reverts += 1;
                 self.hold = 1 << self.reverts.min(LONGEST_HOLD);
-                return Some((edges, before));
+                checked.revert = Some((edges, before));
+                return Some(checked);
             }
         }
         if self.misses >= MISSES_TO_BACK_OFF {
             self.hold = 1 << self.misses.min(LONGEST_HOLD);
         }
-        None
+        Some(checked)
     }
 }
 
@@ -112,46 +156,55 @@ impl Loop {
 mod tests {
     use super::*;
 
+    /// A pending decision whose skipped build has passed.
     fn pending(predicted: f64, revert_to: Option<(Vec<f64>, f64)>) -> Option<Pending> {
-        Some(Pending { skip: 0, ..Pending::new(0, predicted, revert_to) })
+        Some(Pending { skip: 0, ..Pending::new(7, predicted, revert_to) })
+    }
+
+    /// Measures `times` (wall = counted = compared); the last call's answer.
+    fn measure(l: &mut Loop, times: &[f64]) -> Option<Checked> {
+        times.iter().map(|&t| l.measured((t, t, t), 0.1)).last().flatten()
     }
 
     #[test]
-    fn a_measurement_corrects_the_model_and_a_worse_regrid_is_reverted_and_held() {
+    fn the_least_of_three_builds_checks_a_decision_and_a_worse_regrid_is_reverted_and_held() {
         let mut l = Loop::default();
         // nothing measured: no correction
-        assert_eq!(l.correct(None, 2.0), 1.0);
-        // predicted 1, measured 2: a miss; the model predicting 1 for it corrects by 2
+        assert_eq!(l.correct(true, 2.0), 1.0);
+        // predicted 1, measured 2.5, 2, 3: the least, 2, is a miss
         l.pending = pending(1.0, None);
-        assert_eq!(l.measured(2.0, 2.0, 2.0, 0.1), None);
+        assert_eq!(measure(&mut l, &[2.5, 2.0]), None);
+        let c = measure(&mut l, &[3.0]).expect("three builds measured");
+        assert_eq!((c.decision, c.got, c.revert), (7, (2.0, 2.0, 2.0), None));
         assert_eq!((l.misses, l.hold), (1, 0));
-        assert_eq!(l.correct(l.last.map(|m| m.1), 1.0), 2.0);
-        // corrected prediction right: no miss; nothing pending, nothing changes but the last
-        l.pending = pending(2.0, None);
-        assert_eq!(l.measured(2.1, 2.1, 2.1, 0.1), None);
-        assert_eq!(l.misses, 0);
-        assert_eq!(l.measured(9.0, 9.0, 9.0, 0.1), None);
-        assert_eq!(l.last, Some((9.0, 9.0)));
+        // the model predicting 1 for the recent builds now: corrected by their least, 2
+        assert_eq!(l.correct(true, 1.0), 2.0);
+        assert_eq!(l.correct(false, 1.0), 2.0, "builds of another binning correct nothing");
+        // only the last three builds are recent
+        measure(&mut l, &[9.0, 9.0, 9.0]);
+        assert_eq!(l.last(), Some((9.0, 9.0, 9.0)));
         // a regrid measured 3 where the binning it replaced measured 2: back to it, held 2
         l.pending = pending(3.0, Some((vec![1.0], 2.0)));
-        assert_eq!(l.measured(3.0, 3.0, 3.0, 0.1), Some((vec![1.0], 2.0)));
-        assert_eq!((l.reverts, l.hold), (1, 2));
+        let c = measure(&mut l, &[3.0, 3.0, 3.0]).unwrap();
+        assert_eq!(c.revert, Some((vec![1.0], 2.0)));
+        assert_eq!((l.reverts, l.hold, l.misses), (1, 2, 0));
         assert!(l.held() && l.held() && !l.held());
         // within the hysteresis: kept
         l.pending = pending(2.0, Some((vec![1.0], 2.0)));
-        assert_eq!(l.measured(2.1, 2.1, 2.1, 0.1), None);
+        assert_eq!(measure(&mut l, &[2.1, 2.1, 2.1]).unwrap().revert, None);
         // the second revert holds 4
         l.pending = pending(2.0, Some((vec![], 1.0)));
-        assert_eq!(l.measured(2.0, 2.0, 2.0, 0.1), Some((vec![], 1.0)));
+        assert!(measure(&mut l, &[2.0, 2.0, 2.0]).unwrap().revert.is_some());
         assert_eq!(l.hold, 4);
     }
 
     #[test]
     fn the_first_build_after_a_decision_is_not_measured() {
         let mut l = Loop { pending: Some(Pending::new(3, 1.0, Some((vec![], 1.0)))), ..Loop::default() };
-        assert_eq!(l.measured(5.0, 5.0, 5.0, 0.1), None);
-        assert_eq!((l.last.is_some(), l.pending.as_ref().map(|p| p.skip)), (true, Some(0)));
-        assert_eq!(l.measured(5.0, 5.0, 5.0, 0.1), Some((vec![], 1.0)));
+        // a slow first build (buffers sized) is skipped: the next three are fine
+        assert_eq!(measure(&mut l, &[5.0]), None);
+        assert_eq!(l.pending.as_ref().map(|p| (p.skip, p.seen.len())), Some((0, 0)));
+        assert_eq!(measure(&mut l, &[1.0, 1.0, 1.0]).unwrap().revert, None);
     }
 
     #[test]
@@ -160,7 +213,8 @@ mod tests {
         for (k, hold) in [(0, 0), (1, 4), (2, 8)] {
             // the model keeps predicting a tenth of the time, whatever the correction says
             l.pending = pending(1.0, None);
-            l.measured(10.0 * (k + 1) as f64, 0.0, 10.0 * (k + 1) as f64, 0.1);
+            let t = 10.0 * (k + 1) as f64;
+            measure(&mut l, &[t, t, t]);
             assert_eq!(l.hold, hold, "after {} misses", l.misses);
         }
     }

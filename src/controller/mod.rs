@@ -18,7 +18,7 @@ mod snapshot;
 
 pub use crate::neighbor::{write_decisions, ControllerReport, Decision, Scope, Why};
 pub use calibration::Calibration;
-pub use closed_loop::{Loop, Pending};
+pub use closed_loop::{Checked, Loop, Measured, Pending};
 pub use hierarchy::{SearchKind, Switch};
 pub use sample::{sample_boxes, BoxSamples};
 pub use snapshot::ControllerSnapshot;
@@ -166,8 +166,8 @@ pub struct Controlled {
     loops: Vec<Loop>,
     scope_loop: Loop,
     global_loop: Loop,
-    /// Wall-clock and counted seconds of the last global build (binned or hierarchical).
-    last_global: Option<(f64, f64)>,
+    /// The recent global builds (binned or hierarchical).
+    last_global: Vec<Measured>,
 }
 
 impl Controlled {
@@ -198,7 +198,7 @@ impl Controlled {
             loops: Vec::new(),
             scope_loop: Loop::default(),
             global_loop: Loop::default(),
-            last_global: None,
+            last_global: Vec::new(),
         }
     }
 
@@ -217,7 +217,7 @@ impl Controlled {
     pub fn summary(&self) -> ControllerReport {
         let mut r = self.report.clone();
         r.builds = self.builds;
-        r.cost_model = calibrate::coefficients(&self.cost);
+        r.cost_model = self.cost.coefficients();
         if let Some(g) = &self.grids {
             r.boxes = g.boxed.layout().n_boxes();
             r.box_dims = g.boxed.layout().dims;
@@ -265,7 +265,7 @@ impl Controlled {
         }
         let t = Instant::now();
         let first = self.report.controls == 0;
-        let (compared, box_cost) = (self.compared(), self.box_cost());
+        let box_cost = self.box_cost();
         let g = self.grids.as_mut().expect("grids are set up before the first control");
         let s = sample_boxes(p, g.boxed.layout(), g.range, self.config.histogram_bins, skin);
         if let Some(fit) = CostModel::fit(self.observations.make_contiguous(), &self.cost) {
@@ -277,6 +277,7 @@ impl Controlled {
         let predict = |sample: &PsdSample, edges: &[f64], halo: u64| {
             let mut c = Counts::estimate(sample, &Binning { edges: edges.to_vec() });
             c.particles_binned += halo as f64;
+            c.halo_binned = halo as f64;
             if halo > 0 {
                 box_cost.predict(&c)
             } else {
@@ -297,9 +298,8 @@ impl Controlled {
         let current_uniform = g.global_edges.clone();
         let proposed_uniform = choose(&s.global);
         let uniform_raw = |e: &[f64]| s.samples.iter().map(|b| predict(b, e, 0)).sum::<f64>();
-        // the last binned global build measured against the model's prediction of it now
-        let measured_uniform = self.global_loop.last.filter(|_| !was_per_box).map(compared);
-        let correction = self.global_loop.correct(measured_uniform, uniform_raw(&current_uniform));
+        // the recent binned global builds measured against the model's prediction of them now
+        let correction = self.global_loop.correct(!was_per_box, uniform_raw(&current_uniform));
         let uniform_held = self.global_loop.held();
         let uniform =
             if first || (!uniform_held && uniform_raw(&proposed_uniform) < (1.0 - h) * uniform_raw(&current_uniform)) {
@@ -316,8 +316,8 @@ impl Controlled {
             let current = if was_per_box { &g.edges[b] } else { &uniform };
             let chosen = choose(sample);
             let (raw_before, raw_after) = (predict(sample, current, s.halo[b]), predict(sample, &chosen, s.halo[b]));
-            // the box's last measured build against the model's prediction of it now
-            let correction = l.correct(l.last.filter(|_| was_per_box).map(compared), raw_before);
+            // the box's recent builds measured against the model's prediction of them now
+            let correction = l.correct(was_per_box, raw_before);
             let (before, after) = (raw_before * correction, raw_after * correction);
             let held = l.held();
             let regrid = !held && (first || after < (1.0 - h) * before);
@@ -342,9 +342,9 @@ impl Controlled {
                 edges: edges.clone(),
                 predicted_before_s: before,
                 predicted_after_s: after,
-                measured_before_s: l.last.filter(|_| was_per_box).map(|m| m.0),
+                measured_before_s: l.last().filter(|_| was_per_box).map(|m| m.0),
                 measured_after_s: None,
-                counted_before_s: l.last.filter(|_| was_per_box).map(|m| m.1),
+                counted_before_s: l.last().filter(|_| was_per_box).map(|m| m.1),
                 counted_after_s: None,
             });
             proposed.push(edges);
@@ -354,12 +354,9 @@ impl Controlled {
         let all_equal = proposed.windows(2).all(|w| w[0] == w[1]);
         let per_box_held = self.scope_loop.held();
         // the boxes' corrections are in their own loops; the per-box search's own (the halos
-        // gathered, the list assembled) in the scope's: its last build against the boxes' sum
-        let boxes_measured = self.loops.iter().map(|l| l.last.map(compared)).sum::<Option<f64>>();
-        let scope_correction = match (was_per_box, self.scope_loop.last, boxes_measured) {
-            (true, Some(total), Some(sum)) => self.scope_loop.correct(Some(compared(total)), sum),
-            _ => self.scope_loop.correction,
-        };
+        // gathered, the list assembled) in the scope's: its recent builds against the boxes' sum
+        let boxes_measured = self.loops.iter().map(|l| l.last().map(|m| m.2)).sum::<Option<f64>>();
+        let scope_correction = self.scope_loop.correct(was_per_box && boxes_measured.is_some(), boxes_measured.unwrap_or(0.0));
         let boxed_predicted = boxed_total * scope_correction;
         let pays = proposed.len() > 1 && !all_equal && boxed_predicted < (1.0 - h) * uniform_total;
         let forced = self.config.grids == GridChoice::PerBox;
@@ -372,7 +369,7 @@ impl Controlled {
                 regrids += row.regrid as u64;
                 // a regrid from a measured binning may go back to it
                 let revert_to = (row.regrid && was_per_box)
-                    .then(|| self.loops[b].last.map(|m| (g.edges[b].clone(), compared(m))))
+                    .then(|| self.loops[b].last().map(|m| (g.edges[b].clone(), m.2)))
                     .flatten();
                 self.loops[b].pending = Some(Pending::new(row0 + b, predicted, revert_to));
             } else {
@@ -384,7 +381,7 @@ impl Controlled {
             }
             self.decisions.push(row);
         }
-        let last = self.last_global;
+        let last = closed_loop::least(&self.last_global);
         let scope_row = self.decisions.len();
         let switched = use_boxes != was_per_box;
         let uniform_changed = !use_boxes && uniform != current_uniform;
@@ -411,9 +408,18 @@ impl Controlled {
             counted_before_s: last.map(|m| m.1),
             counted_after_s: None,
         });
+        if switched {
+            // the recent builds measured the search left
+            if use_boxes {
+                self.scope_loop.forget();
+                self.loops.iter_mut().for_each(Loop::forget);
+            } else {
+                self.global_loop.forget();
+            }
+        }
         if use_boxes {
             // per-box grids chosen over a measured global search may go back to it
-            let revert_to = (switched && !forced).then(|| last.map(|m| (uniform.clone(), compared(m)))).flatten();
+            let revert_to = (switched && !forced).then(|| last.map(|m| (uniform.clone(), m.2))).flatten();
             self.scope_loop.pending = Some(Pending::new(scope_row, boxed_predicted, revert_to));
             g.edges = proposed;
             g.uniform = None;
@@ -421,7 +427,7 @@ impl Controlled {
         } else {
             // a new global binning over a measured one may go back to it
             let revert_to = uniform_changed
-                .then(|| self.global_loop.last.map(|m| (current_uniform.clone(), compared(m))))
+                .then(|| self.global_loop.last().map(|m| (current_uniform.clone(), m.2)))
                 .flatten();
             self.global_loop.pending = Some(Pending::new(scope_row, uniform_total, revert_to));
             g.set_uniform(uniform, domain, skin);
@@ -581,7 +587,10 @@ impl NeighborSearch for Controlled {
                 }
                 cost.predict(&calibrate::counts(&c))
             };
-            self.last_global = Some((seconds, counted));
+            if self.last_global.len() == closed_loop::MEASURED {
+                self.last_global.remove(0);
+            }
+            self.last_global.push((seconds, counted, self.compared()((seconds, counted))));
             if !calibrating {
                 self.close_global(seconds, counted, hierarchy, domain, skin);
             }
@@ -661,38 +670,39 @@ impl Controlled {
     /// measured faster).
     fn close_boxed(&mut self, seconds: f64, domain: &Domain, skin: f64) {
         let (compared, cost, h) = (self.compared(), self.box_cost(), self.config.hysteresis);
+        let at = (self.step, self.builds);
         let g = self.grids.as_mut().expect("set up");
         let mut counted_total = 0.0;
         let mut reverts = Vec::new();
         for (b, m) in g.boxed.box_counts().enumerate() {
             let counted = cost.predict(&calibrate::counts(m));
             counted_total += counted;
-            let l = &mut self.loops[b];
-            if let Some(pending) = &l.pending {
-                let d = &mut self.decisions[pending.decision];
-                (d.measured_after_s, d.counted_after_s) = (Some(m.seconds), Some(counted));
-            }
-            if let Some(edges) = l.measured(m.seconds, counted, compared((m.seconds, counted)), h) {
-                reverts.push((b, edges, (m.seconds, counted), m.particles_binned));
+            let build = (m.seconds, counted, compared((m.seconds, counted)));
+            if let Some(c) = self.loops[b].measured(build, h) {
+                record(&mut self.decisions, &c);
+                if let Some(to) = c.revert {
+                    reverts.push((b, to, c.got, m.particles_binned));
+                }
             }
         }
-        let at = (self.step, self.builds);
-        for (b, (edges, before), measured, binned) in reverts {
+        for (b, (edges, before), got, binned) in reverts {
             // the binning gone back to should cost what it measured
             self.loops[b].pending = Some(Pending::new(self.decisions.len(), before, None));
-            self.decisions.push(revert(at, Scope::Box(b), binned, edges.clone(), measured));
+            self.loops[b].forget();
+            self.decisions.push(revert(at, Scope::Box(b), binned, edges.clone(), got));
             g.edges[b] = edges;
         }
-        if let Some(pending) = &self.scope_loop.pending {
-            let d = &mut self.decisions[pending.decision];
-            (d.measured_after_s, d.counted_after_s) = (Some(seconds), Some(counted_total));
-        }
-        let total = (seconds, counted_total);
-        if let Some((edges, before)) = self.scope_loop.measured(seconds, counted_total, compared(total), h) {
-            let particles = g.global.count() as u64;
-            self.global_loop.pending = Some(Pending::new(self.decisions.len(), before, None));
-            self.decisions.push(revert(at, Scope::Global, particles, edges.clone(), total));
-            g.set_uniform(edges, domain, skin);
+        let total = (seconds, counted_total, compared((seconds, counted_total)));
+        if let Some(c) = self.scope_loop.measured(total, h) {
+            record(&mut self.decisions, &c);
+            if let Some((edges, before)) = c.revert {
+                let particles = g.global.count() as u64;
+                self.global_loop.pending = Some(Pending::new(self.decisions.len(), before, None));
+                self.global_loop.forget();
+                self.loops.iter_mut().for_each(Loop::forget);
+                self.decisions.push(revert(at, Scope::Global, particles, edges.clone(), c.got));
+                g.set_uniform(edges, domain, skin);
+            }
         }
     }
 
@@ -700,28 +710,33 @@ impl Controlled {
     /// binning's loop does not measure): the global binning's loop (a new binning that
     /// measured worse goes back).
     fn close_global(&mut self, seconds: f64, counted: f64, hierarchy: bool, domain: &Domain, skin: f64) {
-        let (compared, h) = (self.compared(), self.config.hysteresis);
-        if let Some(pending) = &self.global_loop.pending {
-            let d = &mut self.decisions[pending.decision];
-            (d.measured_after_s, d.counted_after_s) = (Some(seconds), Some(counted));
-        }
         if hierarchy {
             self.global_loop.pending = None;
             return;
         }
-        if let Some((edges, before)) = self.global_loop.measured(seconds, counted, compared((seconds, counted)), h) {
+        let build = (seconds, counted, self.compared()((seconds, counted)));
+        let Some(c) = self.global_loop.measured(build, self.config.hysteresis) else { return };
+        record(&mut self.decisions, &c);
+        if let Some((edges, before)) = c.revert {
             let g = self.grids.as_mut().expect("set up");
             let particles = g.global.count() as u64;
             g.set_uniform(edges.clone(), domain, skin);
             self.global_loop.pending = Some(Pending::new(self.decisions.len(), before, None));
-            self.decisions.push(revert((self.step, self.builds), Scope::Global, particles, edges, (seconds, counted)));
+            self.global_loop.forget();
+            self.decisions.push(revert((self.step, self.builds), Scope::Global, particles, edges, c.got));
         }
     }
 }
 
+/// Writes what the loop measured after a decision into its row.
+fn record(decisions: &mut [Decision], c: &Checked) {
+    let d = &mut decisions[c.decision];
+    (d.measured_after_s, d.counted_after_s) = (Some(c.got.0), Some(c.got.1));
+}
+
 /// The log row of going back to `edges` after the build `at` (step, builds before it)
 /// measured (wall-clock, counted) seconds with the binning left.
-fn revert(at: (u64, u64), scope: Scope, particles: u64, edges: Vec<f64>, (wall, counted): (f64, f64)) -> Decision {
+fn revert(at: (u64, u64), scope: Scope, particles: u64, edges: Vec<f64>, (wall, counted, _): Measured) -> Decision {
     Decision {
         step: at.0,
         build: at.1 + 1,

@@ -29,7 +29,7 @@ pub struct ControllerSnapshot {
     pub loops: Vec<Loop>,
     pub scope_loop: Loop,
     pub global_loop: Loop,
-    pub last_global: Option<(f64, f64)>,
+    pub last_global: Vec<super::Measured>,
 }
 
 impl Controlled {
@@ -47,7 +47,7 @@ impl Controlled {
             loops: self.loops.clone(),
             scope_loop: self.scope_loop.clone(),
             global_loop: self.global_loop.clone(),
-            last_global: self.last_global,
+            last_global: self.last_global.clone(),
         }
     }
 

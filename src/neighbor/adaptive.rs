@@ -26,6 +26,8 @@ pub struct BoxCounts {
     pub candidate_tests: u64,
     /// Owned plus halo particles binned.
     pub particles_binned: u64,
+    /// Of those, the halo's.
+    pub halo_binned: u64,
     /// Owned particles times the grids each searched.
     pub stencil_visits: u64,
     pub grid_cells: u64,
@@ -229,6 +231,7 @@ impl BoxGrids {
             ts.owned.fill(&ts.grid, &ts.owned_in, p);
             ts.halo.fill(&ts.grid, &ts.halo_in, p);
             counts.particles_binned += members as u64;
+            counts.halo_binned += ts.halo_in.len() as u64;
             counts.grid_cells += ts.grid.n_cells() as u64;
             counts.grids += 1;
         }

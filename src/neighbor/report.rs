@@ -152,7 +152,8 @@ pub struct ControllerReport {
     pub hierarchy_builds: u64,
     /// Types of each box's binning at the end.
     pub final_types: Vec<usize>,
-    pub cost_model: [f64; 6],
+    /// Its coefficients in the order of `Counts`' fields.
+    pub cost_model: [f64; 7],
     /// What the loaded calibration file was timed on (backend, threads, machine); `None`:
     /// calibrated on this run's own builds.
     pub calibrated_for: Option<String>,

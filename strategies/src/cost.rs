@@ -12,6 +12,9 @@ pub struct Counts {
     /// Pairs within r_i + r_j + skin.
     pub list_entries: f64,
     pub particles_binned: f64,
+    /// Of those, the halo particles a box of per-box grids bins beside its own (0 on global
+    /// grids): each costs its copy into the box beyond its binning.
+    pub halo_binned: f64,
     /// (particle, grid) stencil walks: a particle visits its own grid and every larger one.
     pub stencil_visits: f64,
     pub grid_cells: f64,
@@ -37,17 +40,19 @@ impl Counts {
             candidate_tests,
             list_entries: 0.0,
             particles_binned: cells.iter().map(|c| c.0).sum(),
+            halo_binned: 0.0,
             stencil_visits: cells.iter().enumerate().map(|(m, c)| c.0 * (grids - m) as f64).sum(),
             grid_cells: cells.iter().map(|c| sample.volume / c.1).sum(),
             grids: grids as f64,
         }
     }
 
-    fn columns(&self) -> [f64; 6] {
+    fn columns(&self) -> [f64; COLUMNS] {
         [
             self.candidate_tests,
             self.list_entries,
             self.particles_binned,
+            self.halo_binned,
             self.stencil_visits,
             self.grid_cells,
             self.grids,
@@ -61,6 +66,7 @@ pub struct CostModel {
     pub per_test: f64,
     pub per_entry: f64,
     pub per_particle: f64,
+    pub per_halo: f64,
     pub per_stencil: f64,
     pub per_cell: f64,
     pub per_grid: f64,
@@ -73,12 +79,16 @@ impl Default for CostModel {
             per_test: 2e-9,
             per_entry: 3e-9,
             per_particle: 3e-8,
+            per_halo: 1e-8,
             per_stencil: 2e-8,
             per_cell: 1e-9,
             per_grid: 1e-6,
         }
     }
 }
+
+/// The counts a build is predicted from (the fields of [`Counts`]).
+pub const COLUMNS: usize = 7;
 
 /// Weight of the prior's row per coefficient against one observation's relative residual.
 pub const PRIOR_WEIGHT: f64 = 0.1;
@@ -97,7 +107,7 @@ impl CostModel {
     /// scene looks alike) move only what they determine, instead of handing all the time to one
     /// count. None without a usable observation.
     pub fn fit(observations: &[(Counts, f64)], prior: &CostModel) -> Option<CostModel> {
-        let rows: Vec<([f64; 6], f64)> = observations
+        let rows: Vec<([f64; COLUMNS], f64)> = observations
             .iter()
             .map(|(c, t)| (c.columns(), *t))
             .filter(|(x, t)| *t > 0.0 && t.is_finite() && x.iter().all(|v| v.is_finite() && *v >= 0.0))
@@ -108,7 +118,7 @@ impl CostModel {
         let mut coefficients = prior.coefficients();
         // columns the data never touches and the prior sets to zero stay out of the solve
         let free: Vec<usize> =
-            (0..6).filter(|&j| coefficients[j] > 0.0 || rows.iter().any(|(x, _)| x[j] > 0.0)).collect();
+            (0..COLUMNS).filter(|&j| coefficients[j] > 0.0 || rows.iter().any(|(x, _)| x[j] > 0.0)).collect();
         let anchored: Vec<usize> = (0..free.len()).filter(|&k| coefficients[free[k]] > 0.0).collect();
         // observation rows in relative residuals, then one prior row per anchored coefficient
         let design = DMatrix::from_fn(rows.len() + anchored.len(), free.len(), |i, k| match rows.get(i) {
@@ -124,13 +134,22 @@ impl CostModel {
         Some(CostModel::from_coefficients(coefficients))
     }
 
-    fn coefficients(&self) -> [f64; 6] {
-        [self.per_test, self.per_entry, self.per_particle, self.per_stencil, self.per_cell, self.per_grid]
+    /// The coefficients in the order of [`Counts`]' fields.
+    pub fn coefficients(&self) -> [f64; COLUMNS] {
+        [
+            self.per_test,
+            self.per_entry,
+            self.per_particle,
+            self.per_halo,
+            self.per_stencil,
+            self.per_cell,
+            self.per_grid,
+        ]
     }
 
-    fn from_coefficients(k: [f64; 6]) -> CostModel {
-        let [per_test, per_entry, per_particle, per_stencil, per_cell, per_grid] = k;
-        CostModel { per_test, per_entry, per_particle, per_stencil, per_cell, per_grid }
+    fn from_coefficients(k: [f64; COLUMNS]) -> CostModel {
+        let [per_test, per_entry, per_particle, per_halo, per_stencil, per_cell, per_grid] = k;
+        CostModel { per_test, per_entry, per_particle, per_halo, per_stencil, per_cell, per_grid }
     }
 }
 
@@ -198,7 +217,7 @@ mod tests {
         let (c1, c2) = (Counts::estimate(&one, &b), Counts::estimate(&two, &b));
         assert_eq!(c1.grids, 3.0);
         assert_eq!(c2.grids, c1.grids, "the grid count does not scale");
-        for (x1, x2) in c1.columns().iter().zip(c2.columns()).take(5) {
+        for (x1, x2) in c1.columns().iter().zip(c2.columns()).take(6).filter(|c| *c.0 != 0.0 || c.1 != 0.0) {
             assert!(*x1 > 0.0 && (x2 / x1 - 2.0).abs() < 1e-9, "{x1} {x2}");
         }
     }
@@ -226,6 +245,7 @@ mod tests {
             candidate_tests: 1e7 * f(0.7, 0.1),
             list_entries: 2e6 * f(1.3, 0.5),
             particles_binned: 1e5 * f(2.1, 0.9),
+            halo_binned: 3e4 * f(1.9, 0.3),
             stencil_visits: 2e5 * f(0.4, 1.7),
             grid_cells: 5e5 * f(3.3, 0.2),
             grids: 1.0 + (k % 4) as f64,
@@ -238,6 +258,7 @@ mod tests {
             per_test: 1.5e-9,
             per_entry: 4e-9,
             per_particle: 2.5e-8,
+            per_halo: 1.5e-8,
             per_stencil: 1e-8,
             per_cell: 3e-9,
             per_grid: 2e-6,
@@ -246,7 +267,7 @@ mod tests {
         let fit = CostModel::fit(&obs, &CostModel::default()).expect("observations");
         // the counts that carry the time are recovered; per_cell and per_grid carry under 1%
         // of it here, so the prior's pull (worth a few observations) keeps them near it
-        for (a, b) in fit.coefficients().iter().zip(truth.coefficients()).take(4) {
+        for (a, b) in fit.coefficients().iter().zip(truth.coefficients()).take(5) {
             assert!((a / b - 1.0).abs() < 0.05, "{fit:?}");
         }
         for (c, t) in &obs {
