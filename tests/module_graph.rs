@@ -145,7 +145,19 @@ fn top_level_modules_import_no_module_that_imports_them_back() {
 #[test]
 fn stages_and_data_never_import_the_layers_above_them() {
     let g = graph(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"));
-    let above = ["sim", "scene", "run", "bench", "calibrate", "accuracy", "checkpoint", "io", "probe", "progress", "replicates"];
+    let above = [
+        "sim",
+        "scene",
+        "run",
+        "bench",
+        "calibrate",
+        "accuracy",
+        "checkpoint",
+        "io",
+        "probe",
+        "progress",
+        "replicates",
+    ];
     let below = [
         "atomic_file",
         "bucket",

@@ -212,6 +212,33 @@ def loop_table(logs):
     return '\n'.join(lines) + '\n'
 
 
+def decisions_table(logs):
+    """Markdown: per decision log, its decision steps, the grids the domain used, the regrids that took effect
+    (a box's binning on per-box grids, the global binning, or a switch of grids; reverts apart), the rows held and
+    reverted, the hierarchy's choice, and the types per box at the end."""
+    lines = ['| decision log | decision steps | grids | regrids that took effect (first steps) | reverted | held | '
+             'hierarchy | types per box at the end |', '|---|---|---|---|---|---|---|---|']
+    for label, path in logs:
+        rows = load(path)
+        steps = sorted({int(r['step']) for r in rows})
+        scopes = sorted({r['scope'] for r in rows if r['scope'] in ('global', 'per-box')})
+        took = [r for r in rows if r['regrid'] == 'true' and r['why'] == 'regrid' and r['scope'] in ('box', 'global')
+                and int(r['step']) > steps[0]]
+        first = sorted({int(r['step']) for r in took})[:4]
+        hier = [r for r in rows if r['scope'] in ('hierarchy', 'binned')]
+        hier_text = ', '.join(f"{r['scope']} at {r['step']}" for r in hier[:3]) or 'never'
+        last = {}
+        for r in rows:
+            if r['scope'] == 'box':
+                last[int(r['box'])] = int(r['types'])
+        types = sorted(set(last.values()))
+        lines.append(f"| {label} | {len(steps)} | {' and '.join(scopes)} | {len(took)}"
+                     f"{' (' + ', '.join(map(str, first)) + (', …' if len(took) > len(first) else '') + ')' if took else ''} | "
+                     f"{sum(r['why'] == 'reverted' for r in rows)} | {sum(r['why'] == 'held' for r in rows)} | "
+                     f"{hier_text} | {'–'.join(map(str, (types[0], types[-1]))) if len(types) > 1 else types[0]} |")
+    return '\n'.join(lines) + '\n'
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument('--csv', required=True)
@@ -228,6 +255,8 @@ def main():
         decisions_figure(label, path, os.path.join(here, f'decisions-{label}.png'), a.decision_steps)
     # the closed loop's per-box predictions (per-box grids: the logs that have per-box builds)
     with open(os.path.join(here, 'tables.md'), 'a') as f:
+        f.write('\n## The decisions over time\n\n')
+        f.write(decisions_table(logs))
         f.write('\n## The closed loop: per-box predictions against measured builds, after the first correction\n\n')
         f.write(loop_table(logs))
 

@@ -67,7 +67,15 @@ codec_struct!(Loop { correction, misses, hold, reverts, recent, pending });
 codec_struct!(Pending { decision, predicted, revert_to, skip, seen });
 codec_struct!(SearchKind { hierarchy, binned_s, hierarchy_s, trial, since, binned_predicted });
 codec_struct!(CostModel { per_test, per_entry, per_particle, per_halo, per_stencil, per_cell, per_grid });
-codec_struct!(Counts { candidate_tests, list_entries, particles_binned, halo_binned, stencil_visits, grid_cells, grids });
+codec_struct!(Counts {
+    candidate_tests,
+    list_entries,
+    particles_binned,
+    halo_binned,
+    stencil_visits,
+    grid_cells,
+    grids
+});
 codec_struct!(Decision {
     step,
     build,

@@ -228,7 +228,6 @@ pub fn counts(c: &BoxCounts) -> Counts {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -356,7 +356,8 @@ impl Controlled {
         // the boxes' corrections are in their own loops; the per-box search's own (the halos
         // gathered, the list assembled) in the scope's: its recent builds against the boxes' sum
         let boxes_measured = self.loops.iter().map(|l| l.last().map(|m| m.2)).sum::<Option<f64>>();
-        let scope_correction = self.scope_loop.correct(was_per_box && boxes_measured.is_some(), boxes_measured.unwrap_or(0.0));
+        let scope_correction =
+            self.scope_loop.correct(was_per_box && boxes_measured.is_some(), boxes_measured.unwrap_or(0.0));
         let boxed_predicted = boxed_total * scope_correction;
         let pays = proposed.len() > 1 && !all_equal && boxed_predicted < (1.0 - h) * uniform_total;
         let forced = self.config.grids == GridChoice::PerBox;
@@ -426,9 +427,8 @@ impl Controlled {
             g.global_edges = uniform;
         } else {
             // a new global binning over a measured one may go back to it
-            let revert_to = uniform_changed
-                .then(|| self.global_loop.last().map(|m| (current_uniform.clone(), m.2)))
-                .flatten();
+            let revert_to =
+                uniform_changed.then(|| self.global_loop.last().map(|m| (current_uniform.clone(), m.2))).flatten();
             self.global_loop.pending = Some(Pending::new(scope_row, uniform_total, revert_to));
             g.set_uniform(uniform, domain, skin);
         }
