@@ -22,6 +22,8 @@ use std::f64::consts::PI;
 /// The smallest radius of every gas (m); the skin is [`SKIN_RADII`] of it, the scenes' default.
 const R_MIN: f64 = 1e-4;
 const SKIN_RADII: f64 = 0.25;
+/// The skin of every gas's list builds (m).
+pub const SKIN: f64 = SKIN_RADII * R_MIN;
 
 /// A built-in gas's size distribution.
 #[derive(Clone, Copy, Debug)]
@@ -77,11 +79,9 @@ pub fn calibrate(particles: usize, repeats: usize) -> Result<Outcome, SceneError
     if repeats == 0 {
         return Err(SceneError::new("--repeat", "must be at least 1"));
     }
-    let skin = SKIN_RADII * R_MIN;
     let mut timed: Vec<(&str, usize, Timed)> = Vec::new();
-    for (k, &(name, sizes, phi)) in GASES.iter().enumerate() {
-        let (p, domain) = gas(sizes, phi, particles, k as u64);
-        for t in time_builds(&p, &domain, skin, repeats) {
+    for (name, p, domain) in gases(particles) {
+        for t in time_builds(&p, &domain, SKIN, repeats) {
             timed.push((name, p.len(), t));
         }
     }
@@ -104,6 +104,19 @@ pub fn calibrate(particles: usize, repeats: usize) -> Result<Outcome, SceneError
         })
         .collect();
     Ok(Outcome { calibration, rows })
+}
+
+/// The built-in gases of `n` particles each: (name, particles, domain), searched with [`SKIN`]
+/// (also the PSD list-build benchmark's, `benches/neighbor.rs`).
+pub fn gases(n: usize) -> Vec<(&'static str, Particles, Domain)> {
+    GASES
+        .iter()
+        .enumerate()
+        .map(|(k, &(name, sizes, phi))| {
+            let (p, domain) = gas(sizes, phi, n, k as u64);
+            (name, p, domain)
+        })
+        .collect()
 }
 
 /// A periodic cube of `n` particles of these sizes at packing fraction `phi`, sorted along a

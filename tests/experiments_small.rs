@@ -9,9 +9,9 @@ use std::path::{Path, PathBuf};
 
 /// The experiments these tests cover (each has a default scene `NAME/NAME.toml`).
 const EXPERIMENTS: &[&str] = &["segregated-column", "lognormal", "rotating-drum"];
-/// Experiments with a tiny variant whose default scenes are tested elsewhere (`tests/chute.rs`)
-/// or generated (`experiments/psd/gen.py`).
-const SMALL_ONLY: &[&str] = &["chute", "psd"];
+/// Experiments with a tiny variant whose default scene is tested elsewhere (`tests/chute.rs`); the
+/// PSD suite's tiny scenes (`experiments/psd/*-small.toml`) run in `tests/psd_suite.rs`.
+const SMALL_ONLY: &[&str] = &["chute"];
 /// Steps with the O(N²) neighbor check, then steps without it.
 const VERIFIED_STEPS: u64 = 100;
 const STEPS: u64 = 400;

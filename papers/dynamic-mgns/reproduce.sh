@@ -95,6 +95,8 @@ for e in rotating-drum segregated-column; do
       --json $P/perbox-bench-$e.json
 done
 analyze $P/results.csv
-# the continuous size distributions against monodisperse gases (psd/builds.csv, psd/table.md)
+# the continuous size distributions against monodisperse gases (psd/builds.csv, psd/table.md), and the closed loop on
+# their scenes with per-box grids forced (psd/loop.csv, psd/loop.md)
 bash $P/psd/run.sh
+bash $P/psd/loop.sh
 repro_done

@@ -64,7 +64,7 @@ codec_struct!(ControllerSnapshot {
     last_global,
 });
 codec_struct!(Loop { correction, misses, hold, reverts, recent, pending });
-codec_struct!(Pending { decision, predicted, revert_to, skip, seen });
+codec_struct!(Pending { decision, predicted, revert_to, skip, seen, window });
 codec_struct!(SearchKind { hierarchy, binned_s, hierarchy_s, trial, since, binned_predicted });
 codec_struct!(CostModel { per_test, per_entry, per_particle, per_halo, per_stencil, per_cell, per_grid });
 codec_struct!(Counts {

@@ -73,7 +73,7 @@ const TIMED_UP_TO: f64 = 8.0;
 
 /// Times list builds of `p` (in the order given: sort it first, as a run does) with the
 /// hierarchy, and with binnings of size levels a factor 2, √2 and 4 apart and one grid on
-/// global grids and on per-box grids of 2 and 3 boxes an axis (as far as the reach allows);
+/// global grids and on per-box grids of 2, 3 and 4 boxes an axis (as far as the reach allows);
 /// the least of `repeats` builds of each after one untimed (per box: the boxes of the least
 /// build). A binning the default model predicts [`TIMED_UP_TO`] times slower than the
 /// cheapest is not timed.

@@ -38,13 +38,20 @@ pub struct Pending {
     pub revert_to: Option<(Vec<f64>, f64)>,
     /// Builds still to pass before the measured ones.
     pub skip: u32,
-    /// The measured builds so far.
+    /// The measured builds so far, and how many make the measurement.
     pub seen: Vec<Measured>,
+    pub window: usize,
 }
 
 impl Pending {
-    pub fn new(decision: usize, predicted: f64, revert_to: Option<(Vec<f64>, f64)>) -> Self {
-        Self { decision, predicted, revert_to, skip: SKIP, seen: Vec::new() }
+    /// A decision of a controller that decides every `every` builds (0: once): its builds
+    /// skipped and measured fit between it and the next ([`SKIP`] and [`MEASURED`] where
+    /// they can, at least one measured).
+    pub fn new(decision: usize, predicted: f64, revert_to: Option<(Vec<f64>, f64)>, every: u64) -> Self {
+        let room = if every == 0 { u64::MAX } else { every };
+        let skip = (SKIP as u64).min(room - 1) as u32;
+        let window = (room - skip as u64).clamp(1, MEASURED as u64) as usize;
+        Self { decision, predicted, revert_to, skip, seen: Vec::new(), window }
     }
 }
 
@@ -126,7 +133,7 @@ impl Loop {
             return None;
         }
         p.seen.push(build);
-        if p.seen.len() < MEASURED {
+        if p.seen.len() < p.window {
             return None;
         }
         let p = self.pending.take()?;
@@ -158,7 +165,7 @@ mod tests {
 
     /// A pending decision whose skipped build has passed.
     fn pending(predicted: f64, revert_to: Option<(Vec<f64>, f64)>) -> Option<Pending> {
-        Some(Pending { skip: 0, ..Pending::new(7, predicted, revert_to) })
+        Some(Pending { skip: 0, ..Pending::new(7, predicted, revert_to, 10) })
     }
 
     /// Measures `times` (wall = counted = compared); the last call's answer.
@@ -200,11 +207,26 @@ mod tests {
 
     #[test]
     fn the_first_build_after_a_decision_is_not_measured() {
-        let mut l = Loop { pending: Some(Pending::new(3, 1.0, Some((vec![], 1.0)))), ..Loop::default() };
+        let mut l = Loop { pending: Some(Pending::new(3, 1.0, Some((vec![], 1.0)), 10)), ..Loop::default() };
         // a slow first build (buffers sized) is skipped: the next three are fine
         assert_eq!(measure(&mut l, &[5.0]), None);
         assert_eq!(l.pending.as_ref().map(|p| (p.skip, p.seen.len())), Some((0, 0)));
         assert_eq!(measure(&mut l, &[1.0, 1.0, 1.0]).unwrap().revert, None);
+    }
+
+    #[test]
+    fn a_controller_deciding_often_measures_what_fits_before_its_next_decision() {
+        let shape = |every| {
+            let p = Pending::new(0, 1.0, None, every);
+            (p.skip, p.window)
+        };
+        assert_eq!(
+            [shape(0), shape(10), shape(4), shape(3), shape(2), shape(1)],
+            [(1, 3), (1, 3), (1, 3), (1, 2), (1, 1), (0, 1)]
+        );
+        // deciding at every build: the build right after a decision is its measurement
+        let mut l = Loop { pending: Some(Pending::new(0, 1.0, Some((vec![], 1.0)), 1)), ..Loop::default() };
+        assert_eq!(measure(&mut l, &[5.0]).and_then(|c| c.revert), Some((vec![], 1.0)));
     }
 
     #[test]

@@ -265,7 +265,7 @@ impl Controlled {
         }
         let t = Instant::now();
         let first = self.report.controls == 0;
-        let box_cost = self.box_cost();
+        let (box_cost, every) = (self.box_cost(), self.config.every);
         let g = self.grids.as_mut().expect("grids are set up before the first control");
         let s = sample_boxes(p, g.boxed.layout(), g.range, self.config.histogram_bins, skin);
         if let Some(fit) = CostModel::fit(self.observations.make_contiguous(), &self.cost) {
@@ -372,7 +372,7 @@ impl Controlled {
                 let revert_to = (row.regrid && was_per_box)
                     .then(|| self.loops[b].last().map(|m| (g.edges[b].clone(), m.2)))
                     .flatten();
-                self.loops[b].pending = Some(Pending::new(row0 + b, predicted, revert_to));
+                self.loops[b].pending = Some(Pending::new(row0 + b, predicted, revert_to, every));
             } else {
                 row.edges.clone_from(&uniform);
                 row.regrid = false;
@@ -421,7 +421,7 @@ impl Controlled {
         if use_boxes {
             // per-box grids chosen over a measured global search may go back to it
             let revert_to = (switched && !forced).then(|| last.map(|m| (uniform.clone(), m.2))).flatten();
-            self.scope_loop.pending = Some(Pending::new(scope_row, boxed_predicted, revert_to));
+            self.scope_loop.pending = Some(Pending::new(scope_row, boxed_predicted, revert_to, every));
             g.edges = proposed;
             g.uniform = None;
             g.global_edges = uniform;
@@ -429,7 +429,7 @@ impl Controlled {
             // a new global binning over a measured one may go back to it
             let revert_to =
                 uniform_changed.then(|| self.global_loop.last().map(|m| (current_uniform.clone(), m.2))).flatten();
-            self.global_loop.pending = Some(Pending::new(scope_row, uniform_total, revert_to));
+            self.global_loop.pending = Some(Pending::new(scope_row, uniform_total, revert_to, every));
             g.set_uniform(uniform, domain, skin);
         }
         self.report.regrids += regrids;
@@ -670,7 +670,7 @@ impl Controlled {
     /// measured faster).
     fn close_boxed(&mut self, seconds: f64, domain: &Domain, skin: f64) {
         let (compared, cost, h) = (self.compared(), self.box_cost(), self.config.hysteresis);
-        let at = (self.step, self.builds);
+        let (at, every) = ((self.step, self.builds), self.config.every);
         let g = self.grids.as_mut().expect("set up");
         let mut counted_total = 0.0;
         let mut reverts = Vec::new();
@@ -687,7 +687,7 @@ impl Controlled {
         }
         for (b, (edges, before), got, binned) in reverts {
             // the binning gone back to should cost what it measured
-            self.loops[b].pending = Some(Pending::new(self.decisions.len(), before, None));
+            self.loops[b].pending = Some(Pending::new(self.decisions.len(), before, None, every));
             self.loops[b].forget();
             self.decisions.push(revert(at, Scope::Box(b), binned, edges.clone(), got));
             g.edges[b] = edges;
@@ -697,7 +697,7 @@ impl Controlled {
             record(&mut self.decisions, &c);
             if let Some((edges, before)) = c.revert {
                 let particles = g.global.count() as u64;
-                self.global_loop.pending = Some(Pending::new(self.decisions.len(), before, None));
+                self.global_loop.pending = Some(Pending::new(self.decisions.len(), before, None, every));
                 self.global_loop.forget();
                 self.loops.iter_mut().for_each(Loop::forget);
                 self.decisions.push(revert(at, Scope::Global, particles, edges.clone(), c.got));
@@ -715,13 +715,14 @@ impl Controlled {
             return;
         }
         let build = (seconds, counted, self.compared()((seconds, counted)));
+        let every = self.config.every;
         let Some(c) = self.global_loop.measured(build, self.config.hysteresis) else { return };
         record(&mut self.decisions, &c);
         if let Some((edges, before)) = c.revert {
             let g = self.grids.as_mut().expect("set up");
             let particles = g.global.count() as u64;
             g.set_uniform(edges.clone(), domain, skin);
-            self.global_loop.pending = Some(Pending::new(self.decisions.len(), before, None));
+            self.global_loop.pending = Some(Pending::new(self.decisions.len(), before, None, every));
             self.global_loop.forget();
             self.decisions.push(revert((self.step, self.builds), Scope::Global, particles, edges, c.got));
         }

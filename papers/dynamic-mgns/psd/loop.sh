@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The closed loop's per-box predictions on the PSD suite (issue 18's "predicted vs measured build cost per box within
-# 30% after the first correction, on every scene"): each scene of psd/run.sh with per-box grids forced on as many
+# 30% after the first correction, on every scene"): each scene of papers/dynamic-mgns/psd/run.sh with per-box grids forced on as many
 # boxes as its reach allows (box_size a quarter of the box, clamped to the largest cutoff), 3000 steps of the dynamic
 # controller on one thread, on its own wall-clock timings and on the committed calibration (../calibration.toml);
 # loop.py reads every run's decisions.csv into loop.csv and loop.md here.
-#   papers/dynamic-mgns/psd/loop.sh     (from anywhere; after psd/run.sh has written the scenes; about 4 min)
+#   papers/dynamic-mgns/psd/loop.sh     (from anywhere; after papers/dynamic-mgns/psd/run.sh has written the scenes; about 1.5 min on one core)
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 source papers/common.sh
