@@ -45,7 +45,8 @@ pub struct BenchResult {
     pub rebuilds: u64,
     pub contacts: usize,
     pub state_hash: String,
-    /// The binning controller's account (its overhead, regrids, boxes), when there is one.
+    /// The binning controller's account of the timed steps (its overhead, regrids, builds;
+    /// boxes and types at their end), when there is one.
     pub controller: Option<ControllerReport>,
     /// One list build from the final state timed alone (builds repeated for at least
     /// [`BUILD_TIMING_SECONDS`] a repetition; least wall and CPU over the repetitions): the
@@ -267,6 +268,7 @@ pub fn bench(
             // LAMMPS's loop time leaves out its setup; what is timed is the steady state
             sim.advance(1).map_err(failed)?;
             sim.reset_timers();
+            let controller0 = sim.search_report().map(|r| r.summary);
             let (tests0, rebuilds0) = (sim.counters().candidate_tests, sim.rebuilds());
             let pressure_totals = |sim: &crate::sim::Simulation| sim.gas().map(|g| g.gas.pressure_totals());
             let pressure0 = pressure_totals(&sim);
@@ -274,6 +276,8 @@ pub fn bench(
             sim.advance(steps).map_err(failed)?;
             let wall = start.elapsed().as_secs_f64();
             let per = wall / steps.max(1) as f64;
+            // the controller's account of the timed steps (the build timing below decides too)
+            let controller = sim.search_report().map(|r| r.summary).zip(controller0).map(|(r, r0)| r.since(&r0));
             let cpu = cpu0.zip(cpu_seconds()).map(|(a, b)| (b - a) / steps.max(1) as f64);
             let state_hash = sim.state_hash();
             let pressure = pressure_totals(&sim).zip(pressure0).map(|(after, before)| after.since(before));
@@ -312,7 +316,7 @@ pub fn bench(
                     rebuilds: sim.rebuilds() - rebuilds0,
                     contacts: sim.contacts(),
                     state_hash,
-                    controller: sim.search_report().map(|r| r.summary),
+                    controller,
                     build_seconds: 0.0,
                     build_cpu_seconds: None,
                     build_wall: Summary::default(),

@@ -99,4 +99,6 @@ analyze $P/results.csv
 # their scenes with per-box grids forced (psd/loop.csv, psd/loop.md)
 bash $P/psd/run.sh
 bash $P/psd/loop.sh
+# the controller's overhead on every committed small scene (overhead-small.csv, overhead-small.md)
+bash $P/overhead.sh
 repro_done

@@ -62,6 +62,8 @@ codec_struct!(ControllerSnapshot {
     scope_loop,
     global_loop,
     last_global,
+    interval,
+    next_control,
 });
 codec_struct!(Loop { correction, misses, hold, reverts, recent, pending });
 codec_struct!(Pending { decision, predicted, revert_to, skip, seen, window });

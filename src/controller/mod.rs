@@ -38,6 +38,10 @@ use std::time::Instant;
 /// shorter), while boxes stay small enough to follow a layered or segregating scene.
 pub const DEFAULT_BOX_CUTOFFS: f64 = 8.0;
 
+/// A decision that changes nothing doubles the builds to the next, up to this many times
+/// `every`: a steady scene is not resampled every `every` builds, a changing one is.
+const LONGEST_INTERVAL: u64 = 8;
+
 /// Observations kept for refitting the cost model (the newest ones).
 const MAX_OBSERVATIONS: usize = 4096;
 
@@ -168,6 +172,10 @@ pub struct Controlled {
     global_loop: Loop,
     /// The recent global builds (binned or hierarchical).
     last_global: Vec<Measured>,
+    /// Builds (after the trials) between the last decision and the next, and the build of
+    /// the next.
+    interval: u64,
+    next_control: u64,
 }
 
 impl Controlled {
@@ -199,6 +207,8 @@ impl Controlled {
             scope_loop: Loop::default(),
             global_loop: Loop::default(),
             last_global: Vec::new(),
+            interval: 0,
+            next_control: 0,
         }
     }
 
@@ -251,8 +261,9 @@ impl Controlled {
     }
 
     /// Samples every box, chooses binnings and decides between per-box and global grids, each
-    /// box and the choice of grids in its closed loop (`closed_loop`).
-    fn control(&mut self, p: &Particles, domain: &Domain, skin: f64) {
+    /// box and the choice of grids in its closed loop (`closed_loop`); true when the grids
+    /// changed.
+    fn control(&mut self, p: &Particles, domain: &Domain, skin: f64) -> bool {
         // binned searches measured (or predicted) 3x slower than the hierarchy in use: no binning,
         // global or per box, searched bottom-up as well, is worth choosing (sampling and an
         // optimizer call each); a retry of the binned search measures the last one chosen
@@ -261,7 +272,7 @@ impl Controlled {
             && kind.hierarchy
             && kind.binned_s.zip(kind.hierarchy_s).is_some_and(|(b, h)| b > hierarchy::RULED_OUT * h)
         {
-            return;
+            return false;
         }
         let t = Instant::now();
         let first = self.report.controls == 0;
@@ -435,6 +446,7 @@ impl Controlled {
         self.report.regrids += regrids;
         self.report.controls += 1;
         self.report.overhead_s += t.elapsed().as_secs_f64();
+        regrids > 0 || switched || uniform_changed
     }
 
     /// The cost model of one box of per-box grids: the calibration's, or the one fitted to
@@ -542,11 +554,17 @@ impl NeighborSearch for Controlled {
             true
         } else {
             let since = self.builds - self.report.trial_builds;
-            if since == 0 || (self.config.every > 0 && since % self.config.every == 0) {
-                self.control(p, domain, skin);
+            if since == 0 || (self.config.every > 0 && since >= self.next_control) {
+                let mut changed = self.control(p, domain, skin);
                 if predictive && hierarchy_allowed && auto {
-                    self.choose_kind(p, domain, skin);
+                    changed |= self.choose_kind(p, domain, skin);
                 }
+                // a decision that changed nothing doubles the interval to the next, up to
+                // LONGEST_INTERVAL decisions' worth of builds; a change restores it
+                let every = self.config.every;
+                self.interval =
+                    if changed || since == 0 { every } else { (2 * self.interval).min(LONGEST_INTERVAL * every) };
+                self.next_control = since + self.interval;
             }
             false
         };
@@ -621,14 +639,16 @@ impl NeighborSearch for Controlled {
 impl Controlled {
     /// With a loaded calibration: searches the global grids as the hierarchy or binned,
     /// whichever the costs predict faster (beyond the hysteresis of the kind in use).
-    fn choose_kind(&mut self, p: &Particles, domain: &Domain, skin: f64) {
-        let (Some(cal), Some(g)) = (&self.config.calibration, self.grids.as_mut()) else { return };
-        let Some(uniform) = &g.uniform else { return };
+    fn choose_kind(&mut self, p: &Particles, domain: &Domain, skin: f64) -> bool {
+        let (Some(cal), Some(g)) = (&self.config.calibration, self.grids.as_mut()) else { return false };
+        let Some(uniform) = &g.uniform else { return false };
         let binned = self.cost.predict(&Counts::estimate(&g.global, &Binning { edges: uniform.clone() }));
         let hier = cal.hierarchy_per_unit * g.hgrid.choose_levels(p, domain, skin).1;
-        if self.kind.predicted(hier, binned, self.config.hysteresis) != Switch::Stay {
+        let switched = self.kind.predicted(hier, binned, self.config.hysteresis) != Switch::Stay;
+        if switched {
             self.kind_decision(p, domain, skin, (binned, hier), None, Why::Regrid);
         }
+        switched
     }
 
     /// Logs a switch of the global search's kind (to the kind now in `self.kind`), with the
@@ -691,6 +711,7 @@ impl Controlled {
             self.loops[b].forget();
             self.decisions.push(revert(at, Scope::Box(b), binned, edges.clone(), got));
             g.edges[b] = edges;
+            self.interval = every;
         }
         let total = (seconds, counted_total, compared((seconds, counted_total)));
         if let Some(c) = self.scope_loop.measured(total, h) {

@@ -30,6 +30,9 @@ pub struct ControllerSnapshot {
     pub scope_loop: Loop,
     pub global_loop: Loop,
     pub last_global: Vec<super::Measured>,
+    /// Builds between decisions now, and the build of the next.
+    pub interval: u64,
+    pub next_control: u64,
 }
 
 impl Controlled {
@@ -48,6 +51,8 @@ impl Controlled {
             scope_loop: self.scope_loop.clone(),
             global_loop: self.global_loop.clone(),
             last_global: self.last_global.clone(),
+            interval: self.interval,
+            next_control: self.next_control,
         }
     }
 
@@ -101,6 +106,7 @@ impl Controlled {
         self.scope_loop = s.scope_loop;
         self.global_loop = s.global_loop;
         self.last_global = s.last_global;
+        (self.interval, self.next_control) = (s.interval, s.next_control);
         Ok(())
     }
 }

@@ -159,6 +159,24 @@ pub struct ControllerReport {
     pub calibrated_for: Option<String>,
 }
 
+impl ControllerReport {
+    /// The account of what happened since `earlier` (a report of the same run): its counts and
+    /// seconds as differences, its state (boxes, types, costs) as now.
+    pub fn since(&self, earlier: &ControllerReport) -> ControllerReport {
+        ControllerReport {
+            controls: self.controls - earlier.controls,
+            regrids: self.regrids - earlier.regrids,
+            boxed_builds: self.boxed_builds - earlier.boxed_builds,
+            builds: self.builds - earlier.builds,
+            overhead_s: self.overhead_s - earlier.overhead_s,
+            trial_builds: self.trial_builds - earlier.trial_builds,
+            build_s: self.build_s - earlier.build_s,
+            hierarchy_builds: self.hierarchy_builds - earlier.hierarchy_builds,
+            ..self.clone()
+        }
+    }
+}
+
 /// What [`super::NeighborSearch::report`] hands out: the summary, the decisions so far, and the
 /// radius edges of the domain-wide binning last chosen (the particle types of the output;
 /// `None` before the first build).
