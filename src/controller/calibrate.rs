@@ -161,27 +161,15 @@ pub fn time_builds(p: &Particles, domain: &Domain, skin: f64, repeats: usize) ->
 /// fit (relative residuals, non-negative), the hierarchy's one cost per unit of predicted
 /// work by least squares in relative residuals. None without a binned build.
 pub fn fit(timed: &[Timed], threads: usize, machine: String) -> Option<Calibration> {
-    let binned: Vec<(Counts, f64)> = timed
-        .iter()
-        .filter_map(|t| match t {
-            Timed::Binned { counts, seconds, .. } => Some((*counts, *seconds)),
-            _ => None,
-        })
-        .collect();
-    let boxes: Vec<(Counts, f64)> = timed
-        .iter()
-        .filter_map(|t| match t {
-            Timed::Boxed { counts, seconds, .. } => Some((*counts, *seconds)),
-            _ => None,
-        })
-        .collect();
-    let hierarchy: Vec<(f64, f64)> = timed
-        .iter()
-        .filter_map(|t| match t {
-            Timed::Hierarchy { work, seconds, .. } if *work > 0.0 => Some((*work, *seconds)),
-            _ => None,
-        })
-        .collect();
+    let (mut binned, mut boxes, mut hierarchy) = (Vec::new(), Vec::new(), Vec::new());
+    for t in timed {
+        match t {
+            Timed::Binned { counts, seconds, .. } => binned.push((*counts, *seconds)),
+            Timed::Boxed { counts, seconds, .. } => boxes.push((*counts, *seconds)),
+            Timed::Hierarchy { work, seconds, .. } if *work > 0.0 => hierarchy.push((*work, *seconds)),
+            Timed::Hierarchy { .. } => {}
+        }
+    }
     let cost = CostModel::fit(&binned, &CostModel::default())?;
     // without a box timed (no domain wide enough for two), the global costs stand in
     let boxed = CostModel::fit(&boxes, &cost).unwrap_or(cost);
