@@ -50,7 +50,8 @@ dt_ratio = 20
 }
 
 /// The controller on per-box grids (27 boxes of 2.6 mm), deciding at every list build.
-const PER_BOX: &str = "[neighbor.controller]\nbox_size = 0.0026\nevery = 1\nhysteresis = 0.0\ngrids = \"per-box\"\n";
+const PER_BOX: &str =
+    "[neighbor.controller]\nbox_size = 0.0026\nevery = 1\nevery_max = 1\nhysteresis = 0.0\ngrids = \"per-box\"\n";
 
 /// Order-independent fingerprint of one step's sorted contact set.
 fn fingerprint(pairs: &[(u32, u32)]) -> u64 {

@@ -62,7 +62,7 @@ fn every_search_reaches_the_same_state_on_every_scene_of_the_suite() {
         }
         runs.push(("dynamic".into(), run(path, "dynamic", "[neighbor.controller]\nevery = 2", None)));
         // per-box grids on as many boxes as the reach allows, deciding (and closing its loops) at every build
-        let per_box = "[neighbor.controller]\nevery = 1\ngrids = \"per-box\"\nbox_size = 1.0e-9";
+        let per_box = "[neighbor.controller]\nevery = 1\nevery_max = 1\ngrids = \"per-box\"\nbox_size = 1.0e-9";
         runs.push(("dynamic per-box".into(), run(path, "dynamic", per_box, None)));
         runs.push(("dynamic per-box calibrated".into(), run(path, "dynamic", per_box, Some(calibration.clone()))));
         for (name, sim) in &runs {

@@ -38,9 +38,9 @@ use std::time::Instant;
 /// shorter), while boxes stay small enough to follow a layered or segregating scene.
 pub const DEFAULT_BOX_CUTOFFS: f64 = 8.0;
 
-/// A decision that changes nothing doubles the builds to the next, up to this many times
-/// `every`: a steady scene is not resampled every `every` builds, a changing one is.
-const LONGEST_INTERVAL: u64 = 8;
+/// A decision that changes nothing doubles the builds to the next, by default up to this many
+/// times `every`: a steady scene is not resampled every `every` builds, a changing one is.
+pub const DEFAULT_LONGEST_INTERVAL: u64 = 8;
 
 /// Observations kept for refitting the cost model (the newest ones).
 const MAX_OBSERVATIONS: usize = 4096;
@@ -53,6 +53,9 @@ pub struct ControllerConfig {
     pub settings: Settings,
     /// Decide every this many list builds; 0 decides once, at the first build (static).
     pub every: u64,
+    /// The most builds between decisions: a decision that changes nothing doubles the builds
+    /// to the next, up to this (`every`: a fixed interval).
+    pub every_max: u64,
     /// Regrid a box only when the predicted gain exceeds this fraction of its current cost.
     pub hysteresis: f64,
     /// Box edge (m); `None`: [`DEFAULT_BOX_CUTOFFS`] largest cutoffs; infinite: one box.
@@ -89,6 +92,7 @@ impl ControllerConfig {
             strategy,
             settings,
             every: 10,
+            every_max: DEFAULT_LONGEST_INTERVAL * 10,
             hysteresis: 0.10,
             box_size: None,
             histogram_bins: 32,
@@ -384,6 +388,10 @@ impl Controlled {
                     .then(|| self.loops[b].last().map(|m| (g.edges[b].clone(), m.2)))
                     .flatten();
                 self.loops[b].pending = Some(Pending::new(row0 + b, predicted, revert_to, every));
+                if row.regrid {
+                    // the recent builds measured the binning left
+                    self.loops[b].forget();
+                }
             } else {
                 row.edges.clone_from(&uniform);
                 row.regrid = false;
@@ -441,6 +449,10 @@ impl Controlled {
             let revert_to =
                 uniform_changed.then(|| self.global_loop.last().map(|m| (current_uniform.clone(), m.2))).flatten();
             self.global_loop.pending = Some(Pending::new(scope_row, uniform_total, revert_to, every));
+            if uniform_changed {
+                // the recent builds measured the binning left
+                self.global_loop.forget();
+            }
             g.set_uniform(uniform, domain, skin);
         }
         self.report.regrids += regrids;
@@ -560,10 +572,13 @@ impl NeighborSearch for Controlled {
                     changed |= self.choose_kind(p, domain, skin);
                 }
                 // a decision that changed nothing doubles the interval to the next, up to
-                // LONGEST_INTERVAL decisions' worth of builds; a change restores it
+                // every_max builds; a change restores it
                 let every = self.config.every;
-                self.interval =
-                    if changed || since == 0 { every } else { (2 * self.interval).min(LONGEST_INTERVAL * every) };
+                self.interval = if changed || since == 0 {
+                    every
+                } else {
+                    (2 * self.interval).min(self.config.every_max.max(every))
+                };
                 self.next_control = since + self.interval;
             }
             false

@@ -72,6 +72,16 @@ pub(super) fn neighbor_search(
         }
         config.every = if config.is_dynamic() { e } else { 0 };
     }
+    config.every_max = match c.every_max {
+        Some(m) if config.is_dynamic() && m < config.every => {
+            return Err(SceneError::new(
+                ckey("every_max"),
+                format!("must be at least `every` ({} list builds), got {m}", config.every),
+            ))
+        }
+        Some(m) => m,
+        None => crate::controller::DEFAULT_LONGEST_INTERVAL * config.every,
+    };
     if let Some(h) = c.hysteresis {
         if !(h.is_finite() && (0.0..1.0).contains(&h)) {
             return Err(SceneError::new(

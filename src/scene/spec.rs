@@ -412,6 +412,9 @@ impl Default for NeighborSpec {
 pub struct ControllerSpec {
     /// Decide every this many list builds (dynamic; default 10).
     pub every: Option<u64>,
+    /// The most builds between decisions once they change nothing (default 8 × every; = every:
+    /// a fixed interval).
+    pub every_max: Option<u64>,
     /// Regrid only for a predicted gain above this fraction (default 0.1).
     pub hysteresis: Option<f64>,
     /// Box edge (m) of the dynamic controller (default 8 largest cutoffs).
@@ -439,7 +442,7 @@ pub struct ControllerSpec {
 /// The keys of [`ControllerSpec`]'s own fields, for the message refusing an unknown key
 /// (the flattened `strategy` leaves serde no list to give).
 pub const CONTROLLER_KEYS: &[&str] =
-    &["every", "hysteresis", "box_size", "histogram_bins", "calibrate", "calibration", "log", "grids"];
+    &["every", "every_max", "hysteresis", "box_size", "histogram_bins", "calibrate", "calibration", "log", "grids"];
 
 fn default_method() -> String {
     "single-grid".into()
