@@ -56,10 +56,13 @@ const GASES: [(&str, Sizes, f64); 8] = [
 pub struct Row {
     pub gas: String,
     pub particles: usize,
-    /// `hierarchy`, `binned` (global grids) or `box` (one box of per-box grids).
+    /// `hierarchy`, `binned` (global grids), `box` or `box-hierarchy` (one box of per-box grids, binned or
+    /// searched top-down).
     pub search: &'static str,
     /// Grids (types or levels).
     pub grids: usize,
+    /// Boxes of the per-box build a box row is one of (0: a global build).
+    pub boxes: usize,
     pub measured_s: f64,
     pub predicted_s: f64,
 }
@@ -93,14 +96,20 @@ pub fn calibrate(particles: usize, repeats: usize) -> Result<Outcome, SceneError
     let rows = timed
         .into_iter()
         .map(|(gas, n, t)| {
-            let (search, grids, predicted_s) = match &t {
-                Timed::Binned { edges, counts, .. } => ("binned", edges.len() + 1, cost.predict(counts)),
+            let (search, grids, boxes, predicted_s) = match &t {
+                Timed::Binned { edges, counts, .. } => ("binned", edges.len() + 1, 0, cost.predict(counts)),
                 Timed::Hierarchy { levels, work, .. } => {
-                    ("hierarchy", levels.len() + 1, calibration.hierarchy_per_unit * work)
+                    ("hierarchy", levels.len() + 1, 0, calibration.hierarchy_per_unit * work)
                 }
-                Timed::Boxed { edges, counts, .. } => ("box", edges.len() + 1, boxed.predict(counts)),
+                Timed::Boxed { edges, boxes, counts, .. } => ("box", edges.len() + 1, *boxes, boxed.predict(counts)),
+                Timed::BoxHierarchy { levels, boxes, work, halo, .. } => (
+                    "box-hierarchy",
+                    levels.len() + 1,
+                    *boxes,
+                    calibration.box_hierarchy_per_unit() * work + (boxed.per_particle + boxed.per_halo) * halo,
+                ),
             };
-            Row { gas: gas.into(), particles: n, search, grids, measured_s: t.seconds(), predicted_s }
+            Row { gas: gas.into(), particles: n, search, grids, boxes, measured_s: t.seconds(), predicted_s }
         })
         .collect();
     Ok(Outcome { calibration, rows })

@@ -11,7 +11,7 @@ pub const MAGIC: &[u8; 8] = b"PDEMCKPT";
 
 /// Bumped whenever the payload layout or the scene fingerprint changes: an older file is
 /// refused, never misread.
-pub const VERSION: u32 = 11;
+pub const VERSION: u32 = 12;
 
 /// Magic, version, payload length, checksum.
 const HEADER_LEN: usize = 8 + 4 + 8 + 8;

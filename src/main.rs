@@ -591,10 +591,12 @@ fn calibrate_command(
     }
     let c = &outcome.calibration;
     println!(
-        "fit over {} binned and {} hierarchical builds and {} boxes of per-box builds: median error {:.1}%, largest {:.1}%",
+        "fit over {} binned and {} hierarchical builds and {} binned and {} hierarchical boxes of per-box builds: median \
+         error {:.1}%, largest {:.1}%",
         c.fit.binned_builds,
         c.fit.hierarchy_builds,
         c.fit.boxes,
+        c.fit.box_hierarchies,
         c.fit.median_error * 100.0,
         c.fit.max_error * 100.0
     );
@@ -605,12 +607,12 @@ fn calibrate_command(
     }
     if let Some(path) = csv {
         let written = atomic_file::write(path, Durability::Process, |f| {
-            writeln!(f, "gas,particles,search,grids,measured_s,predicted_s")?;
+            writeln!(f, "gas,particles,search,grids,boxes,measured_s,predicted_s")?;
             for r in &outcome.rows {
                 writeln!(
                     f,
-                    "{},{},{},{},{:e},{:e}",
-                    r.gas, r.particles, r.search, r.grids, r.measured_s, r.predicted_s
+                    "{},{},{},{},{},{:e},{:e}",
+                    r.gas, r.particles, r.search, r.grids, r.boxes, r.measured_s, r.predicted_s
                 )?;
             }
             Ok(())

@@ -8,8 +8,8 @@
 
 use polydem::domain::Domain;
 use polydem::neighbor::{
-    BoxLayout, BoxedMultiGrid, BruteForce, Cross, CutoffRule, MultiGrid, NeighborList, NeighborSearch, SingleGrid,
-    TypeMap,
+    BoxBinning, BoxLayout, BoxedMultiGrid, BruteForce, Cross, CutoffRule, MultiGrid, NeighborList, NeighborSearch,
+    SingleGrid, TypeMap,
 };
 use polydem::particles::{ParticleInit, Particles};
 use polydem::DVec3;
@@ -182,6 +182,7 @@ proptest! {
         box_factor in prop::array::uniform3(2.05f64..7.0),
         box_edge in 1.0f64..3.0,
         binnings in prop::collection::vec(prop::collection::vec(0.0f64..1.0, 0..4), 1..400),
+        top_down in prop::collection::vec(any::<bool>(), 1..64),
     ) {
         let r_max = 1.0e-3;
         let r_min = r_max / ratio;
@@ -200,21 +201,32 @@ proptest! {
         let domain = Domain::new(lo, lo + len, periodic);
         let layout = BoxLayout::new(&domain, box_edge * cutoff, cutoff);
         let n_boxes = layout.n_boxes();
-        // a binning per box: up to three edges, log-uniform in the radius range (or a radius)
-        let edges: Vec<Vec<f64>> = (0..n_boxes).map(|b| {
+        // a binning per box: up to three edges, log-uniform in the radius range (or a radius),
+        // searched bottom-up or top-down
+        let edges: Vec<BoxBinning> = (0..n_boxes).map(|b| {
             let mut e: Vec<f64> = binnings[b % binnings.len()].iter().enumerate().map(|(k, &u)| {
                 if k == 0 && u < 0.2 { cloud[b % cloud.len()].3 } else { r_min * ratio.powf(u) }
             }).collect();
             e.sort_by(f64::total_cmp);
             e.dedup();
-            e
+            let cross = if top_down[b % top_down.len()] { Cross::Down } else { Cross::Up };
+            BoxBinning { edges: e, cross }
         }).collect();
         let mut reference = NeighborList::default();
         BruteForce.build(&p, &domain, skin, &mut reference);
         let mut boxed = NeighborList::default();
-        let stats = BoxedMultiGrid::new(layout).build(&p, &domain, skin, &edges, &mut boxed);
+        let mut search = BoxedMultiGrid::new(layout);
+        let stats = search.build(&p, &domain, skin, &edges, &mut boxed);
         prop_assert_eq!(id_pairs(&p, &boxed), id_pairs(&p, &reference), "{} boxes", n_boxes);
         prop_assert!(owners_have_lower_ids(&p, &boxed));
         prop_assert_eq!(stats.pairs as usize, boxed.pairs());
+        // regridded: the boxes' binnings swapped round and searched from the other side (a
+        // type left empty must keep nothing of the build before)
+        let regridded: Vec<BoxBinning> = edges.iter().rev().map(|b| BoxBinning {
+            edges: b.edges.clone(),
+            cross: if b.cross == Cross::Up { Cross::Down } else { Cross::Up },
+        }).collect();
+        search.build(&p, &domain, skin, &regridded, &mut boxed);
+        prop_assert_eq!(id_pairs(&p, &boxed), id_pairs(&p, &reference), "{} boxes, regridded", n_boxes);
     }
 }

@@ -10,7 +10,7 @@ use crate::controller::{ControllerReport, ControllerSnapshot, Decision, Loop, Pe
 use crate::gas::couple::CouplingState;
 use crate::gas::GasState;
 use crate::guard::EnergyHistory;
-use crate::neighbor::BuildStats;
+use crate::neighbor::{BoxBinning, BuildStats, Cross};
 use crate::sim::SimState;
 use polydem_strategies::{CostModel, Counts};
 
@@ -66,6 +66,7 @@ codec_struct!(ControllerSnapshot {
     next_control,
 });
 codec_struct!(Loop { correction, misses, hold, reverts, recent, pending });
+codec_struct!(BoxBinning { edges, cross });
 codec_struct!(Pending { decision, predicted, revert_to, skip, seen, window });
 codec_struct!(SearchKind { hierarchy, binned_s, hierarchy_s, trial, since, binned_predicted });
 codec_struct!(CostModel { per_test, per_entry, per_particle, per_halo, per_stencil, per_cell, per_grid });
@@ -85,7 +86,9 @@ codec_struct!(Decision {
     particles,
     halo,
     proposed,
+    proposed_cross,
     edges,
+    cross,
     regrid,
     why,
     predicted_before_s,
@@ -152,5 +155,17 @@ impl Codec for Scope {
             4 => Ok(Scope::Binned),
             t => Err(format!("malformed: decision scope {t}")),
         }
+    }
+}
+
+impl Encode for Cross {
+    fn put(&self, w: &mut Writer) {
+        w.put(&(*self == Cross::Down));
+    }
+}
+
+impl Codec for Cross {
+    fn get(r: &mut Reader) -> Result<Self, String> {
+        Ok(if r.get::<bool>()? { Cross::Down } else { Cross::Up })
     }
 }

@@ -6,8 +6,8 @@
 use super::calibration::{Calibration, FitQuality, BACKEND, FORMAT};
 use crate::domain::Domain;
 use crate::neighbor::{
-    BoxCounts, BoxLayout, BoxedMultiGrid, CellGrid, CutoffRule, MultiGrid, NeighborList, NeighborSearch, SingleGrid,
-    TypeMap,
+    BoxBinning, BoxCounts, BoxLayout, BoxedMultiGrid, CellGrid, Cross, CutoffRule, MultiGrid, NeighborList,
+    NeighborSearch, SingleGrid, TypeMap,
 };
 use crate::particles::Particles;
 use polydem_strategies::strategy::{Geometric, PerSpecies};
@@ -55,14 +55,21 @@ pub enum Timed {
     Binned { edges: Vec<f64>, counts: Counts, seconds: f64 },
     /// The hierarchical grid on its own levels, and their predicted work (distance tests).
     Hierarchy { levels: Vec<f64>, work: f64, seconds: f64 },
-    /// One box of a per-box build, every box with these edges, and the box's counts.
-    Boxed { edges: Vec<f64>, counts: Counts, seconds: f64 },
+    /// One box of a per-box build of `boxes` boxes, every box with these edges, and the box's
+    /// counts.
+    Boxed { edges: Vec<f64>, boxes: usize, counts: Counts, seconds: f64 },
+    /// One box of a per-box build of `boxes` boxes, every box searched top-down on these
+    /// levels: its counted work (distance tests) and halo particles.
+    BoxHierarchy { levels: Vec<f64>, boxes: usize, work: f64, halo: f64, seconds: f64 },
 }
 
 impl Timed {
     pub fn seconds(&self) -> f64 {
         match self {
-            Timed::Binned { seconds, .. } | Timed::Hierarchy { seconds, .. } | Timed::Boxed { seconds, .. } => *seconds,
+            Timed::Binned { seconds, .. }
+            | Timed::Hierarchy { seconds, .. }
+            | Timed::Boxed { seconds, .. }
+            | Timed::BoxHierarchy { seconds, .. } => *seconds,
         }
     }
 }
@@ -82,7 +89,6 @@ pub fn time_builds(p: &Particles, domain: &Domain, skin: f64, repeats: usize) ->
     let layout = BoxLayout::new(domain, f64::INFINITY, reach);
     let global = super::sample_boxes(p, &layout, (p.min_radius(), p.max_radius()), 32, skin).global;
     let mut list = NeighborList::default();
-    let mut boxed_list = NeighborList::default();
     let mut least = |search: &mut dyn NeighborSearch| {
         let mut best = (f64::INFINITY, Default::default());
         for k in 0..=repeats.max(1) {
@@ -95,13 +101,22 @@ pub fn time_builds(p: &Particles, domain: &Domain, skin: f64, repeats: usize) ->
         best
     };
     let mut timed = Vec::new();
+    let mut layouts: Vec<BoxLayout> = Vec::new();
+    for per_axis in [2.0, 3.0, 4.0] {
+        let layout = BoxLayout::new(domain, domain.length().max_element() / per_axis, reach);
+        if layout.n_boxes() > 1 && layouts.iter().all(|l| l.dims != layout.dims) {
+            layouts.push(layout);
+        }
+    }
     let polydisperse = p.max_radius() > p.min_radius() * (1.0 + 1e-9);
+    let mut levels = None;
     if polydisperse {
         let mut h = MultiGrid::hgrid();
-        let (levels, work) = h.choose_levels(p, domain, skin);
-        let (levels, work) = (levels.to_vec(), work);
+        let (edges, work) = h.choose_levels(p, domain, skin);
+        let (edges, work) = (edges.to_vec(), work);
         let (seconds, _) = least(&mut h);
-        timed.push(Timed::Hierarchy { levels, work, seconds });
+        timed.push(Timed::Hierarchy { levels: edges.clone(), work, seconds });
+        levels = Some(edges);
     }
     let model = CostModel::default();
     let mut binnings: Vec<Vec<f64>> = vec![Vec::new()];
@@ -129,58 +144,83 @@ pub fn time_builds(p: &Particles, domain: &Domain, skin: f64, repeats: usize) ->
             ..global_counts(&global, edges, domain, skin)
         };
         timed.push(Timed::Binned { edges: edges.clone(), counts: counts(&c), seconds });
-        let mut layouts: Vec<BoxLayout> = Vec::new();
-        for per_axis in [2.0, 3.0, 4.0] {
-            let layout = BoxLayout::new(domain, domain.length().max_element() / per_axis, reach);
-            if layout.n_boxes() > 1 && layouts.iter().all(|l| l.dims != layout.dims) {
-                layouts.push(layout);
+        for layout in &layouts {
+            for c in time_boxes(p, domain, skin, layout, &BoxBinning::binned(edges.clone()), repeats) {
+                let boxes = layout.n_boxes();
+                timed.push(Timed::Boxed { edges: edges.clone(), boxes, counts: counts(&c), seconds: c.seconds });
             }
         }
-        for layout in layouts {
-            let n = layout.n_boxes();
-            let mut boxed = BoxedMultiGrid::new(layout);
-            let binnings = vec![edges.clone(); n];
-            let mut best: (f64, Vec<BoxCounts>) = (f64::INFINITY, Vec::new());
-            for k in 0..=repeats.max(1) {
-                let t = Instant::now();
-                boxed.build(p, domain, skin, &binnings, &mut boxed_list);
-                let s = t.elapsed().as_secs_f64();
-                if k > 0 && s < best.0 {
-                    best = (s, boxed.box_counts().copied().collect());
-                }
-            }
-            for c in best.1.iter().filter(|c| c.particles_binned > 0 && c.seconds > 0.0) {
-                timed.push(Timed::Boxed { edges: edges.clone(), counts: counts(c), seconds: c.seconds });
+    }
+    if let Some(levels) = levels {
+        // boxes searched top-down on the domain's levels
+        let binning = BoxBinning { edges: levels.clone(), cross: Cross::Down };
+        for layout in &layouts {
+            for c in time_boxes(p, domain, skin, layout, &binning, repeats) {
+                let (work, halo) = (c.level_work().units(), c.halo_binned as f64);
+                let boxes = layout.n_boxes();
+                timed.push(Timed::BoxHierarchy { levels: levels.clone(), boxes, work, halo, seconds: c.seconds });
             }
         }
     }
     timed
 }
 
+/// The boxes (those holding a particle) of the least of `repeats` per-box builds, every box
+/// searching as `binning` says, after one untimed build.
+fn time_boxes(
+    p: &Particles,
+    domain: &Domain,
+    skin: f64,
+    layout: &BoxLayout,
+    binning: &BoxBinning,
+    repeats: usize,
+) -> Vec<BoxCounts> {
+    let mut boxed = BoxedMultiGrid::new(layout.clone());
+    let binnings = vec![binning.clone(); layout.n_boxes()];
+    let mut list = NeighborList::default();
+    let mut best: (f64, Vec<BoxCounts>) = (f64::INFINITY, Vec::new());
+    for k in 0..=repeats.max(1) {
+        let t = Instant::now();
+        boxed.build(p, domain, skin, &binnings, &mut list);
+        let s = t.elapsed().as_secs_f64();
+        if k > 0 && s < best.0 {
+            best = (s, boxed.box_counts().copied().collect());
+        }
+    }
+    best.1.retain(|c| c.particles_binned > 0 && c.seconds > 0.0);
+    best.1
+}
+
 /// Fits the costs per counted operation to timed builds: the binned ones by the cost model's
 /// fit (relative residuals, non-negative), the hierarchy's one cost per unit of predicted
 /// work by least squares in relative residuals. None without a binned build.
 pub fn fit(timed: &[Timed], threads: usize, machine: String) -> Option<Calibration> {
-    let (mut binned, mut boxes, mut hierarchy) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut binned, mut boxes, mut hierarchy, mut box_hierarchy) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for t in timed {
         match t {
             Timed::Binned { counts, seconds, .. } => binned.push((*counts, *seconds)),
             Timed::Boxed { counts, seconds, .. } => boxes.push((*counts, *seconds)),
-            Timed::Hierarchy { work, seconds, .. } if *work > 0.0 => hierarchy.push((*work, *seconds)),
-            Timed::Hierarchy { .. } => {}
+            Timed::Hierarchy { work, seconds, .. } if *work > 0.0 => hierarchy.push((*work, 0.0, *seconds)),
+            Timed::BoxHierarchy { work, halo, seconds, .. } if *work > 0.0 => {
+                box_hierarchy.push((*work, *halo, *seconds))
+            }
+            Timed::Hierarchy { .. } | Timed::BoxHierarchy { .. } => {}
         }
     }
     let cost = CostModel::fit(&binned, &CostModel::default())?;
     // without a box timed (no domain wide enough for two), the global costs stand in
     let boxed = CostModel::fit(&boxes, &cost).unwrap_or(cost);
-    // min Σ (k w/t − 1)²: k = Σ (w/t) / Σ (w/t)²
-    let (a, b) = hierarchy.iter().fold((0.0, 0.0), |(a, b), (w, t)| (a + w / t, b + (w / t) * (w / t)));
-    let per_unit = if b > 0.0 { a / b } else { cost.per_test };
+    // a box's hierarchy pays for its halo particles as a binned box does
+    let per_halo = boxed.per_particle + boxed.per_halo;
+    let per_unit = per_unit_fit(&hierarchy, 0.0).unwrap_or(cost.per_test);
+    let box_per_unit = per_unit_fit(&box_hierarchy, per_halo);
+    let predicted_box = |w: f64, halo: f64| box_per_unit.unwrap_or(per_unit) * w + per_halo * halo;
     let mut errors: Vec<f64> = binned
         .iter()
         .map(|(c, t)| cost.predict(c) / t - 1.0)
-        .chain(hierarchy.iter().map(|(w, t)| per_unit * w / t - 1.0))
+        .chain(hierarchy.iter().map(|(w, _, t)| per_unit * w / t - 1.0))
         .chain(boxes.iter().map(|(c, t)| boxed.predict(c) / t - 1.0))
+        .chain(box_hierarchy.iter().map(|&(w, halo, t)| predicted_box(w, halo) / t - 1.0))
         .map(f64::abs)
         .collect();
     errors.sort_by(f64::total_cmp);
@@ -193,14 +233,28 @@ pub fn fit(timed: &[Timed], threads: usize, machine: String) -> Option<Calibrati
         binned: Calibration::per_operation(&cost),
         boxed: Calibration::per_operation(&boxed),
         hierarchy_per_unit: per_unit,
+        box_hierarchy_per_unit: box_per_unit,
         fit: FitQuality {
             binned_builds: binned.len(),
             hierarchy_builds: hierarchy.len(),
             boxes: boxes.len(),
+            box_hierarchies: box_hierarchy.len(),
             median_error: crate::stats::median(&errors).unwrap_or(0.0),
             max_error: errors.last().copied().unwrap_or(0.0),
         },
     })
+}
+
+/// The cost k of a unit of work that fits (work, halo particles, seconds) best in relative
+/// residuals, each build's halo costing `per_halo` a particle: min Σ (k w/t' − 1)² with
+/// t' = t − per_halo · halo (at least a tenth of t), so k = Σ (w/t') / Σ (w/t')². None
+/// without a build.
+fn per_unit_fit(builds: &[(f64, f64, f64)], per_halo: f64) -> Option<f64> {
+    let (a, b) = builds.iter().fold((0.0, 0.0), |(a, b), &(w, halo, t)| {
+        let x = w / (t - per_halo * halo).max(0.1 * t);
+        (a + x, b + x * x)
+    });
+    (b > 0.0).then(|| a / b)
 }
 
 /// A box's measured counts as the cost model's inputs.

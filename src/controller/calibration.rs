@@ -42,6 +42,9 @@ pub struct FitQuality {
     pub binned_builds: usize,
     pub hierarchy_builds: usize,
     pub boxes: usize,
+    /// Boxes searched top-down (as hierarchies) fitted.
+    #[serde(default)]
+    pub box_hierarchies: usize,
     /// Median and largest |predicted / measured − 1| over them.
     pub median_error: f64,
     pub max_error: f64,
@@ -68,6 +71,10 @@ pub struct Calibration {
     /// Seconds per unit of the hierarchical grid's predicted work (`neighbor::hgrid`'s
     /// counts, in distance tests).
     pub hierarchy_per_unit: f64,
+    /// ... and of one box's search as a hierarchy, beyond its halo particles (which cost what
+    /// a binned box's do); absent: `hierarchy_per_unit`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub box_hierarchy_per_unit: Option<f64>,
     pub fit: FitQuality,
 }
 
@@ -75,6 +82,11 @@ impl Calibration {
     /// The cost model of global grids.
     pub fn cost_model(&self) -> CostModel {
         Self::model(&self.binned)
+    }
+
+    /// Seconds per unit of predicted work of one box searched as a hierarchy.
+    pub fn box_hierarchy_per_unit(&self) -> f64 {
+        self.box_hierarchy_per_unit.unwrap_or(self.hierarchy_per_unit)
     }
 
     /// The cost model of one box of per-box grids.
@@ -141,9 +153,14 @@ impl Calibration {
                 return Err((table.into(), "costs nothing at all: run `polydem calibrate` again".into()));
             }
         }
-        let h = self.hierarchy_per_unit;
-        if !(h.is_finite() && h > 0.0) {
-            return Err(("hierarchy_per_unit".into(), format!("must be a positive number of seconds, got {h}")));
+        let units = [
+            ("hierarchy_per_unit", Some(self.hierarchy_per_unit)),
+            ("box_hierarchy_per_unit", self.box_hierarchy_per_unit),
+        ];
+        for (key, h) in units.iter().filter_map(|(k, h)| h.map(|h| (k, h))) {
+            if !(h.is_finite() && h > 0.0) {
+                return Err((key.to_string(), format!("must be a positive number of seconds, got {h}")));
+            }
         }
         Ok(())
     }

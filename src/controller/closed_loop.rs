@@ -11,6 +11,7 @@
 //! move least), or, with a calibration file, their counted work in calibrated seconds (then
 //! every step of the loop is a function of counts, and the same in every run).
 
+use crate::neighbor::BoxBinning;
 /// A prediction off by more than this fraction of the measurement is a miss.
 pub const MISS: f64 = 0.3;
 /// Misses in a row after which a box backs off.
@@ -35,7 +36,7 @@ pub struct Pending {
     pub predicted: f64,
     /// For a regrid: the binning it replaced and that binning's measured cost (what the
     /// loop compares), to go back to if the new one measures worse.
-    pub revert_to: Option<(Vec<f64>, f64)>,
+    pub revert_to: Option<(BoxBinning, f64)>,
     /// Builds still to pass before the measured ones.
     pub skip: u32,
     /// The measured builds so far, and how many make the measurement.
@@ -47,7 +48,7 @@ impl Pending {
     /// A decision of a controller that decides every `every` builds (0: once): its builds
     /// skipped and measured fit between it and the next ([`SKIP`] and [`MEASURED`] where
     /// they can, at least one measured).
-    pub fn new(decision: usize, predicted: f64, revert_to: Option<(Vec<f64>, f64)>, every: u64) -> Self {
+    pub fn new(decision: usize, predicted: f64, revert_to: Option<(BoxBinning, f64)>, every: u64) -> Self {
         let room = if every == 0 { u64::MAX } else { every };
         let skip = (SKIP as u64).min(room - 1) as u32;
         let window = (room - skip as u64).clamp(1, MEASURED as u64) as usize;
@@ -63,7 +64,7 @@ pub struct Checked {
     /// The least of its measured builds.
     pub got: Measured,
     /// The binning to go back to, and what it had measured.
-    pub revert: Option<(Vec<f64>, f64)>,
+    pub revert: Option<(BoxBinning, f64)>,
 }
 
 /// The loop of one decision maker (a box, the choice of per-box grids, the global binning).
@@ -164,7 +165,7 @@ mod tests {
     use super::*;
 
     /// A pending decision whose skipped build has passed.
-    fn pending(predicted: f64, revert_to: Option<(Vec<f64>, f64)>) -> Option<Pending> {
+    fn pending(predicted: f64, revert_to: Option<(BoxBinning, f64)>) -> Option<Pending> {
         Some(Pending { skip: 0, ..Pending::new(7, predicted, revert_to, 10) })
     }
 
@@ -191,23 +192,26 @@ mod tests {
         measure(&mut l, &[9.0, 9.0, 9.0]);
         assert_eq!(l.last(), Some((9.0, 9.0, 9.0)));
         // a regrid measured 3 where the binning it replaced measured 2: back to it, held 2
-        l.pending = pending(3.0, Some((vec![1.0], 2.0)));
+        l.pending = pending(3.0, Some((BoxBinning::binned(vec![1.0]), 2.0)));
         let c = measure(&mut l, &[3.0, 3.0, 3.0]).unwrap();
-        assert_eq!(c.revert, Some((vec![1.0], 2.0)));
+        assert_eq!(c.revert, Some((BoxBinning::binned(vec![1.0]), 2.0)));
         assert_eq!((l.reverts, l.hold, l.misses), (1, 2, 0));
         assert!(l.held() && l.held() && !l.held());
         // within the hysteresis: kept
-        l.pending = pending(2.0, Some((vec![1.0], 2.0)));
+        l.pending = pending(2.0, Some((BoxBinning::binned(vec![1.0]), 2.0)));
         assert_eq!(measure(&mut l, &[2.1, 2.1, 2.1]).unwrap().revert, None);
         // the second revert holds 4
-        l.pending = pending(2.0, Some((vec![], 1.0)));
+        l.pending = pending(2.0, Some((BoxBinning::binned(vec![]), 1.0)));
         assert!(measure(&mut l, &[2.0, 2.0, 2.0]).unwrap().revert.is_some());
         assert_eq!(l.hold, 4);
     }
 
     #[test]
     fn the_first_build_after_a_decision_is_not_measured() {
-        let mut l = Loop { pending: Some(Pending::new(3, 1.0, Some((vec![], 1.0)), 10)), ..Loop::default() };
+        let mut l = Loop {
+            pending: Some(Pending::new(3, 1.0, Some((BoxBinning::binned(vec![]), 1.0)), 10)),
+            ..Loop::default()
+        };
         // a slow first build (buffers sized) is skipped: the next three are fine
         assert_eq!(measure(&mut l, &[5.0]), None);
         assert_eq!(l.pending.as_ref().map(|p| (p.skip, p.seen.len())), Some((0, 0)));
@@ -225,8 +229,9 @@ mod tests {
             [(1, 3), (1, 3), (1, 3), (1, 2), (1, 1), (0, 1)]
         );
         // deciding at every build: the build right after a decision is its measurement
-        let mut l = Loop { pending: Some(Pending::new(0, 1.0, Some((vec![], 1.0)), 1)), ..Loop::default() };
-        assert_eq!(measure(&mut l, &[5.0]).and_then(|c| c.revert), Some((vec![], 1.0)));
+        let mut l =
+            Loop { pending: Some(Pending::new(0, 1.0, Some((BoxBinning::binned(vec![]), 1.0)), 1)), ..Loop::default() };
+        assert_eq!(measure(&mut l, &[5.0]).and_then(|c| c.revert), Some((BoxBinning::binned(vec![]), 1.0)));
     }
 
     #[test]

@@ -25,8 +25,8 @@ pub use snapshot::ControllerSnapshot;
 
 use crate::domain::Domain;
 use crate::neighbor::{
-    BoxCounts, BoxLayout, BoxedMultiGrid, BuildStats, CutoffRule, MultiGrid, NeighborList, NeighborSearch,
-    SearchReport, SingleGrid, TypeMap,
+    levels_of_histogram, work_of_levels, BoxBinning, BoxCounts, BoxLayout, BoxedMultiGrid, BuildStats, Cross,
+    CutoffRule, MultiGrid, NeighborList, NeighborSearch, SearchReport, SingleGrid, TypeMap,
 };
 use crate::particles::Particles;
 use polydem_strategies::{Binning, BinningStrategy, CostModel, Counts, PsdSample, Registration, Settings};
@@ -122,8 +122,8 @@ impl ControllerConfig {
 /// The controller's grids, set up at the first build (they need the particles).
 struct Grids {
     boxed: BoxedMultiGrid,
-    /// Each box's binning.
-    edges: Vec<Vec<f64>>,
+    /// Each box's binning, and whether it is searched bottom-up or as a hierarchy.
+    edges: Vec<BoxBinning>,
     /// The binning of the global grids when they are in use.
     uniform: Option<Vec<f64>>,
     /// The binning last chosen for the domain as a whole, in use or not (the particle types
@@ -148,7 +148,7 @@ impl Grids {
             self.multi = MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(edges.clone()));
         }
         self.uniform_counts = calibrate::global_counts(&self.global, &edges, domain, skin);
-        self.edges = vec![edges.clone(); self.edges.len()];
+        self.edges = vec![BoxBinning::binned(edges.clone()); self.edges.len()];
         self.global_edges = edges.clone();
         self.uniform = Some(edges);
     }
@@ -235,7 +235,7 @@ impl Controlled {
         if let Some(g) = &self.grids {
             r.boxes = g.boxed.layout().n_boxes();
             r.box_dims = g.boxed.layout().dims;
-            r.final_types = g.edges.iter().map(|e| e.len() + 1).collect();
+            r.final_types = g.edges.iter().map(|e| e.edges.len() + 1).collect();
         }
         r
     }
@@ -250,7 +250,7 @@ impl Controlled {
         let global = sample_boxes(p, &layout, range, self.config.histogram_bins, skin).global;
         let mut g = Grids {
             boxed: BoxedMultiGrid::new(layout),
-            edges: vec![Vec::new(); n],
+            edges: vec![BoxBinning::default(); n],
             uniform: None,
             global_edges: Vec::new(),
             single: SingleGrid::new(CutoffRule::SizeAware),
@@ -270,7 +270,8 @@ impl Controlled {
     fn control(&mut self, p: &Particles, domain: &Domain, skin: f64) -> bool {
         // binned searches measured (or predicted) 3x slower than the hierarchy in use: no binning,
         // global or per box, searched bottom-up as well, is worth choosing (sampling and an
-        // optimizer call each); a retry of the binned search measures the last one chosen
+        // optimizer call each), and boxes searched as hierarchies cost the global one plus
+        // their halos; a retry of the binned search measures the last one chosen
         let kind = self.kind;
         if self.config.grids == GridChoice::Auto
             && kind.hierarchy
@@ -281,13 +282,17 @@ impl Controlled {
         let t = Instant::now();
         let first = self.report.controls == 0;
         let (box_cost, every) = (self.box_cost(), self.config.every);
-        let g = self.grids.as_mut().expect("grids are set up before the first control");
+        let g = self.grids.as_ref().expect("grids are set up before the first control");
         let s = sample_boxes(p, g.boxed.layout(), g.range, self.config.histogram_bins, skin);
         if let Some(fit) = CostModel::fit(self.observations.make_contiguous(), &self.cost) {
             // (a loaded calibration keeps no observations: its costs stay as they are)
             self.cost = fit;
         }
+        let (per_unit, box_per_unit) = (self.hierarchy_per_unit(), self.box_hierarchy_per_unit());
+        let g = self.grids.as_mut().expect("set up");
         let (cost, h) = (self.cost, self.config.hysteresis);
+        // a box may be searched as a hierarchy where the domain may (more than one size)
+        let levels_allowed = self.config.is_dynamic() && g.range.1 > g.range.0 * (1.0 + 1e-9);
         // one box's build on per-box grids (its halo binned too), or its share of a global one
         let predict = |sample: &PsdSample, edges: &[f64], halo: u64| {
             let mut c = Counts::estimate(sample, &Binning { edges: edges.to_vec() });
@@ -297,6 +302,16 @@ impl Controlled {
                 box_cost.predict(&c)
             } else {
                 cost.predict(&c)
+            }
+        };
+        // a box searched as a hierarchy: its levels' work, and its halo binned
+        let bins = |sample: &PsdSample| sample.bins.iter().map(|b| (b.count, b.max_radius)).collect::<Vec<_>>();
+        let halo_cost = |halo: u64| halo as f64 * (box_cost.per_particle + box_cost.per_halo);
+        let predict_box = |sample: &PsdSample, binning: &BoxBinning, halo: u64| match binning.cross {
+            Cross::Up => predict(sample, &binning.edges, halo),
+            Cross::Down => {
+                let work = work_of_levels(bins(sample).into_iter(), &binning.edges, skin, sample.volume);
+                box_per_unit * work.units() + halo_cost(halo)
             }
         };
         // the strategy's binning capped at max_types types, whatever it returns: the lowest
@@ -326,11 +341,22 @@ impl Controlled {
         let mut proposed = Vec::with_capacity(s.samples.len());
         let mut predictions = Vec::with_capacity(s.samples.len());
         let mut boxed_total = 0.0;
+        let uniform_binning = BoxBinning::binned(uniform.clone());
         for (b, sample) in s.samples.iter().enumerate() {
             let l = &mut self.loops[b];
-            let current = if was_per_box { &g.edges[b] } else { &uniform };
-            let chosen = choose(sample);
-            let (raw_before, raw_after) = (predict(sample, current, s.halo[b]), predict(sample, &chosen, s.halo[b]));
+            let current = if was_per_box { &g.edges[b] } else { &uniform_binning };
+            // the strategy's binning, or the box's own hierarchy where that is predicted cheaper
+            let binned = BoxBinning::binned(choose(sample));
+            let raw_binned = predict_box(sample, &binned, s.halo[b]);
+            let levels = levels_allowed
+                .then(|| levels_of_histogram(bins(sample).into_iter(), skin, sample.volume))
+                .flatten()
+                .map(|(edges, work)| {
+                    (BoxBinning { edges, cross: Cross::Down }, box_per_unit * work.units() + halo_cost(s.halo[b]))
+                })
+                .filter(|l| l.1 < raw_binned);
+            let (chosen, raw_after) = levels.unwrap_or((binned, raw_binned));
+            let raw_before = predict_box(sample, current, s.halo[b]);
             // the box's recent builds measured against the model's prediction of them now
             let correction = l.correct(was_per_box, raw_before);
             let (before, after) = (raw_before * correction, raw_after * correction);
@@ -353,8 +379,10 @@ impl Controlled {
                 } else {
                     Why::Kept
                 },
-                proposed: chosen,
-                edges: edges.clone(),
+                proposed_cross: chosen.cross,
+                proposed: chosen.edges,
+                cross: edges.cross,
+                edges: edges.edges.clone(),
                 predicted_before_s: before,
                 predicted_after_s: after,
                 measured_before_s: l.last().filter(|_| was_per_box).map(|m| m.0),
@@ -364,8 +392,12 @@ impl Controlled {
             });
             proposed.push(edges);
         }
-        // per-box grids only where they pay for their halos: otherwise one global binning
+        // per-box grids only where they pay for their halos: otherwise one global search, binned
+        // or (where the domain may be searched so) the hierarchy
         let uniform_total = uniform_raw(&uniform) * correction;
+        let hierarchy_total =
+            if levels_allowed { per_unit * g.hgrid.choose_levels(p, domain, skin).1 } else { f64::INFINITY };
+        let global_best = uniform_total.min(hierarchy_total);
         let all_equal = proposed.windows(2).all(|w| w[0] == w[1]);
         let per_box_held = self.scope_loop.held();
         // the boxes' corrections are in their own loops; the per-box search's own (the halos
@@ -374,14 +406,14 @@ impl Controlled {
         let scope_correction =
             self.scope_loop.correct(was_per_box && boxes_measured.is_some(), boxes_measured.unwrap_or(0.0));
         let boxed_predicted = boxed_total * scope_correction;
-        let pays = proposed.len() > 1 && !all_equal && boxed_predicted < (1.0 - h) * uniform_total;
+        let pays = proposed.len() > 1 && !all_equal && boxed_predicted < (1.0 - h) * global_best;
         let forced = self.config.grids == GridChoice::PerBox;
         let use_boxes = forced || (pays && (was_per_box || !per_box_held));
         let mut regrids = 0;
         let row0 = self.decisions.len();
         for (b, (mut row, predicted)) in rows.into_iter().zip(predictions).enumerate() {
             if use_boxes {
-                row.regrid = row.edges != g.edges[b];
+                row.regrid = proposed[b] != g.edges[b];
                 regrids += row.regrid as u64;
                 // a regrid from a measured binning may go back to it
                 let revert_to = (row.regrid && was_per_box)
@@ -394,6 +426,7 @@ impl Controlled {
                 }
             } else {
                 row.edges.clone_from(&uniform);
+                row.cross = Cross::Up;
                 row.regrid = false;
                 if row.why != Why::Held {
                     row.why = Why::GlobalGrids;
@@ -412,7 +445,9 @@ impl Controlled {
             particles: p.len() as u64,
             halo: s.halo.iter().sum(),
             proposed: proposed_uniform,
+            proposed_cross: Cross::Up,
             edges: if use_boxes { Vec::new() } else { uniform.clone() },
+            cross: Cross::Up,
             regrid: switched || uniform_changed,
             why: if switched || uniform_changed || first {
                 Why::Regrid
@@ -421,7 +456,7 @@ impl Controlled {
             } else {
                 Why::Kept
             },
-            predicted_before_s: uniform_total,
+            predicted_before_s: global_best,
             predicted_after_s: boxed_predicted,
             measured_before_s: last.map(|m| m.0),
             measured_after_s: None,
@@ -439,15 +474,16 @@ impl Controlled {
         }
         if use_boxes {
             // per-box grids chosen over a measured global search may go back to it
-            let revert_to = (switched && !forced).then(|| last.map(|m| (uniform.clone(), m.2))).flatten();
+            let revert_to = (switched && !forced).then(|| last.map(|m| (uniform_binning.clone(), m.2))).flatten();
             self.scope_loop.pending = Some(Pending::new(scope_row, boxed_predicted, revert_to, every));
             g.edges = proposed;
             g.uniform = None;
             g.global_edges = uniform;
         } else {
             // a new global binning over a measured one may go back to it
-            let revert_to =
-                uniform_changed.then(|| self.global_loop.last().map(|m| (current_uniform.clone(), m.2))).flatten();
+            let revert_to = uniform_changed
+                .then(|| self.global_loop.last().map(|m| (BoxBinning::binned(current_uniform.clone()), m.2)))
+                .flatten();
             self.global_loop.pending = Some(Pending::new(scope_row, uniform_total, revert_to, every));
             if uniform_changed {
                 // the recent builds measured the binning left
@@ -465,6 +501,17 @@ impl Controlled {
     /// every build.
     fn box_cost(&self) -> CostModel {
         self.config.calibration.as_ref().map_or(self.cost, Calibration::boxed_model)
+    }
+
+    /// Seconds per unit of a hierarchy's predicted work (distance tests): the calibration's,
+    /// or the fitted cost of a distance test.
+    fn hierarchy_per_unit(&self) -> f64 {
+        self.config.calibration.as_ref().map_or(self.cost.per_test, |c| c.hierarchy_per_unit)
+    }
+
+    /// ... of one box searched as a hierarchy.
+    fn box_hierarchy_per_unit(&self) -> f64 {
+        self.config.calibration.as_ref().map_or(self.cost.per_test, Calibration::box_hierarchy_per_unit)
     }
 
     /// Of a build's (wall-clock, counted) seconds, the one the loops compare.
@@ -584,6 +631,7 @@ impl NeighborSearch for Controlled {
             false
         };
         let t = Instant::now();
+        let per_unit = self.hierarchy_per_unit();
         let g = self.grids.as_mut().expect("set up");
         let hierarchy = hierarchy_allowed && self.kind.hierarchy && !calibrating;
         let stats = match &g.uniform {
@@ -594,7 +642,9 @@ impl NeighborSearch for Controlled {
                 let stats = g.boxed.build(p, domain, skin, &g.edges, list);
                 self.report.boxed_builds += 1;
                 if !predictive {
-                    observe(&mut self.observations, g.boxed.box_counts());
+                    // boxes searched as hierarchies are no observation of the bottom-up model
+                    let binned = g.boxed.box_counts().zip(&g.edges).filter(|(_, e)| e.cross == Cross::Up);
+                    observe(&mut self.observations, binned.map(|(c, _)| c));
                 }
                 stats
             }
@@ -606,7 +656,6 @@ impl NeighborSearch for Controlled {
             let counted = if hierarchy {
                 // the cost model counts a bottom-up search: the hierarchy's time is no observation of it
                 self.report.hierarchy_builds += 1;
-                let per_unit = self.config.calibration.as_ref().map_or(cost.per_test, |c| c.hierarchy_per_unit);
                 per_unit * g.hgrid.level_work()
             } else {
                 let c = BoxCounts {
@@ -688,7 +737,9 @@ impl Controlled {
             particles: p.len() as u64,
             halo: 0,
             proposed: edges.clone(),
+            proposed_cross: if to_hierarchy { Cross::Down } else { Cross::Up },
             edges,
+            cross: if to_hierarchy { Cross::Down } else { Cross::Up },
             regrid: true,
             why,
             predicted_before_s: if to_hierarchy { binned } else { hier },
@@ -704,13 +755,19 @@ impl Controlled {
     /// then the loop of the choice of per-box grids (back to the global grids when they
     /// measured faster).
     fn close_boxed(&mut self, seconds: f64, domain: &Domain, skin: f64) {
-        let (compared, cost, h) = (self.compared(), self.box_cost(), self.config.hysteresis);
+        let (compared, cost, h, per_unit) =
+            (self.compared(), self.box_cost(), self.config.hysteresis, self.box_hierarchy_per_unit());
         let (at, every) = ((self.step, self.builds), self.config.every);
         let g = self.grids.as_mut().expect("set up");
         let mut counted_total = 0.0;
         let mut reverts = Vec::new();
         for (b, m) in g.boxed.box_counts().enumerate() {
-            let counted = cost.predict(&calibrate::counts(m));
+            let counted = match g.edges[b].cross {
+                Cross::Up => cost.predict(&calibrate::counts(m)),
+                Cross::Down => {
+                    per_unit * m.level_work().units() + m.halo_binned as f64 * (cost.per_particle + cost.per_halo)
+                }
+            };
             counted_total += counted;
             let build = (m.seconds, counted, compared((m.seconds, counted)));
             if let Some(c) = self.loops[b].measured(build, h) {
@@ -731,13 +788,13 @@ impl Controlled {
         let total = (seconds, counted_total, compared((seconds, counted_total)));
         if let Some(c) = self.scope_loop.measured(total, h) {
             record(&mut self.decisions, &c);
-            if let Some((edges, before)) = c.revert {
+            if let Some((binning, before)) = c.revert {
                 let particles = g.global.count() as u64;
                 self.global_loop.pending = Some(Pending::new(self.decisions.len(), before, None, every));
                 self.global_loop.forget();
                 self.loops.iter_mut().for_each(Loop::forget);
-                self.decisions.push(revert(at, Scope::Global, particles, edges.clone(), c.got));
-                g.set_uniform(edges, domain, skin);
+                g.set_uniform(binning.edges.clone(), domain, skin);
+                self.decisions.push(revert(at, Scope::Global, particles, binning, c.got));
             }
         }
     }
@@ -757,7 +814,7 @@ impl Controlled {
         if let Some((edges, before)) = c.revert {
             let g = self.grids.as_mut().expect("set up");
             let particles = g.global.count() as u64;
-            g.set_uniform(edges.clone(), domain, skin);
+            g.set_uniform(edges.edges.clone(), domain, skin);
             self.global_loop.pending = Some(Pending::new(self.decisions.len(), before, None, every));
             self.global_loop.forget();
             self.decisions.push(revert((self.step, self.builds), Scope::Global, particles, edges, c.got));
@@ -773,15 +830,17 @@ fn record(decisions: &mut [Decision], c: &Checked) {
 
 /// The log row of going back to `edges` after the build `at` (step, builds before it)
 /// measured (wall-clock, counted) seconds with the binning left.
-fn revert(at: (u64, u64), scope: Scope, particles: u64, edges: Vec<f64>, (wall, counted, _): Measured) -> Decision {
+fn revert(at: (u64, u64), scope: Scope, particles: u64, to: BoxBinning, (wall, counted, _): Measured) -> Decision {
     Decision {
         step: at.0,
         build: at.1 + 1,
         scope,
         particles,
         halo: 0,
-        proposed: edges.clone(),
-        edges,
+        proposed: to.edges.clone(),
+        proposed_cross: to.cross,
+        edges: to.edges,
+        cross: to.cross,
         regrid: true,
         why: Why::Reverted,
         predicted_before_s: f64::NAN,

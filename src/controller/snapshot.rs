@@ -4,11 +4,12 @@
 
 use super::{Controlled, ControllerReport, Decision, Loop, SearchKind};
 use crate::domain::Domain;
+use crate::neighbor::BoxBinning;
 use crate::particles::Particles;
 use polydem_strategies::{CostModel, Counts};
 
 /// Each box's binning and the global binning in use (none: per-box grids).
-pub type Binnings = (Vec<Vec<f64>>, Option<Vec<f64>>);
+pub type Binnings = (Vec<BoxBinning>, Option<Vec<f64>>);
 
 /// Everything [`Controlled`] learned during a run.
 #[derive(Clone, Debug)]
@@ -73,7 +74,7 @@ impl Controlled {
                         g.edges.len()
                     ));
                 }
-                if !(edges.iter().all(valid) && uniform.iter().all(valid) && s.trials.iter().all(valid)) {
+                if !(edges.iter().all(|b| valid(&b.edges)) && uniform.iter().all(valid) && s.trials.iter().all(valid)) {
                     return Err("malformed: its neighbor controller's binnings are not ascending radii".into());
                 }
                 match uniform {

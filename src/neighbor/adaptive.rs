@@ -9,10 +9,16 @@
 //! larger particles; every pair is therefore found exactly once, whatever the neighboring
 //! boxes' binnings, and a halo that reaches r_j + R_max + skin past the box holds every
 //! partner an owned particle can have.
+//!
+//! A box may search its types top-down instead ([`Cross::Down`], the hierarchical grid's way):
+//! each particle of a larger type, owned or halo, scans the smaller type's *owned* particles
+//! within its reach. The pairs are the same ones (a smaller owned member, a larger member in
+//! the box or its halo), found from the other side, so boxes of either kind tile the list.
 
 use super::bins::{CellGrid, StencilRuns};
 use super::boxes::BoxLayout;
-use super::{can_interact, BuildStats, NeighborList};
+use super::hgrid::LevelWork;
+use super::{can_interact, BuildStats, Cross, NeighborList};
 use crate::bucket::SortScratch;
 use crate::chunks::CHUNK;
 use crate::domain::Domain;
@@ -28,14 +34,45 @@ pub struct BoxCounts {
     pub particles_binned: u64,
     /// Of those, the halo's.
     pub halo_binned: u64,
-    /// Owned particles times the grids each searched.
+    /// Searching particles times the grids each searched.
     pub stencil_visits: u64,
+    /// Cell rows scanned over the balls of a top-down search's reach (0 bottom-up).
+    pub rows: u64,
     pub grid_cells: u64,
     pub grids: u64,
     /// List entries the box's owned particles found.
     pub pairs: u64,
     /// Wall-clock seconds of the box's binning and search.
     pub seconds: f64,
+}
+
+/// One box's search: the radius edges of its types (ascending; type k holds
+/// [edges[k-1], edges[k])) and the side its types search each other from.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BoxBinning {
+    pub edges: Vec<f64>,
+    pub cross: Cross,
+}
+
+impl BoxBinning {
+    /// Types by `edges`, searched bottom-up (the seed's multi-grid).
+    pub fn binned(edges: Vec<f64>) -> Self {
+        Self { edges, cross: Cross::Up }
+    }
+}
+
+impl BoxCounts {
+    /// The counts of a top-down build, as the hierarchy's model weighs them.
+    pub fn level_work(&self) -> LevelWork {
+        LevelWork {
+            tests: self.candidate_tests as f64,
+            rows: self.rows as f64,
+            visits: self.stencil_visits as f64,
+            cells: self.grid_cells as f64,
+            grids: self.grids as f64,
+            multi_particles: if self.grids > 1 { self.particles_binned as f64 } else { 0.0 },
+        }
+    }
 }
 
 /// One type's particles of one set (owned or halo), counting-sorted by cell, positions and
@@ -79,6 +116,14 @@ impl Binned {
 
     fn len(&self) -> usize {
         self.pos.len()
+    }
+
+    /// Empties the set (a type left without members keeps no particle of an earlier build).
+    fn clear(&mut self) {
+        self.pos.clear();
+        self.index.clear();
+        self.radius.clear();
+        self.id.clear();
     }
 }
 
@@ -129,18 +174,18 @@ impl BoxedMultiGrid {
         self.boxes.iter().map(|b| &b.counts)
     }
 
-    /// Builds `list` with every pair closer than r_i + r_j + skin, box `b` typing its
-    /// particles by `edges[b]` (ascending radius edges; type k holds [edges[k-1], edges[k])).
-    /// The boxes must have been laid out for a reach of at least 2 R_max + skin.
+    /// Builds `list` with every pair closer than r_i + r_j + skin, box `b` searching as
+    /// `binnings[b]` says. The boxes must have been laid out for a reach of at least
+    /// 2 R_max + skin.
     pub fn build(
         &mut self,
         p: &Particles,
         domain: &Domain,
         skin: f64,
-        edges: &[Vec<f64>],
+        binnings: &[BoxBinning],
         list: &mut NeighborList,
     ) -> BuildStats {
-        assert_eq!(edges.len(), self.boxes.len(), "one binning per box");
+        assert_eq!(binnings.len(), self.boxes.len(), "one binning per box");
         let n = p.len();
         let r_max = p.max_radius();
         for b in &mut self.boxes {
@@ -156,12 +201,12 @@ impl BoxedMultiGrid {
             layout.for_each_halo(x, c, reach, |h| self.boxes[h.box_index].halo.push((i as u32, x + h.shift)));
         }
         let halo_width = 2.0 * r_max + skin;
-        self.boxes.par_iter_mut().zip(edges).enumerate().for_each(|(b, (bx, edges))| {
+        self.boxes.par_iter_mut().zip(binnings).enumerate().for_each(|(b, (bx, binning))| {
             let t = std::time::Instant::now();
             let (lo, hi) = layout.bounds(b);
             let region = extended(domain, lo, hi, halo_width);
-            bx.bin(p, &region, skin, edges);
-            bx.search(p, skin);
+            bx.bin(p, &region, skin, &binning.edges);
+            bx.search(p, skin, binning.cross);
             bx.counts.seconds = t.elapsed().as_secs_f64();
         });
         let chunks: Vec<&Vec<(u32, u32)>> = self.boxes.iter().map(|b| &b.pairs).collect();
@@ -224,6 +269,8 @@ impl BoxGrids {
         for ts in &mut self.types {
             let members = ts.owned_in.len() + ts.halo_in.len();
             if members == 0 {
+                ts.owned.clear();
+                ts.halo.clear();
                 continue;
             }
             // a box's grid needs no cell floor: a few cells per member bound its cost
@@ -239,15 +286,16 @@ impl BoxGrids {
     }
 
     /// Finds the pairs of the box's owned particles (see the module notes for who finds what).
-    fn search(&mut self, p: &Particles, skin: f64) {
+    fn search(&mut self, p: &Particles, skin: f64, cross: Cross) {
         self.pairs.clear();
         let (types, pairs) = (&self.types, &mut self.pairs);
         let mut runs = StencilRuns::default();
-        let (mut tests, mut visits) = (0u64, 0u64);
+        let (mut tests, mut visits, mut rows) = (0u64, 0u64, 0u64);
         let all = |_: f64, _: u32| true;
+        let filled = |t: &&TypeSets| t.owned.len() + t.halo.len() > 0;
         for (s, ts) in types.iter().enumerate() {
-            let larger: Vec<&TypeSets> = types[s + 1..].iter().filter(|t| t.owned.len() + t.halo.len() > 0).collect();
-            visits += (ts.owned.len() * (1 + larger.len())) as u64;
+            let larger: Vec<&TypeSets> = types[s + 1..].iter().filter(filled).collect();
+            visits += ts.owned.len() as u64;
             for k in 0..ts.owned.len() {
                 let q =
                     Query { x: ts.owned.pos[k], r: ts.owned.radius[k], id: ts.owned.id[k], i: ts.owned.index[k], skin };
@@ -266,7 +314,11 @@ impl BoxGrids {
                 for &r in &runs.runs[..runs.len] {
                     out.scan(&ts.halo, r, &q, after);
                 }
+                if cross == Cross::Down {
+                    continue;
+                }
                 // larger types: every partner
+                visits += larger.len() as u64;
                 for tl in &larger {
                     let c = tl.grid.coords(q.x);
                     for set in [&tl.owned, &tl.halo] {
@@ -277,9 +329,29 @@ impl BoxGrids {
                     }
                 }
             }
+            if cross == Cross::Up || ts.owned.len() == 0 {
+                continue;
+            }
+            // top-down: every larger particle, owned or halo, scans this type's owned ones
+            // within its reach
+            for tl in &larger {
+                for set in [&tl.owned, &tl.halo] {
+                    visits += set.len() as u64;
+                    for k in 0..set.len() {
+                        let q = Query { x: set.pos[k], r: set.radius[k], id: set.id[k], i: set.index[k], skin };
+                        let mut out = Found { p, tests: &mut tests, pairs };
+                        let rho = q.r + ts.radius + skin;
+                        ts.grid.for_each_run_in_ball(&ts.owned.start, q.x, rho, |a, b| {
+                            rows += 1;
+                            out.scan(&ts.owned, (a as u32, b as u32), &q, all);
+                        });
+                    }
+                }
+            }
         }
         self.counts.candidate_tests = tests;
         self.counts.stencil_visits = visits;
+        self.counts.rows = rows;
         self.counts.pairs = pairs.len() as u64;
     }
 }

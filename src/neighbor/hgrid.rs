@@ -64,18 +64,78 @@ impl LevelChoice {
             self.key = key;
         }
         let volume = filled_volume(p, domain, r_max);
-        let mut best = self.hist.work(&[], skin, volume);
-        let mut trial = Vec::new();
-        for q in RATIOS {
-            trial.clear();
-            trial.extend((1..).map(|k| r_min * q.powi(k)).take_while(|&e| e <= r_max));
-            let w = self.hist.work(&trial, skin, volume);
-            if w < best {
-                best = w;
-                edges.clone_from(&trial);
-            }
+        best_levels(&self.hist, r_min, r_max, skin, volume, edges).units()
+    }
+}
+
+/// The levels with the least predicted work for a region's size histogram (`bins`: count and
+/// largest radius of each, as a box's sample holds them; `volume`: the region's), searched
+/// top-down with this skin: their radius edges (ascending; empty for one level) and work.
+/// `None` for a region of one size or none.
+pub fn levels_of_histogram(
+    bins: impl Iterator<Item = (f64, f64)>,
+    skin: f64,
+    volume: f64,
+) -> Option<(Vec<f64>, LevelWork)> {
+    let hist = Histogram { bins: bins.filter(|b| b.0 > 0.0).collect() };
+    let r_min = hist.bins.iter().map(|b| b.1).fold(f64::INFINITY, f64::min);
+    let r_max = hist.bins.iter().map(|b| b.1).fold(0.0, f64::max);
+    if hist.bins.is_empty() || r_max <= r_min * (1.0 + 1e-9) {
+        return None;
+    }
+    let mut edges = Vec::new();
+    let work = best_levels(&hist, r_min, r_max, skin, volume, &mut edges);
+    Some((edges, work))
+}
+
+/// The predicted work of levels split at `edges` over a region's size histogram (as in
+/// [`levels_of_histogram`]).
+pub fn work_of_levels(bins: impl Iterator<Item = (f64, f64)>, edges: &[f64], skin: f64, volume: f64) -> LevelWork {
+    Histogram { bins: bins.filter(|b| b.0 > 0.0).collect() }.work(edges, skin, volume)
+}
+
+/// Writes the edges of the least work of the ratios tried (and of one level) to `edges`.
+fn best_levels(hist: &Histogram, r_min: f64, r_max: f64, skin: f64, volume: f64, edges: &mut Vec<f64>) -> LevelWork {
+    edges.clear();
+    let mut best = hist.work(&[], skin, volume);
+    let mut trial = Vec::new();
+    for q in RATIOS {
+        trial.clear();
+        trial.extend((1..).map(|k| r_min * q.powi(k)).take_while(|&e| e <= r_max));
+        let w = hist.work(&trial, skin, volume);
+        if w.units() < best.units() {
+            best = w;
+            edges.clone_from(&trial);
         }
-        best
+    }
+    best
+}
+
+/// The work of a build searched top-down, in counts: what [`Histogram::work`] predicts and
+/// what a per-box build counts ([`super::BoxCounts`]), weighed into distance tests by
+/// [`LevelWork::units`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LevelWork {
+    pub tests: f64,
+    /// Cell rows scanned over the balls of the larger levels' reach.
+    pub rows: f64,
+    /// Grids visited, summed over the searching particles.
+    pub visits: f64,
+    pub cells: f64,
+    pub grids: f64,
+    /// Particles binned on a hierarchy of more than one level (its per-type copies).
+    pub multi_particles: f64,
+}
+
+impl LevelWork {
+    /// The work in distance tests.
+    pub fn units(&self) -> f64 {
+        self.tests
+            + PER_ROW * self.rows
+            + PER_VISIT * self.visits
+            + PER_CELL * self.cells
+            + PER_GRID * self.grids
+            + PER_PARTICLE_MULTI * self.multi_particles
     }
 }
 
@@ -112,8 +172,8 @@ impl Histogram {
         Self { bins }
     }
 
-    /// Predicted work of one build on levels split at `edges`, in units of a distance test.
-    fn work(&self, edges: &[f64], skin: f64, volume: f64) -> f64 {
+    /// Predicted work of one build on levels split at `edges`.
+    fn work(&self, edges: &[f64], skin: f64, volume: f64) -> LevelWork {
         let level_of = |r: f64| edges.partition_point(|&e| e <= r);
         // each level: its count and largest radius
         let mut level = vec![(0.0, 0.0f64); edges.len() + 1];
@@ -123,12 +183,17 @@ impl Histogram {
             l.1 = l.1.max(r);
         }
         let filled = level.iter().filter(|l| l.0 > 0.0).count();
-        let mut w = if filled > 1 { PER_PARTICLE_MULTI * level.iter().map(|l| l.0).sum::<f64>() } else { 0.0 };
+        let mut w = LevelWork::default();
+        if filled > 1 {
+            w.multi_particles = level.iter().map(|l| l.0).sum::<f64>();
+        }
         for &(n, r) in level.iter().filter(|l| l.0 > 0.0) {
             // own level: the rest of the cell and the forward half stencil
             let c = 2.0 * r + skin;
-            let cells = (volume / (c * c * c)).min((8.0 * n).max(65536.0));
-            w += n * (PER_VISIT + 13.5 * c * c * c * n / volume) + cells * PER_CELL + PER_GRID;
+            w.cells += (volume / (c * c * c)).min((8.0 * n).max(65536.0));
+            w.visits += n;
+            w.tests += 13.5 * c * c * c * n * n / volume;
+            w.grids += 1.0;
         }
         // each bin scans every finer level over the ball of its reach
         for &(n, r) in self.bins.iter().filter(|b| b.0 > 0.0) {
@@ -137,7 +202,9 @@ impl Histogram {
                 let rows = PI * (rho / c + 1.0).powi(2);
                 // each row's chord, widened by a cell at its ends on average
                 let scanned = rows * c * c * (PI / 2.0 * rho + c);
-                w += n * (PER_VISIT + rows * PER_ROW + scanned * m / volume);
+                w.visits += n;
+                w.rows += n * rows;
+                w.tests += n * scanned * m / volume;
             }
         }
         w

@@ -16,11 +16,11 @@ mod report;
 mod single_grid;
 mod verify;
 
-pub use adaptive::{BoxCounts, BoxedMultiGrid};
+pub use adaptive::{BoxBinning, BoxCounts, BoxedMultiGrid};
 pub use bins::{morton_order, CellGrid, DenseBins, StencilRuns};
 pub use boxes::{BoxLayout, HaloImage};
 pub use brute_force::BruteForce;
-pub use hgrid::LevelChoice;
+pub use hgrid::{levels_of_histogram, work_of_levels, LevelChoice, LevelWork};
 pub use list::{NeighborList, MAX_PARTICLES};
 pub use multi_grid::{Cross, MultiGrid, TypeMap};
 pub use rebuild::{RebuildPolicy, RebuildRule, RebuildTracker};

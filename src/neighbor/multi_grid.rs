@@ -37,10 +37,11 @@ pub enum TypeMap {
 }
 
 /// Which side of a pair of types searches the other's grid.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Cross {
     /// The smaller type's particles walk the 27 cells around them on the larger type's grid
     /// (the seed's Algorithm 2).
+    #[default]
     Up,
     /// The larger type's particles walk the cells within their reach on the smaller type's
     /// grid (the hierarchical grid's top-down search, Ogarko & Luding 2012).

@@ -3,6 +3,7 @@
 //! measured, as one CSV row). Plain data, so that the search's trait can hand it out without
 //! naming the controller that fills it.
 
+use super::Cross;
 use std::io::Write;
 
 /// What a decision is about.
@@ -65,9 +66,13 @@ pub struct Decision {
     /// What was proposed: a box's binning by the strategy, the domain's one global binning,
     /// the hierarchy's levels (empty for one type).
     pub proposed: Vec<f64>,
+    /// How the proposal searches across its types: bottom-up (binned) or top-down (the
+    /// hierarchy's way, which a box may choose too).
+    pub proposed_cross: Cross,
     /// The binning in force after the decision (a box under global grids: theirs; for
-    /// `PerBox`, none).
+    /// `PerBox`, none), and how it searches.
     pub edges: Vec<f64>,
+    pub cross: Cross,
     /// Whether the decision changed the grids, and why it did or did not.
     pub regrid: bool,
     pub why: Why,
@@ -88,7 +93,9 @@ pub struct Decision {
     pub counted_after_s: Option<f64>,
 }
 
-pub const HEADER: &str = "step,build,scope,box,particles,halo,proposed_types,proposed_edges,types,edges,regrid,why,\
+pub const HEADER: &str =
+    "step,build,scope,box,particles,halo,proposed_types,proposed_edges,proposed_search,types,edges,\
+                          search,regrid,why,\
                           predicted_before_s,predicted_after_s,measured_before_s,measured_after_s,counted_before_s,\
                           counted_after_s";
 
@@ -97,6 +104,7 @@ pub fn write_decisions(out: &mut impl Write, decisions: &[Decision]) -> std::io:
     writeln!(out, "{HEADER}")?;
     let edges = |e: &[f64]| e.iter().map(|e| format!("{e:e}")).collect::<Vec<_>>().join(";");
     let seconds = |t: Option<f64>| t.map(|t| format!("{t:e}")).unwrap_or_default();
+    let search = |c: Cross| if c == Cross::Down { "hierarchy" } else { "binned" };
     for d in decisions {
         let (scope, b) = match d.scope {
             Scope::Box(b) => ("box", b.to_string()),
@@ -109,14 +117,16 @@ pub fn write_decisions(out: &mut impl Write, decisions: &[Decision]) -> std::io:
         let types = if per_box { String::new() } else { (d.edges.len() + 1).to_string() };
         writeln!(
             out,
-            "{},{},{scope},{b},{},{},{},{},{types},{},{},{},{:e},{:e},{},{},{},{}",
+            "{},{},{scope},{b},{},{},{},{},{},{types},{},{},{},{},{:e},{:e},{},{},{},{}",
             d.step,
             d.build,
             d.particles,
             d.halo,
             d.proposed.len() + 1,
             edges(&d.proposed),
+            search(d.proposed_cross),
             edges(&d.edges),
+            if per_box { "" } else { search(d.cross) },
             d.regrid,
             d.why.name(),
             d.predicted_before_s,
