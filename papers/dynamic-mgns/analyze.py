@@ -215,9 +215,11 @@ def loop_table(logs):
 def decisions_table(logs):
     """Markdown: per decision log, its decision steps, the grids the domain used, the regrids that took effect
     (a box's binning on per-box grids, the global binning, or a switch of grids; reverts apart), the rows held and
-    reverted, the hierarchy's choice, and the types per box at the end."""
+    reverted, the hierarchy's choice (of the global grids, and how many boxes search as their own hierarchy at the
+    end), and the types per box at the end."""
     lines = ['| decision log | decision steps | grids | regrids that took effect (first steps) | reverted | held | '
-             'hierarchy | types per box at the end |', '|---|---|---|---|---|---|---|---|']
+             'hierarchy | boxes searched as hierarchies at the end | types per box at the end |',
+             '|---|---|---|---|---|---|---|---|---|']
     for label, path in logs:
         rows = load(path)
         steps = sorted({int(r['step']) for r in rows})
@@ -227,15 +229,17 @@ def decisions_table(logs):
         first = sorted({int(r['step']) for r in took})[:4]
         hier = [r for r in rows if r['scope'] in ('hierarchy', 'binned')]
         hier_text = ', '.join(f"{r['scope']} at {r['step']}" for r in hier[:3]) or 'never'
-        last = {}
+        last, searched = {}, {}
         for r in rows:
             if r['scope'] == 'box':
                 last[int(r['box'])] = int(r['types'])
+                searched[int(r['box'])] = r['search']
         types = sorted(set(last.values()))
         lines.append(f"| {label} | {len(steps)} | {' and '.join(scopes)} | {len(took)}"
                      f"{' (' + ', '.join(map(str, first)) + (', …' if len(took) > len(first) else '') + ')' if took else ''} | "
                      f"{sum(r['why'] == 'reverted' for r in rows)} | {sum(r['why'] == 'held' for r in rows)} | "
-                     f"{hier_text} | {'–'.join(map(str, (types[0], types[-1]))) if len(types) > 1 else types[0]} |")
+                     f"{hier_text} | {sum(s == 'hierarchy' for s in searched.values())} of {len(searched)} | "
+                     f"{'–'.join(map(str, (types[0], types[-1]))) if len(types) > 1 else types[0]} |")
     return '\n'.join(lines) + '\n'
 
 

@@ -6,8 +6,8 @@
 use super::calibration::{Calibration, FitQuality, BACKEND, FORMAT};
 use crate::domain::Domain;
 use crate::neighbor::{
-    BoxBinning, BoxCounts, BoxLayout, BoxedMultiGrid, CellGrid, Cross, CutoffRule, MultiGrid, NeighborList,
-    NeighborSearch, SingleGrid, TypeMap,
+    work_of_levels, BoxBinning, BoxCounts, BoxLayout, BoxedMultiGrid, BuildStats, CellGrid, Cross, CutoffRule,
+    MultiGrid, NeighborList, NeighborSearch, SingleGrid, TypeMap,
 };
 use crate::particles::Particles;
 use polydem_strategies::strategy::{Geometric, PerSpecies};
@@ -59,8 +59,9 @@ pub enum Timed {
     /// counts.
     Boxed { edges: Vec<f64>, boxes: usize, counts: Counts, seconds: f64 },
     /// One box of a per-box build of `boxes` boxes, every box searched top-down on these
-    /// levels: its counted work (distance tests) and halo particles.
-    BoxHierarchy { levels: Vec<f64>, boxes: usize, work: f64, halo: f64, seconds: f64 },
+    /// levels: its counted work and the work the hierarchy's model predicts from the box's
+    /// size histogram (distance tests), and its halo particles.
+    BoxHierarchy { levels: Vec<f64>, boxes: usize, work: f64, predicted: f64, halo: f64, seconds: f64 },
 }
 
 impl Timed {
@@ -80,27 +81,16 @@ const TIMED_UP_TO: f64 = 8.0;
 
 /// Times list builds of `p` (in the order given: sort it first, as a run does) with the
 /// hierarchy, and with binnings of size levels a factor 2, √2 and 4 apart and one grid on
-/// global grids and on per-box grids of 2, 3 and 4 boxes an axis (as far as the reach allows);
-/// the least of `repeats` builds of each after one untimed (per box: the boxes of the least
-/// build). A binning the default model predicts [`TIMED_UP_TO`] times slower than the
-/// cheapest is not timed.
+/// global grids and on per-box grids of 2, 3 and 4 boxes an axis (as far as the reach allows),
+/// binned and (over more than one size) searched top-down on the hierarchy's levels. After one
+/// untimed round, `repeats` rounds time every search once each, interleaved, so that a slow
+/// spell of the machine falls on every kind alike; each keeps its least build (per box: the
+/// boxes of the least build). A binning the default model predicts [`TIMED_UP_TO`] times
+/// slower than the cheapest is not timed.
 pub fn time_builds(p: &Particles, domain: &Domain, skin: f64, repeats: usize) -> Vec<Timed> {
     let reach = 2.0 * p.max_radius() + skin;
     let layout = BoxLayout::new(domain, f64::INFINITY, reach);
     let global = super::sample_boxes(p, &layout, (p.min_radius(), p.max_radius()), 32, skin).global;
-    let mut list = NeighborList::default();
-    let mut least = |search: &mut dyn NeighborSearch| {
-        let mut best = (f64::INFINITY, Default::default());
-        for k in 0..=repeats.max(1) {
-            let t = Instant::now();
-            let stats = search.build(p, domain, skin, &mut list);
-            if k > 0 {
-                best = (best.0.min(t.elapsed().as_secs_f64()), stats);
-            }
-        }
-        best
-    };
-    let mut timed = Vec::new();
     let mut layouts: Vec<BoxLayout> = Vec::new();
     for per_axis in [2.0, 3.0, 4.0] {
         let layout = BoxLayout::new(domain, domain.length().max_element() / per_axis, reach);
@@ -108,15 +98,20 @@ pub fn time_builds(p: &Particles, domain: &Domain, skin: f64, repeats: usize) ->
             layouts.push(layout);
         }
     }
-    let polydisperse = p.max_radius() > p.min_radius() * (1.0 + 1e-9);
-    let mut levels = None;
-    if polydisperse {
+    let mut jobs: Vec<Job> = Vec::new();
+    let boxes_of = |binning: BoxBinning, jobs: &mut Vec<Job>| {
+        for layout in &layouts {
+            let binnings = vec![binning.clone(); layout.n_boxes()];
+            jobs.push(Job::boxes(BoxedMultiGrid::new(layout.clone()), binnings));
+        }
+    };
+    if p.max_radius() > p.min_radius() * (1.0 + 1e-9) {
         let mut h = MultiGrid::hgrid();
-        let (edges, work) = h.choose_levels(p, domain, skin);
-        let (edges, work) = (edges.to_vec(), work);
-        let (seconds, _) = least(&mut h);
-        timed.push(Timed::Hierarchy { levels: edges.clone(), work, seconds });
-        levels = Some(edges);
+        let (levels, work) = h.choose_levels(p, domain, skin);
+        let (levels, work) = (levels.to_vec(), work);
+        jobs.push(Job::global(Box::new(h), What::Hierarchy { levels: levels.clone(), work }));
+        // boxes searched top-down on the domain's levels
+        boxes_of(BoxBinning { edges: levels, cross: Cross::Down }, &mut jobs);
     }
     let model = CostModel::default();
     let mut binnings: Vec<Vec<f64>> = vec![Vec::new()];
@@ -133,76 +128,121 @@ pub fn time_builds(p: &Particles, domain: &Domain, skin: f64, repeats: usize) ->
         if predicted > TIMED_UP_TO * cheapest {
             continue;
         }
-        let (seconds, stats) = if edges.is_empty() {
-            least(&mut SingleGrid::new(CutoffRule::SizeAware))
+        let search: Box<dyn NeighborSearch> = if edges.is_empty() {
+            Box::new(SingleGrid::new(CutoffRule::SizeAware))
         } else {
-            least(&mut MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(edges.clone())))
+            Box::new(MultiGrid::new(CutoffRule::SizeAware, TypeMap::RadiusEdges(edges.clone())))
         };
-        let c = BoxCounts {
-            candidate_tests: stats.candidate_tests,
-            pairs: stats.pairs,
-            ..global_counts(&global, edges, domain, skin)
-        };
-        timed.push(Timed::Binned { edges: edges.clone(), counts: counts(&c), seconds });
-        for layout in &layouts {
-            for c in time_boxes(p, domain, skin, layout, &BoxBinning::binned(edges.clone()), repeats) {
-                let boxes = layout.n_boxes();
-                timed.push(Timed::Boxed { edges: edges.clone(), boxes, counts: counts(&c), seconds: c.seconds });
-            }
+        jobs.push(Job::global(search, What::Binned(edges.clone())));
+        boxes_of(BoxBinning::binned(edges.clone()), &mut jobs);
+    }
+    let mut list = NeighborList::default();
+    for round in 0..=repeats.max(1) {
+        for job in &mut jobs {
+            job.time(p, domain, skin, &mut list, round > 0);
         }
     }
-    if let Some(levels) = levels {
-        // boxes searched top-down on the domain's levels
-        let binning = BoxBinning { edges: levels.clone(), cross: Cross::Down };
-        for layout in &layouts {
-            for c in time_boxes(p, domain, skin, layout, &binning, repeats) {
-                let (work, halo) = (c.level_work().units(), c.halo_binned as f64);
-                let boxes = layout.n_boxes();
-                timed.push(Timed::BoxHierarchy { levels: levels.clone(), boxes, work, halo, seconds: c.seconds });
+    let mut timed = Vec::new();
+    for job in jobs {
+        match job {
+            Job::Global { what: What::Hierarchy { levels, work }, best, .. } => {
+                timed.push(Timed::Hierarchy { levels, work, seconds: best })
+            }
+            Job::Global { what: What::Binned(edges), best, stats, .. } => {
+                let c = BoxCounts {
+                    candidate_tests: stats.candidate_tests,
+                    pairs: stats.pairs,
+                    ..global_counts(&global, &edges, domain, skin)
+                };
+                timed.push(Timed::Binned { edges, counts: counts(&c), seconds: best });
+            }
+            Job::Boxes { search, binnings, counts: boxes, .. } => {
+                let (b, n) = (&binnings[0], binnings.len());
+                let samples = (b.cross == Cross::Down).then(|| {
+                    super::sample_boxes(p, search.layout(), (p.min_radius(), p.max_radius()), 32, skin).samples
+                });
+                for (k, c) in boxes.iter().enumerate().filter(|(_, c)| c.particles_binned > 0 && c.seconds > 0.0) {
+                    let edges = b.edges.clone();
+                    timed.push(match &samples {
+                        None => Timed::Boxed { edges, boxes: n, counts: counts(c), seconds: c.seconds },
+                        Some(samples) => {
+                            let (work, halo) = (c.level_work().units(), c.halo_binned as f64);
+                            let predicted = level_units(&samples[k], &edges, skin);
+                            Timed::BoxHierarchy { levels: edges, boxes: n, work, predicted, halo, seconds: c.seconds }
+                        }
+                    });
+                }
             }
         }
     }
     timed
 }
 
-/// The boxes (those holding a particle) of the least of `repeats` per-box builds, every box
-/// searching as `binning` says, after one untimed build.
-fn time_boxes(
-    p: &Particles,
-    domain: &Domain,
-    skin: f64,
-    layout: &BoxLayout,
-    binning: &BoxBinning,
-    repeats: usize,
-) -> Vec<BoxCounts> {
-    let mut boxed = BoxedMultiGrid::new(layout.clone());
-    let binnings = vec![binning.clone(); layout.n_boxes()];
-    let mut list = NeighborList::default();
-    let mut best: (f64, Vec<BoxCounts>) = (f64::INFINITY, Vec::new());
-    for k in 0..=repeats.max(1) {
+/// The work the hierarchy's model predicts for a box's sample on these levels (distance tests).
+pub fn level_units(sample: &PsdSample, levels: &[f64], skin: f64) -> f64 {
+    let bins = sample.bins.iter().map(|b| (b.count, b.max_radius));
+    work_of_levels(bins, levels, skin, sample.volume).units()
+}
+
+/// What a global search of [`time_builds`] is.
+enum What {
+    Hierarchy { levels: Vec<f64>, work: f64 },
+    Binned(Vec<f64>),
+}
+
+/// One search [`time_builds`] times, and the least build it measured so far.
+enum Job {
+    Global { search: Box<dyn NeighborSearch>, what: What, best: f64, stats: BuildStats },
+    Boxes { search: BoxedMultiGrid, binnings: Vec<BoxBinning>, best: f64, counts: Vec<BoxCounts> },
+}
+
+impl Job {
+    fn global(search: Box<dyn NeighborSearch>, what: What) -> Self {
+        Job::Global { search, what, best: f64::INFINITY, stats: BuildStats::default() }
+    }
+
+    fn boxes(search: BoxedMultiGrid, binnings: Vec<BoxBinning>) -> Self {
+        Job::Boxes { search, binnings, best: f64::INFINITY, counts: Vec::new() }
+    }
+
+    /// One build; kept when `timed` and the least so far.
+    fn time(&mut self, p: &Particles, domain: &Domain, skin: f64, list: &mut NeighborList, timed: bool) {
         let t = Instant::now();
-        boxed.build(p, domain, skin, &binnings, &mut list);
-        let s = t.elapsed().as_secs_f64();
-        if k > 0 && s < best.0 {
-            best = (s, boxed.box_counts().copied().collect());
+        match self {
+            Job::Global { search, best, stats, .. } => {
+                let s = search.build(p, domain, skin, list);
+                let seconds = t.elapsed().as_secs_f64();
+                if timed && seconds < *best {
+                    (*best, *stats) = (seconds, s);
+                }
+            }
+            Job::Boxes { search, binnings, best, counts } => {
+                search.build(p, domain, skin, binnings, list);
+                let seconds = t.elapsed().as_secs_f64();
+                if timed && seconds < *best {
+                    *best = seconds;
+                    counts.clear();
+                    counts.extend(search.box_counts().copied());
+                }
+            }
         }
     }
-    best.1.retain(|c| c.particles_binned > 0 && c.seconds > 0.0);
-    best.1
 }
 
 /// Fits the costs per counted operation to timed builds: the binned ones by the cost model's
 /// fit (relative residuals, non-negative), the hierarchy's one cost per unit of predicted
 /// work by least squares in relative residuals. None without a binned build.
 pub fn fit(timed: &[Timed], threads: usize, machine: String) -> Option<Calibration> {
-    let (mut binned, mut boxes, mut hierarchy, mut box_hierarchy) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut binned, mut boxes, mut hierarchy) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut box_hierarchy, mut box_predicted) = (Vec::new(), Vec::new());
     for t in timed {
         match t {
             Timed::Binned { counts, seconds, .. } => binned.push((*counts, *seconds)),
             Timed::Boxed { counts, seconds, .. } => boxes.push((*counts, *seconds)),
             Timed::Hierarchy { work, seconds, .. } if *work > 0.0 => hierarchy.push((*work, 0.0, *seconds)),
-            Timed::BoxHierarchy { work, halo, seconds, .. } if *work > 0.0 => {
-                box_hierarchy.push((*work, *halo, *seconds))
+            Timed::BoxHierarchy { work, predicted, halo, seconds, .. } if *work > 0.0 && *predicted > 0.0 => {
+                box_hierarchy.push((*work, *halo, *seconds));
+                box_predicted.push((*predicted, *halo, *seconds));
             }
             Timed::Hierarchy { .. } | Timed::BoxHierarchy { .. } => {}
         }
@@ -214,6 +254,7 @@ pub fn fit(timed: &[Timed], threads: usize, machine: String) -> Option<Calibrati
     let per_halo = boxed.per_particle + boxed.per_halo;
     let per_unit = per_unit_fit(&hierarchy, 0.0).unwrap_or(cost.per_test);
     let box_per_unit = per_unit_fit(&box_hierarchy, per_halo);
+    let box_per_predicted = per_unit_fit(&box_predicted, per_halo);
     let predicted_box = |w: f64, halo: f64| box_per_unit.unwrap_or(per_unit) * w + per_halo * halo;
     let mut errors: Vec<f64> = binned
         .iter()
@@ -234,6 +275,7 @@ pub fn fit(timed: &[Timed], threads: usize, machine: String) -> Option<Calibrati
         boxed: Calibration::per_operation(&boxed),
         hierarchy_per_unit: per_unit,
         box_hierarchy_per_unit: box_per_unit,
+        box_hierarchy_per_predicted_unit: box_per_predicted,
         fit: FitQuality {
             binned_builds: binned.len(),
             hierarchy_builds: hierarchy.len(),

@@ -72,9 +72,13 @@ pub struct Calibration {
     /// counts, in distance tests).
     pub hierarchy_per_unit: f64,
     /// ... and of one box's search as a hierarchy, beyond its halo particles (which cost what
-    /// a binned box's do); absent: `hierarchy_per_unit`.
+    /// a binned box's do), per unit of its counted work (what a build's counts give) and per
+    /// unit of the work the model predicts from the box's sample (what a decision has: the
+    /// model leaves out the halo's large particles' scans); absent: `hierarchy_per_unit`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub box_hierarchy_per_unit: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub box_hierarchy_per_predicted_unit: Option<f64>,
     pub fit: FitQuality,
 }
 
@@ -87,6 +91,11 @@ impl Calibration {
     /// Seconds per unit of predicted work of one box searched as a hierarchy.
     pub fn box_hierarchy_per_unit(&self) -> f64 {
         self.box_hierarchy_per_unit.unwrap_or(self.hierarchy_per_unit)
+    }
+
+    /// ... per unit of the work predicted from its sample.
+    pub fn box_hierarchy_per_predicted_unit(&self) -> f64 {
+        self.box_hierarchy_per_predicted_unit.unwrap_or(self.hierarchy_per_unit)
     }
 
     /// The cost model of one box of per-box grids.
@@ -156,6 +165,7 @@ impl Calibration {
         let units = [
             ("hierarchy_per_unit", Some(self.hierarchy_per_unit)),
             ("box_hierarchy_per_unit", self.box_hierarchy_per_unit),
+            ("box_hierarchy_per_predicted_unit", self.box_hierarchy_per_predicted_unit),
         ];
         for (key, h) in units.iter().filter_map(|(k, h)| h.map(|h| (k, h))) {
             if !(h.is_finite() && h > 0.0) {

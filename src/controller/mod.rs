@@ -25,8 +25,8 @@ pub use snapshot::ControllerSnapshot;
 
 use crate::domain::Domain;
 use crate::neighbor::{
-    levels_of_histogram, work_of_levels, BoxBinning, BoxCounts, BoxLayout, BoxedMultiGrid, BuildStats, Cross,
-    CutoffRule, MultiGrid, NeighborList, NeighborSearch, SearchReport, SingleGrid, TypeMap,
+    levels_of_histogram, BoxBinning, BoxCounts, BoxLayout, BoxedMultiGrid, BuildStats, Cross, CutoffRule, MultiGrid,
+    NeighborList, NeighborSearch, SearchReport, SingleGrid, TypeMap,
 };
 use crate::particles::Particles;
 use polydem_strategies::{Binning, BinningStrategy, CostModel, Counts, PsdSample, Registration, Settings};
@@ -288,7 +288,7 @@ impl Controlled {
             // (a loaded calibration keeps no observations: its costs stay as they are)
             self.cost = fit;
         }
-        let (per_unit, box_per_unit) = (self.hierarchy_per_unit(), self.box_hierarchy_per_unit());
+        let (per_unit, (_, box_per_unit)) = (self.hierarchy_per_unit(), self.box_hierarchy_per_unit());
         let g = self.grids.as_mut().expect("set up");
         let (cost, h) = (self.cost, self.config.hysteresis);
         // a box may be searched as a hierarchy where the domain may (more than one size)
@@ -309,10 +309,7 @@ impl Controlled {
         let halo_cost = |halo: u64| halo as f64 * (box_cost.per_particle + box_cost.per_halo);
         let predict_box = |sample: &PsdSample, binning: &BoxBinning, halo: u64| match binning.cross {
             Cross::Up => predict(sample, &binning.edges, halo),
-            Cross::Down => {
-                let work = work_of_levels(bins(sample).into_iter(), &binning.edges, skin, sample.volume);
-                box_per_unit * work.units() + halo_cost(halo)
-            }
+            Cross::Down => box_per_unit * calibrate::level_units(sample, &binning.edges, skin) + halo_cost(halo),
         };
         // the strategy's binning capped at max_types types, whatever it returns: the lowest
         // edges stay, so the largest types (usually the fewest particles) merge, and every
@@ -509,9 +506,12 @@ impl Controlled {
         self.config.calibration.as_ref().map_or(self.cost.per_test, |c| c.hierarchy_per_unit)
     }
 
-    /// ... of one box searched as a hierarchy.
-    fn box_hierarchy_per_unit(&self) -> f64 {
-        self.config.calibration.as_ref().map_or(self.cost.per_test, Calibration::box_hierarchy_per_unit)
+    /// ... of one box searched as a hierarchy, per unit of its counted work and of the work
+    /// predicted from its sample.
+    fn box_hierarchy_per_unit(&self) -> (f64, f64) {
+        self.config.calibration.as_ref().map_or((self.cost.per_test, self.cost.per_test), |c| {
+            (c.box_hierarchy_per_unit(), c.box_hierarchy_per_predicted_unit())
+        })
     }
 
     /// Of a build's (wall-clock, counted) seconds, the one the loops compare.
@@ -756,7 +756,7 @@ impl Controlled {
     /// measured faster).
     fn close_boxed(&mut self, seconds: f64, domain: &Domain, skin: f64) {
         let (compared, cost, h, per_unit) =
-            (self.compared(), self.box_cost(), self.config.hysteresis, self.box_hierarchy_per_unit());
+            (self.compared(), self.box_cost(), self.config.hysteresis, self.box_hierarchy_per_unit().0);
         let (at, every) = ((self.step, self.builds), self.config.every);
         let g = self.grids.as_mut().expect("set up");
         let mut counted_total = 0.0;

@@ -32,7 +32,10 @@ def main():
         wall = numpy.abs([q / m - 1 for _, _, q, m, _ in loop]) if loop else numpy.array([numpy.nan])
         counted = numpy.abs([q / c - 1 for _, _, q, _, c in loop]) if loop else numpy.array([numpy.nan])
         reverts = sum(r['why'] == 'reverted' for r in load(path))
-        rows.append(dict(scene=scene, mode=mode, boxes=len(boxes), box_decisions=len(loop),
+        # the search of each box at the end (the last row of the box)
+        last = {int(r['box']): r['search'] for r in load(path) if r['scope'] == 'box'}
+        rows.append(dict(scene=scene, mode=mode, boxes=len(boxes),
+                         hierarchy_boxes=sum(s == 'hierarchy' for s in last.values()), box_decisions=len(loop),
                          wall_median=numpy.median(wall), wall_p95=numpy.percentile(wall, 95), wall_max=wall.max(),
                          within_30=numpy.mean(wall <= 0.3), counted_median=numpy.median(counted),
                          counted_max=counted.max(), reverts=reverts))
@@ -41,10 +44,12 @@ def main():
         w.writeheader()
         for r in rows:
             w.writerow({k: f'{v:.4f}' if isinstance(v, float) else v for k, v in r.items()})
-    lines = ['| scene | costs | boxes | box decisions | predicted / wall-clock − 1: median, 95th pct, max | within 30% '
-             '| predicted / counted − 1: median, max | reverts |', '|---|---|---|---|---|---|---|---|']
+    lines = ['| scene | costs | boxes | searched as hierarchies at the end | box decisions | predicted / wall-clock − 1: '
+             'median, 95th pct, max | within 30% | predicted / counted − 1: median, max | reverts |',
+             '|---|---|---|---|---|---|---|---|---|']
     for r in rows:
-        lines.append(f"| {r['scene']} | {r['mode']} | {r['boxes']} | {r['box_decisions']} | {r['wall_median']:.3f}, "
+        lines.append(f"| {r['scene']} | {r['mode']} | {r['boxes']} | {r['hierarchy_boxes']} | {r['box_decisions']} | "
+                     f"{r['wall_median']:.3f}, "
                      f"{r['wall_p95']:.3f}, {r['wall_max']:.3f} | {r['within_30'] * 100:.1f}% | "
                      f"{r['counted_median']:.3f}, {r['counted_max']:.3f} | {r['reverts']} |")
     with open(os.path.join(a.out, 'loop.md'), 'w') as f:
