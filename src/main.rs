@@ -101,7 +101,8 @@ enum Command {
         /// Particles of each gas.
         #[arg(long, default_value_t = 20000)]
         particles: usize,
-        /// Timed builds of each search (the least is kept), after one untimed.
+        /// Timed rounds, each building every search once, interleaved (the least of each is kept),
+        /// after one untimed round.
         #[arg(long, default_value_t = 5)]
         repeat: usize,
         /// Worker threads (default: all cores): calibrate with the threads the runs will use.

@@ -33,13 +33,16 @@ def main():
     ap.add_argument('--out', default=os.path.join(HERE, 'box-search.md'))
     a = ap.parse_args()
     b = builds(a.csv)
-    lines = ['| gas | boxes | binned (fastest) ms | hierarchy ms | hierarchy / binned |', '|---|---|---|---|---|']
+    lines = ['| gas | boxes | binned (fastest) ms | hierarchy ms | hierarchy / binned | hierarchy / global hierarchy |',
+             '|---|---|---|---|---|---|']
     for (gas, boxes), t in sorted(b.items(), key=lambda kv: (kv[0][0], kv[0][1])):
         if not t['hierarchy'] or not t['binned']:
             continue
         binned, hier = min(t['binned']), t['hierarchy'][0]
         where = 'global' if boxes == 0 else str(boxes)
-        lines.append(f'| {gas} | {where} | {binned * 1e3:.3f} | {hier * 1e3:.3f} | {hier / binned:.2f} |')
+        whole = b[(gas, 0)]['hierarchy'][0]
+        lines.append(f'| {gas} | {where} | {binned * 1e3:.3f} | {hier * 1e3:.3f} | {hier / binned:.2f} | '
+                     f'{hier / whole:.2f} |')
     with open(a.out, 'w') as f:
         f.write('\n'.join(lines) + '\n')
     print('\n'.join(lines))

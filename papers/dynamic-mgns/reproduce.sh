@@ -3,7 +3,8 @@
 # study (study.py -> results.csv), the decisions over time (40 000 steps of the drum and the column on that
 # calibration, the controller's choice and per-box grids forced), the per-box bench of the Targets section, the tables and figures (analyze.py), and the PSD suite (psd/run.sh).
 #
-#   papers/dynamic-mgns/reproduce.sh           # full: rewrites calibration.toml, results.csv, decisions/, perbox-*.json,
+#   papers/dynamic-mgns/reproduce.sh           # full: rewrites calibration.toml, box-search.md, results.csv, decisions/,
+#                                              # perbox-*.json,
 #                                              # tables.md, *.png
 #   papers/dynamic-mgns/reproduce.sh --quick   # the rotating drum's study and per-box run (on the committed
 #                                              # calibration), the committed tables, compared
@@ -62,6 +63,8 @@ fi
 
 # this machine's costs per counted operation, which the decision runs below load
 $POLYDEM calibrate --threads 1 --out $P/calibration.toml --csv $P/calibration-builds.csv > $OUT/calibrate.log
+# where a box's hierarchy pays against its binning, and against the global hierarchy (box-search.md)
+$PY $P/box_search.py > /dev/null
 for e in segregated-column lognormal rotating-drum; do warm $e; done
 ML=out/mixing-layer
 for c in "8 20000" "4 100000" "1.5 20000"; do
